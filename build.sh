@@ -1,0 +1,105 @@
+#!/usr/bin/env bash
+# One entry point for set-up, build, serve, test and benchmarks.
+#   ./build.sh            set up, build the wasm package and data, serve www/ on 127.0.0.1
+#   ./build.sh build      the same without serving
+#   ./build.sh test       set up, then every check and test (what CI runs)
+#   ./build.sh bench      set up, then print every benchmark
+# MOTION_DATA=DIR picks the motion data (default ../shared/data/bandai-namco, else a download).
+# PORT=N picks the port (default 8080).
+set -euo pipefail
+cd "$(dirname "$0")"
+ROOT=$PWD
+WASM_BINDGEN_VERSION=0.2.130
+export PATH="$HOME/.cargo/bin:$ROOT/node_modules/.bin:$PATH"
+
+log() { printf '\033[1m== %s\033[0m\n' "$*" >&2; }
+
+as_root() { if [ "$(id -u)" = 0 ]; then "$@"; else sudo "$@"; fi; }
+
+setup() {
+  rustup target list --installed | grep -q '^wasm32-unknown-unknown$' || { log "adding wasm32 target"; rustup target add wasm32-unknown-unknown; }
+  rustup component list --installed | grep -q '^clippy' || rustup component add clippy
+  rustup component list --installed | grep -q '^rustfmt' || rustup component add rustfmt
+  if [ "$(wasm-bindgen --version 2>/dev/null | awk '{print $2}')" != "$WASM_BINDGEN_VERSION" ]; then
+    log "installing wasm-bindgen-cli $WASM_BINDGEN_VERSION"
+    cargo install wasm-bindgen-cli --version "$WASM_BINDGEN_VERSION" --locked --force \
+      || cargo install wasm-bindgen-cli --version "$WASM_BINDGEN_VERSION" --force
+  fi
+  command -v wasm-pack >/dev/null || { log "installing wasm-pack"; cargo install wasm-pack --locked || cargo install wasm-pack; }
+  if [ ! -x node_modules/.bin/wasm-opt ] || [ package-lock.json -nt node_modules/.package-lock.json ]; then
+    log "installing npm tools (binaryen, playwright-core, three)"
+    npm ci --no-audit --no-fund
+  fi
+  if [ ! -x /usr/bin/chromium ] || [ ! -x /usr/bin/chromedriver ]; then
+    log "installing chromium and chromedriver from apt"
+    as_root apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive as_root apt-get install -y -qq chromium chromium-driver
+  fi
+}
+
+# Prints the directory holding the motion data, downloading it when nothing local exists.
+data_dir() {
+  if [ -n "${MOTION_DATA:-}" ]; then echo "$MOTION_DATA"; return; fi
+  if [ -d "$ROOT/../shared/data/bandai-namco" ]; then echo "$ROOT/../shared/data/bandai-namco"; return; fi
+  local cache="$ROOT/.data/bandai-namco"
+  if [ ! -d "$cache/dataset-1" ]; then
+    log "downloading Bandai Namco dataset-1 locomotion clips (CC BY-NC 4.0)"
+    mkdir -p "$cache/dataset-1"
+    local base=https://raw.githubusercontent.com/BandaiNamcoResearchInc/Bandai-Namco-Research-Motiondataset/master/dataset/Bandai-Namco-Research-Motiondataset-1/data
+    for content in walk walk-back walk-left walk-right run dash; do
+      for style in normal happy sad angry proud not-confident masculinity feminine childish old tired active musical giant chimpira; do
+        f="dataset-1_${content}_${style}_001.bvh"
+        curl -fsSL "$base/$f" -o "$cache/dataset-1/$f" || log "could not download $f"
+      done
+    done
+  fi
+  echo "$cache"
+}
+
+build_wasm() {
+  log "building wasm package into www/pkg"
+  wasm-pack build --target web --release --out-dir www/pkg --no-typescript --no-pack
+  local wasm=www/pkg/motion_signatures_bg.wasm
+  wasm-opt -O3 --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext --enable-mutable-globals "$wasm" -o "$wasm.opt"
+  mv "$wasm.opt" "$wasm"
+  rm -f www/pkg/.gitignore
+}
+
+build_data() {
+  local dir; dir=$(data_dir)
+  log "copying page data from $dir into www/data"
+  cargo run --release --quiet --bin mosig -- manifest "$dir" --out www/data
+}
+
+case "${1:-serve}" in
+  serve|build)
+    setup
+    build_wasm
+    build_data
+    if [ "${1:-serve}" = serve ]; then
+      port=${PORT:-8080}
+      log "serving www/ at http://127.0.0.1:$port/"
+      exec python3 -m http.server "$port" --bind 127.0.0.1 --directory www
+    fi
+    ;;
+  test)
+    setup
+    log "cargo fmt --check"; cargo fmt --all -- --check
+    log "cargo clippy (host)"; cargo clippy --all-targets -- -D warnings
+    log "cargo clippy (wasm32)"; cargo clippy --lib --target wasm32-unknown-unknown -- -D warnings
+    log "cargo test"; cargo test
+    log "wasm-pack test (headless chromium)"
+    CHROMEDRIVER=/usr/bin/chromedriver WASM_BINDGEN_TEST_TIMEOUT=120 wasm-pack test --headless --chrome --release
+    build_wasm
+    build_data
+    log "page tests (playwright-core + chromium)"; node tests/web/run.mjs
+    ;;
+  bench)
+    setup
+    cargo run --release --quiet --bin mosig -- bench all "$(data_dir)"
+    build_wasm
+    build_data
+    node tests/web/bench.mjs
+    ;;
+  *) echo "usage: ./build.sh [serve|build|test|bench]" >&2; exit 2 ;;
+esac

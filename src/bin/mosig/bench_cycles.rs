@@ -1,0 +1,5 @@
+//! `mosig bench_cycles` (being built).
+
+pub fn run(_args: &[String]) -> Result<(), String> {
+    Err("not built yet".into())
+}

@@ -1,0 +1,5 @@
+//! `mosig eval` (being built).
+
+pub fn run(_args: &[String]) -> Result<(), String> {
+    Err("not built yet".into())
+}

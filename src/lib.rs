@@ -1,0 +1,21 @@
+//! Motion signatures: learn per-person motion signatures from motion capture with N-mode SVD
+//! (Vasilescu 2002; Kalanov, Cho, Ohya) and synthesize motions that were never recorded.
+//!
+//! The modules follow the pipeline:
+//! [`bvh`] (parse/write, forward kinematics) → [`skeleton`] (canonical joints, name mapping, units,
+//! up axis) → [`cycle`] (gait cycles, resampling) → [`motion`] (feature vectors and their inverse) →
+//! [`tensor`] (unfold, n-mode product, HOSVD) → [`model`] (signatures, synthesis, recognition) →
+//! [`eval`] (leave-one-out validation, baselines). Everything computes in plain Rust; the `wasm`
+//! module is the only place that knows about the browser.
+#![deny(missing_docs)]
+
+pub mod bvh;
+pub mod cycle;
+pub mod eval;
+pub mod model;
+pub mod motion;
+pub mod skeleton;
+pub mod tensor;
+
+#[cfg(target_arch = "wasm32")]
+pub mod wasm;
