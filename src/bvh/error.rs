@@ -137,7 +137,10 @@ impl fmt::Display for BvhErrorKind {
             ),
             BvhErrorKind::MissingName => write!(f, "joint has no name"),
             BvhErrorKind::BadFrameTime { value } => {
-                write!(f, "Frame Time must be a positive number of seconds, found {value}")
+                write!(
+                    f,
+                    "Frame Time must be a positive number of seconds, found {value}"
+                )
             }
             BvhErrorKind::RowLength {
                 frame,

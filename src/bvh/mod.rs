@@ -63,7 +63,8 @@ impl Channel {
             Channel::Yrotation,
             Channel::Zrotation,
         ];
-        ALL.into_iter().find(|c| c.name().eq_ignore_ascii_case(name))
+        ALL.into_iter()
+            .find(|c| c.name().eq_ignore_ascii_case(name))
     }
 
     /// Returns the axis index (0 = X, 1 = Y, 2 = Z).

@@ -173,8 +173,9 @@ pub fn parse(text: &str) -> Result<Bvh, BvhError> {
                 return Err(unexpected(t, "ROOT"));
             }
             if let Some(None) = parent {
-                return Err(unexpected(t, "OFFSET or } inside End Site")
-                    .in_joint(joint_name().as_deref()));
+                return Err(
+                    unexpected(t, "OFFSET or } inside End Site").in_joint(joint_name().as_deref())
+                );
             }
             let mut rest = lines.rest_of_line();
             let brace = rest.last().is_some_and(|r| r.text == "{");
@@ -286,8 +287,9 @@ pub fn parse(text: &str) -> Result<Bvh, BvhError> {
             }
             // A second CHANNELS line on one joint would break the frame-row layout.
             if !joints[j].channels.is_empty() {
-                return Err(unexpected(t, "one CHANNELS line per joint")
-                    .in_joint(joint_name().as_deref()));
+                return Err(
+                    unexpected(t, "one CHANNELS line per joint").in_joint(joint_name().as_deref())
+                );
             }
             let joint = &mut joints[j];
             joint.first_channel = channel_count;
@@ -346,8 +348,11 @@ pub fn parse(text: &str) -> Result<Bvh, BvhError> {
 
     // Reserve by what the text can hold, never by the header's claim.
     // Every value needs at least two bytes (a digit and a separator).
-    let mut motion: Vec<f64> =
-        Vec::with_capacity(declared_frames.saturating_mul(channel_count).min(text.len() / 2));
+    let mut motion: Vec<f64> = Vec::with_capacity(
+        declared_frames
+            .saturating_mul(channel_count)
+            .min(text.len() / 2),
+    );
     let mut rows = 0usize;
     let mut last_line = ft.line;
     for (i, line) in lines.lines.by_ref() {

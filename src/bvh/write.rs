@@ -19,7 +19,11 @@ pub fn write(bvh: &Bvh) -> String {
             close(bvh, &mut out, &mut open);
         }
         let indent = "\t".repeat(open.len());
-        let keyword = if joint.parent.is_none() { "ROOT" } else { "JOINT" };
+        let keyword = if joint.parent.is_none() {
+            "ROOT"
+        } else {
+            "JOINT"
+        };
         let _ = writeln!(out, "{indent}{keyword} {}", joint.name);
         let _ = writeln!(out, "{indent}{{");
         let [x, y, z] = joint.offset;

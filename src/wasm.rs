@@ -1,0 +1,1 @@
+//! The browser boundary: the only module that names wasm-bindgen (being built).
