@@ -1,0 +1,35 @@
+//! Shared helpers for integration tests: where the real motion data lives.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+/// Returns the shared data root (`MOTION_DATA_ROOT`, else `../shared/data` beside the crate).
+///
+/// Panics with a clear message when it is missing: these tests are about real data.
+pub fn data_root() -> PathBuf {
+    let root = std::env::var_os("MOTION_DATA_ROOT")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data")));
+    assert!(
+        root.join("bandai-namco/dataset-1").is_dir(),
+        "real motion data not found at {} (set MOTION_DATA_ROOT to the folder holding bandai-namco/ and skeletons/)",
+        root.display()
+    );
+    root
+}
+
+/// Returns every `.bvh` file below `data_root()/sub`, sorted.
+pub fn bvh_files(sub: &str) -> Vec<PathBuf> {
+    let mut out: Vec<PathBuf> = std::fs::read_dir(data_root().join(sub))
+        .unwrap_or_else(|e| panic!("cannot list {sub}: {e}"))
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x.eq_ignore_ascii_case("bvh")))
+        .collect();
+    out.sort();
+    out
+}
+
+/// Reads a file of the shared data as text.
+pub fn read(path: &std::path::Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()))
+}
