@@ -1,0 +1,431 @@
+//! The signature model computed in the Gram domain, for fast leave-one-out.
+//!
+//! A data set of `R` rows (the solved-for mode: people for basis B, actions for basis C) × `C`
+//! cells (the other label modes) × `G` features is held as vectors `x_j` (any number of them: the
+//! model's cells, held-out recordings, repeat cycles) with their Gram matrix `K = Xᵀ X`. Fitting the
+//! model on a subset of rows, solving a signature and scoring a synthesized motion then only need
+//! inner products, so nothing of size `G` is touched: a fold costs `O(R²C² + R³)`, whatever `G` is.
+//!
+//! The algebra (it is the HOSVD model of [`super::SignatureModel`], rewritten): with full rank in
+//! the feature mode `J Jᵀ` is the identity on the data, so `B = D̄ ×1 Pᵀ ×2 Π` where `D̄` is the
+//! (centred) data, `P` the person factor truncated to the person rank and `Π = A_q A_qᵀ` the
+//! projection of the action factor truncated to rank `q` (the identity at full rank). `P` and `A`
+//! are eigenvectors of the mode Gram matrices, which are sums of blocks of `K`. Synthesized motions
+//! are linear combinations of the vectors: [`Fold::coefficients`] returns them.
+
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
+
+use super::options::{PINV_RCOND, RIDGE_GRID, TRANSFER_MAX};
+use super::{Centring, ModelError, ModelOptions, Ridge, Transfer};
+
+/// The structural options of a fold (what does not change between signature solves).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FoldOptions {
+    /// Subtract every cell's mean over the training rows.
+    pub centred: bool,
+    /// Rank of the row mode (`None` = all training rows).
+    pub row_rank: Option<usize>,
+    /// Rank of the cell mode (`None` = all cells).
+    pub cell_rank: Option<usize>,
+}
+
+impl FoldOptions {
+    /// Returns the fold options of a model's options (person rank → row rank, action → cell).
+    pub fn from_model(options: &ModelOptions, solved_mode_is_person: bool) -> FoldOptions {
+        let (row, cell) = if solved_mode_is_person {
+            (options.ranks.person, options.ranks.action)
+        } else {
+            (options.ranks.action, options.ranks.person)
+        };
+        FoldOptions {
+            centred: options.centring == Centring::Mean,
+            row_rank: row,
+            cell_rank: cell,
+        }
+    }
+}
+
+/// The model fitted on a set of training rows, in the Gram domain.
+#[derive(Clone, Debug)]
+pub struct Fold {
+    /// `ids[t][c]`: vector index of training row `t`, cell `c`.
+    pub ids: Vec<Vec<usize>>,
+    /// Number of vectors (`K` is `m × m`).
+    m: usize,
+    centred: bool,
+    /// `mu[c][j] = mean_t K[ids[t][c], j]` (empty when not centred).
+    mu: Vec<Vec<f64>>,
+    /// `mm[(c, c')] = mean_{t,t'} K[ids[t][c], ids[t'][c']]`.
+    mm: DMatrix<f64>,
+    /// Row factor `P`, `R × r` (orthonormal columns, eigenvalues non-increasing).
+    pub p: DMatrix<f64>,
+    /// Cell projection `Π = A_q A_qᵀ` (`C × C`).
+    pub pi: DMatrix<f64>,
+    /// `bb[c * C + c'] = ⟨B_c, B_c'⟩` as an `r × r` matrix (rows of `B_c` are basis motions).
+    bb: Vec<DMatrix<f64>>,
+}
+
+/// A vector seen from a fold: held-out data centred by the fold's mean of cell `cell`.
+#[derive(Clone, Debug)]
+pub struct Query {
+    /// Vector index.
+    pub j: usize,
+    /// Cell whose mean is subtracted.
+    pub cell: usize,
+    /// `by[c] = B_c · ȳ` (`r` values per cell).
+    by: Vec<DVector<f64>>,
+}
+
+/// A solved signature in a fold.
+#[derive(Clone, Debug)]
+pub struct Solution {
+    /// Signature coefficients `p` (length `r`).
+    pub p: DVector<f64>,
+    /// The ridge strength `ρ` used.
+    pub rho: f64,
+}
+
+/// Hyper-parameters chosen by inner leave-one-out.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Selection {
+    /// Relative ridge strength.
+    pub rho: f64,
+    /// Residual-transfer weight per cell (0 for observed cells).
+    pub lambda: Vec<f64>,
+}
+
+/// Sorted (non-increasing) eigen-decomposition of a symmetric matrix.
+pub(crate) fn sorted_eigen(m: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
+    let n = m.nrows();
+    let eig = SymmetricEigen::new(m);
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+    let values = order.iter().map(|&k| eig.eigenvalues[k]).collect();
+    let vectors = DMatrix::from_fn(n, n, |i, k| eig.eigenvectors[(i, order[k])]);
+    (values, vectors)
+}
+
+/// Solves `min ‖d − Bᵀp‖² + μ‖p‖²` from `M = B Bᵀ` and `b = B d`, `μ = ρ·trace(M)/r`, dropping
+/// directions with eigenvalue `≤ PINV_RCOND² · max` (the pseudo-inverse's rule, squared because
+/// `M`'s eigenvalues are squared singular values).
+pub(crate) fn ridge_solve(m: &DMatrix<f64>, b: &DVector<f64>, rho: f64) -> DVector<f64> {
+    let r = m.nrows();
+    let (values, vectors) = sorted_eigen(m.clone());
+    let max = values.first().copied().unwrap_or(0.0).max(0.0);
+    let mu = rho * m.trace().max(0.0) / r.max(1) as f64;
+    let mut p = DVector::zeros(r);
+    for (k, &s) in values.iter().enumerate() {
+        if s <= PINV_RCOND * PINV_RCOND * max || s <= 0.0 {
+            continue;
+        }
+        let u = vectors.column(k);
+        let coef = u.dot(b) / (s + mu);
+        p.axpy(coef, &u, 1.0);
+    }
+    p
+}
+
+impl Fold {
+    /// Fits the model on training rows: `ids[t][c]` is the vector of row `t`, cell `c` in `k`.
+    pub fn new(k: &DMatrix<f64>, ids: Vec<Vec<usize>>, opts: FoldOptions) -> Result<Fold, ModelError> {
+        let rows = ids.len();
+        let cells = ids.first().map_or(0, Vec::len);
+        let m = k.nrows();
+        if rows == 0 || cells == 0 {
+            return Err(ModelError::Corpus("a fold needs at least one row and one cell".into()));
+        }
+        if ids.iter().any(|r| r.len() != cells) || ids.iter().flatten().any(|&j| j >= m) {
+            return Err(ModelError::Corpus("fold cell indices do not fit the Gram matrix".into()));
+        }
+        let inv = 1.0 / rows as f64;
+        let (mu, mm) = if opts.centred {
+            let mu: Vec<Vec<f64>> = (0..cells)
+                .map(|c| {
+                    (0..m)
+                        .map(|j| ids.iter().map(|r| k[(r[c], j)]).sum::<f64>() * inv)
+                        .collect()
+                })
+                .collect();
+            let mm = DMatrix::from_fn(cells, cells, |c, d| {
+                ids.iter().map(|r| mu[d][r[c]]).sum::<f64>() * inv
+            });
+            (mu, mm)
+        } else {
+            (Vec::new(), DMatrix::zeros(cells, cells))
+        };
+        let mut fold = Fold {
+            ids,
+            m,
+            centred: opts.centred,
+            mu,
+            mm,
+            p: DMatrix::zeros(0, 0),
+            pi: DMatrix::identity(cells, cells),
+            bb: Vec::new(),
+        };
+        // Centred Gram of the model cells, as blocks kc[c][c'] (rows × rows).
+        let kc: Vec<DMatrix<f64>> = (0..cells * cells)
+            .map(|cc| {
+                let (c, d) = (cc / cells, cc % cells);
+                DMatrix::from_fn(rows, rows, |t, u| {
+                    fold.cip(k, fold.ids[t][c], c, fold.ids[u][d], d)
+                })
+            })
+            .collect();
+        let mut gram_rows = DMatrix::zeros(rows, rows);
+        for c in 0..cells {
+            gram_rows += &kc[c * cells + c];
+        }
+        let gram_cells = DMatrix::from_fn(cells, cells, |c, d| kc[c * cells + d].trace());
+        let r = opts.row_rank.map_or(rows, |r| r.min(rows));
+        let (_, pv) = sorted_eigen(gram_rows);
+        fold.p = pv.columns(0, r).into_owned();
+        if let Some(q) = opts.cell_rank.filter(|&q| q < cells) {
+            let (_, av) = sorted_eigen(gram_cells);
+            let aq = av.columns(0, q);
+            fold.pi = &aq * aq.transpose();
+        }
+        // W_{c,c'} = Σ_{a,b} Π[c,a] Π[c',b] kc[a][b];  bb = Pᵀ W P.
+        let project = cells > 0 && fold.pi != DMatrix::identity(cells, cells);
+        let pt = fold.p.transpose();
+        fold.bb = (0..cells * cells)
+            .map(|cc| {
+                let (c, d) = (cc / cells, cc % cells);
+                let w = if project {
+                    let mut w = DMatrix::zeros(rows, rows);
+                    for a in 0..cells {
+                        for b in 0..cells {
+                            let f = fold.pi[(c, a)] * fold.pi[(d, b)];
+                            if f != 0.0 {
+                                w += &kc[a * cells + b] * f;
+                            }
+                        }
+                    }
+                    w
+                } else {
+                    kc[cc].clone()
+                };
+                &pt * w * &fold.p
+            })
+            .collect();
+        Ok(fold)
+    }
+
+    /// Returns the number of cells.
+    pub fn cells(&self) -> usize {
+        self.pi.nrows()
+    }
+
+    /// Returns the number of training rows.
+    pub fn rows(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// Returns the centred inner product `⟨x_i − m_c, x_j − m_d⟩` (plain `K[i, j]` uncentred).
+    pub fn cip(&self, k: &DMatrix<f64>, i: usize, c: usize, j: usize, d: usize) -> f64 {
+        if self.centred {
+            k[(i, j)] - self.mu[c][j] - self.mu[d][i] + self.mm[(c, d)]
+        } else {
+            k[(i, j)]
+        }
+    }
+
+    /// Prepares vector `j` as data of cell `cell` (centred by that cell's mean).
+    pub fn query(&self, k: &DMatrix<f64>, j: usize, cell: usize) -> Query {
+        let (rows, cells) = (self.rows(), self.cells());
+        // q[(t, a)] = ⟨x̄_{t,a}, ȳ⟩, then by[c] = Pᵀ Σ_a Π[c,a] q[:, a].
+        let q = DMatrix::from_fn(rows, cells, |t, a| self.cip(k, self.ids[t][a], a, j, cell));
+        let qp = &q * self.pi.transpose();
+        let by = (0..cells)
+            .map(|c| self.p.transpose() * qp.column(c))
+            .collect();
+        Query { j, cell, by }
+    }
+
+    fn bb(&self, c: usize, d: usize) -> &DMatrix<f64> {
+        &self.bb[c * self.cells() + d]
+    }
+
+    /// Solves the signature from observed queries (eq. 7 with one, eq. 8 with several).
+    pub fn solve(&self, observed: &[&Query], rho: f64) -> Solution {
+        let r = self.p.ncols();
+        let mut m = DMatrix::zeros(r, r);
+        let mut b = DVector::zeros(r);
+        for q in observed {
+            m += self.bb(q.cell, q.cell);
+            b += &q.by[q.cell];
+        }
+        Solution {
+            p: ridge_solve(&m, &b, rho),
+            rho,
+        }
+    }
+
+    /// Returns `(‖u‖², ⟨u, v⟩, ‖v‖²)` for target cell `e` with truth `z`: `u` is the synthesized
+    /// motion without transfer minus the truth, `v` the mean residual of the observed motions.
+    pub fn error_terms(
+        &self,
+        k: &DMatrix<f64>,
+        observed: &[&Query],
+        sol: &Solution,
+        e: usize,
+        z: &Query,
+    ) -> (f64, f64, f64) {
+        let p = &sol.p;
+        let quad = |c: usize, d: usize| (self.bb(c, d) * p).dot(p);
+        let uu = quad(e, e) - 2.0 * p.dot(&z.by[e]) + self.cip(k, z.j, e, z.j, e);
+        let n = observed.len().max(1) as f64;
+        let mut uv = 0.0;
+        let mut vv = 0.0;
+        for a in observed {
+            let c = a.cell;
+            uv += p.dot(&a.by[e]) - quad(e, c) - self.cip(k, z.j, e, a.j, c) + p.dot(&z.by[c]);
+            for b in observed {
+                let d = b.cell;
+                vv += self.cip(k, a.j, c, b.j, d) - p.dot(&b.by[c]) - p.dot(&a.by[d]) + quad(c, d);
+            }
+        }
+        (uu, uv / n, vv / (n * n))
+    }
+
+    /// Returns the synthesized motion for cell `e` as coefficients over the `m` vectors:
+    /// mean + `B_eᵀ p` + `λ` × mean residual of the observed motions.
+    pub fn coefficients(&self, observed: &[&Query], sol: &Solution, e: usize, lambda: f64) -> Vec<f64> {
+        let mut coef = vec![0.0; self.m];
+        let w = &self.p * &sol.p;
+        self.add_basis(&mut coef, &w, e, 1.0);
+        self.add_mean(&mut coef, e, 1.0);
+        if lambda != 0.0 && !observed.is_empty() {
+            let f = lambda / observed.len() as f64;
+            for q in observed {
+                coef[q.j] += f;
+                self.add_mean(&mut coef, q.cell, -f);
+                self.add_basis(&mut coef, &w, q.cell, -f);
+            }
+        }
+        coef
+    }
+
+    /// Adds `f · Σ_t w_t c̃_{t,e}` (the basis part `B_eᵀ p` with `w = P p`).
+    fn add_basis(&self, coef: &mut [f64], w: &DVector<f64>, e: usize, f: f64) {
+        let wbar = if self.centred { w.mean() } else { 0.0 };
+        for a in 0..self.cells() {
+            let pa = self.pi[(e, a)];
+            if pa == 0.0 {
+                continue;
+            }
+            for (t, r) in self.ids.iter().enumerate() {
+                coef[r[a]] += f * pa * (w[t] - wbar);
+            }
+        }
+    }
+
+    /// Adds `f · m_e` (nothing when not centred).
+    fn add_mean(&self, coef: &mut [f64], e: usize, f: f64) {
+        if self.centred {
+            let g = f / self.rows() as f64;
+            for r in &self.ids {
+                coef[r[e]] += g;
+            }
+        }
+    }
+}
+
+/// The ridge strengths to try and how the transfer weight is chosen, from model options.
+fn ridge_candidates(ridge: Ridge) -> Vec<f64> {
+    match ridge {
+        Ridge::None => vec![0.0],
+        Ridge::Fixed(r) => vec![r],
+        Ridge::Auto => RIDGE_GRID.to_vec(),
+    }
+}
+
+/// Returns whether the options need inner leave-one-out selection.
+pub fn needs_selection(options: &ModelOptions) -> bool {
+    options.ridge == Ridge::Auto || options.transfer == Transfer::Auto
+}
+
+/// Inner folds over a set of training rows: one fold per left-out row, kept for reuse.
+#[derive(Clone, Debug)]
+pub struct InnerFolds {
+    /// `(left-out row's vectors per cell, fold on the others)`.
+    pub folds: Vec<(Vec<usize>, Fold)>,
+}
+
+impl InnerFolds {
+    /// Builds one fold per training row left out.
+    pub fn new(k: &DMatrix<f64>, ids: &[Vec<usize>], opts: FoldOptions) -> Result<InnerFolds, ModelError> {
+        let mut folds = Vec::with_capacity(ids.len());
+        if ids.len() < 3 {
+            return Err(ModelError::Options(format!(
+                "choosing ridge or transfer by inner leave-one-out needs at least 3 training rows, got {}",
+                ids.len()
+            )));
+        }
+        for t in 0..ids.len() {
+            let rest: Vec<Vec<usize>> = ids
+                .iter()
+                .enumerate()
+                .filter(|(u, _)| *u != t)
+                .map(|(_, r)| r.clone())
+                .collect();
+            folds.push((ids[t].clone(), Fold::new(k, rest, opts)?));
+        }
+        Ok(InnerFolds { folds })
+    }
+
+    /// Chooses `ρ` and the per-target `λ` for an observed set of cells by leave-one-row-out
+    /// squared error (the feature-space proxy of MPJPE).
+    pub fn select(
+        &self,
+        k: &DMatrix<f64>,
+        observed: &[usize],
+        ridge: Ridge,
+        transfer: Transfer,
+    ) -> Selection {
+        let cells = self.folds.first().map_or(0, |(_, f)| f.cells());
+        let rhos = ridge_candidates(ridge);
+        // acc[ρ][e] = Σ over inner folds of (uu, uv, vv).
+        let mut acc = vec![vec![(0.0, 0.0, 0.0); cells]; rhos.len()];
+        for (own, fold) in &self.folds {
+            let queries: Vec<Query> = (0..cells).map(|c| fold.query(k, own[c], c)).collect();
+            let obs: Vec<&Query> = observed.iter().filter_map(|&c| queries.get(c)).collect();
+            for (ri, &rho) in rhos.iter().enumerate() {
+                let sol = fold.solve(&obs, rho);
+                for e in (0..cells).filter(|e| !observed.contains(e)) {
+                    let (uu, uv, vv) = fold.error_terms(k, &obs, &sol, e, &queries[e]);
+                    let a = &mut acc[ri][e];
+                    a.0 += uu;
+                    a.1 += uv;
+                    a.2 += vv;
+                }
+            }
+        }
+        let mut best: Option<(f64, Selection)> = None;
+        for (ri, &rho) in rhos.iter().enumerate() {
+            let mut total = 0.0;
+            let mut lambda = vec![0.0; cells];
+            for e in (0..cells).filter(|e| !observed.contains(e)) {
+                let (uu, uv, vv) = acc[ri][e];
+                let l = match transfer {
+                    Transfer::None => 0.0,
+                    Transfer::Fixed(l) => l,
+                    Transfer::Auto if vv > 0.0 => (-uv / vv).clamp(0.0, TRANSFER_MAX),
+                    Transfer::Auto => 0.0,
+                };
+                lambda[e] = l;
+                total += uu + 2.0 * l * uv + l * l * vv;
+            }
+            if best.as_ref().is_none_or(|(t, _)| total < *t) {
+                best = Some((total, Selection { rho, lambda }));
+            }
+        }
+        best.map_or(
+            Selection {
+                rho: 0.0,
+                lambda: vec![0.0; cells],
+            },
+            |(_, s)| s,
+        )
+    }
+}
