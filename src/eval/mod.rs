@@ -1,1 +1,70 @@
-//! (in progress)
+//! Leave-one-out validation of the signature model against real recordings, with baselines and
+//! noise floors (paper section 3's validation, made quantitative).
+//!
+//! Every case hides one person (or, for basis C, one action) from the model, gives it some of the
+//! hidden recordings and compares what it synthesizes with the rest of them: MPJPE (cm), root
+//! velocity and duration errors (from [`Metrics`]), and the paper's validation, nearest-neighbour
+//! classification of each synthesized motion among all real motions (`NN-all`: right person and
+//! action) and among the real motions of the target action (`NN-action`: right person).
+//! Distances for the classification are plain Euclidean distances between feature vectors.
+//!
+//! Hyper-parameters are never tuned on the held-out data: `Auto` options are chosen by an inner
+//! leave-one-out inside the training rows ([`crate::model::gram::InnerFolds`]).
+
+mod data;
+mod loo;
+mod paper;
+mod table;
+
+pub use data::{Clip, EvalData};
+pub use loo::{Estimator, LeaveOneOut, Variant};
+pub use paper::{paper_experiment, PaperCase, PaperExperiment, PaperSetup};
+pub use table::{Row, Table};
+
+use std::fmt;
+
+use crate::model::ModelError;
+
+/// The error measures of two feature vectors of the same layout.
+pub trait Metrics {
+    /// Returns the mean per-joint position error (cm) between two cycles.
+    fn mpjpe(&self, a: &[f64], b: &[f64]) -> f64;
+    /// Returns the mean root-velocity error (cm/s) between two cycles.
+    fn root_velocity_error(&self, a: &[f64], b: &[f64]) -> f64;
+    /// Returns the absolute cycle-duration difference (s).
+    fn duration_error(&self, a: &[f64], b: &[f64]) -> f64;
+}
+
+/// What can go wrong while evaluating.
+#[derive(Clone, Debug, PartialEq)]
+pub enum EvalError {
+    /// The model failed.
+    Model(ModelError),
+    /// The data do not allow the evaluation (too few people, missing actions, ...).
+    Data(String),
+    /// A file could not be read or decoded.
+    File {
+        /// The file.
+        path: String,
+        /// Why.
+        message: String,
+    },
+}
+
+impl fmt::Display for EvalError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            EvalError::Model(e) => write!(f, "{e}"),
+            EvalError::Data(m) => write!(f, "evaluation data: {m}"),
+            EvalError::File { path, message } => write!(f, "{path}: {message}"),
+        }
+    }
+}
+
+impl std::error::Error for EvalError {}
+
+impl From<ModelError> for EvalError {
+    fn from(e: ModelError) -> Self {
+        EvalError::Model(e)
+    }
+}

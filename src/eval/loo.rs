@@ -1,0 +1,547 @@
+//! The leave-one-out engine: every variant and baseline of the table, on one shared Gram matrix.
+//!
+//! All real vectors (each clip's representative cycle, then each clip's mean cycle) are stacked
+//! once and their Gram matrix `K` computed once. A synthesized motion is a linear combination of
+//! them, so fitting, inner hyper-parameter selection and nearest-neighbour classification run on
+//! `K` alone; only the MPJPE / velocity / duration errors need the explicit vector, which is built
+//! as a sparse combination (the residual shared by every target of a case is built once).
+
+use nalgebra::DMatrix;
+
+use crate::model::gram::{needs_selection, Fold, FoldOptions, InnerFolds, Query, Selection};
+use crate::model::{Method, ModelOptions, Repeats, Ridge, Transfer};
+
+use super::table::{Row, Table};
+use super::{EvalData, EvalError, Metrics};
+
+/// How a row of the table synthesizes a motion.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Estimator {
+    /// Mean of the training rows for the target cell.
+    Mean,
+    /// Additive offset: target mean + mean over observed cells of (observed − training mean).
+    Additive,
+    /// The training row whose observed cells are nearest, its target cell copied.
+    Nearest,
+    /// The signature model with these options.
+    Model(ModelOptions),
+}
+
+/// One row kind of the table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Variant {
+    /// Short name (`plain`, `baseline: mean`, ...).
+    pub name: String,
+    /// What it is.
+    pub description: String,
+    /// The estimator.
+    pub estimator: Estimator,
+    /// Representative cycles or mean cycles as the training data and the observed input (the truth
+    /// is always the representative cycle of the real recording).
+    pub repeats: Repeats,
+}
+
+impl Variant {
+    /// Returns the variant of a named method.
+    pub fn method(m: Method) -> Variant {
+        let options = m.options();
+        Variant {
+            name: m.name().to_string(),
+            description: m.description().to_string(),
+            repeats: options.repeats,
+            estimator: Estimator::Model(options),
+        }
+    }
+
+    /// Returns a baseline on representative cycles.
+    pub fn baseline(estimator: Estimator) -> Variant {
+        let (name, description) = match &estimator {
+            Estimator::Mean => ("baseline: mean", "mean of the training rows for the target"),
+            Estimator::Additive => ("baseline: additive", "observed + mean(target − observed)"),
+            Estimator::Nearest => ("baseline: nearest", "nearest training row's target"),
+            Estimator::Model(_) => ("model", "signature model"),
+        };
+        Variant {
+            name: name.into(),
+            description: description.into(),
+            estimator,
+            repeats: Repeats::Representative,
+        }
+    }
+
+    /// Returns the table's rows: the three baselines and every named method, plus ablations of
+    /// the best method (representative cycles; no signature, transfer only).
+    pub fn standard() -> Vec<Variant> {
+        let mut v = vec![
+            Variant::baseline(Estimator::Mean),
+            Variant::baseline(Estimator::Additive),
+            Variant::baseline(Estimator::Nearest),
+        ];
+        v.extend(Method::ALL.into_iter().map(Variant::method));
+        let best = Method::Transfer.options();
+        v.push(Variant {
+            name: "transfer, rep. cycles".into(),
+            description: "as transfer, representative cycles only".into(),
+            repeats: Repeats::Representative,
+            estimator: Estimator::Model(ModelOptions {
+                repeats: Repeats::Representative,
+                ..best.clone()
+            }),
+        });
+        v.push(Variant {
+            name: "shrunk offset".into(),
+            description: "centred, no signature (ρ → ∞), transfer only (inner LOO)".into(),
+            repeats: Repeats::Mean,
+            estimator: Estimator::Model(ModelOptions {
+                ridge: Ridge::Fixed(1e12),
+                ..best
+            }),
+        });
+        v
+    }
+}
+
+/// Which mode is left out: people (signatures, basis B) or actions (new actions, basis C).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Roles {
+    People,
+    Actions,
+}
+
+/// Which cells are observed in a case.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Observe {
+    /// One cell observed, every other cell synthesized.
+    One,
+    /// All cells but one observed, that one synthesized.
+    AllButOne,
+}
+
+impl Observe {
+    /// Returns `(observed cells, target cells)` for every case of a held-out row.
+    fn sets(self, cells: usize) -> Vec<(Vec<usize>, Vec<usize>)> {
+        (0..cells)
+            .map(|c| {
+                let others: Vec<usize> = (0..cells).filter(|&d| d != c).collect();
+                match self {
+                    Observe::One => (vec![c], others),
+                    Observe::AllButOne => (others, vec![c]),
+                }
+            })
+            .collect()
+    }
+}
+
+/// Running sums of one row.
+#[derive(Clone, Debug, Default)]
+struct Acc {
+    cases: usize,
+    mpjpe: f64,
+    velocity: f64,
+    duration: f64,
+    nn_all: usize,
+    nn_action: usize,
+}
+
+impl Acc {
+    fn row(&self, section: &str, name: &str, description: &str) -> Row {
+        let n = self.cases.max(1) as f64;
+        Row {
+            section: section.to_string(),
+            method: name.to_string(),
+            description: description.to_string(),
+            cases: self.cases,
+            mpjpe_cm: self.mpjpe / n,
+            root_velocity_error: self.velocity / n,
+            duration_error_s: self.duration / n,
+            nn_all_pct: Some(100.0 * self.nn_all as f64 / n),
+            nn_action_pct: Some(100.0 * self.nn_action as f64 / n),
+        }
+    }
+}
+
+/// The leave-one-out evaluation of a data grid: shared vectors and Gram matrix.
+pub struct LeaveOneOut<'a> {
+    /// The data.
+    pub data: &'a EvalData,
+    metrics: &'a dyn Metrics,
+    /// Representative cycles (`0..n`, person-major), then mean cycles (`n..2n`).
+    vectors: Vec<Vec<f64>>,
+    /// `K = Xᵀ X` of `vectors`.
+    k: DMatrix<f64>,
+    n: usize,
+}
+
+/// Section titles, in table order.
+pub(crate) const SECTIONS: [&str; 5] = [
+    "1 observed action -> each other action (eq. 7)",
+    "all other actions observed -> the last (eq. 8)",
+    "new action (basis C): 1 person observed -> each other person",
+    "new action (basis C): all other people observed -> the last",
+    "noise floor: real recordings",
+];
+
+impl<'a> LeaveOneOut<'a> {
+    /// Prepares the evaluation: stacks the vectors and computes their Gram matrix once.
+    pub fn new(data: &'a EvalData, metrics: &'a dyn Metrics) -> Result<LeaveOneOut<'a>, EvalError> {
+        let n = data.clips.len();
+        if n != data.people.len() * data.actions.len() || data.people.len() < 3 {
+            return Err(EvalError::Data(format!(
+                "need a full grid of at least 3 people: {} clips for {} people × {} actions",
+                n,
+                data.people.len(),
+                data.actions.len()
+            )));
+        }
+        let g = data.feature_len;
+        let mut vectors: Vec<Vec<f64>> = data.clips.iter().map(|c| c.features().to_vec()).collect();
+        vectors.extend(data.clips.iter().map(|c| c.mean()));
+        if let Some(v) = vectors.iter().find(|v| v.len() != g) {
+            return Err(EvalError::Data(format!(
+                "feature vectors of length {} and {g} mixed",
+                v.len()
+            )));
+        }
+        let x = DMatrix::from_fn(g, 2 * n, |r, c| vectors[c][r]);
+        let k = x.transpose() * &x;
+        Ok(LeaveOneOut {
+            data,
+            metrics,
+            vectors,
+            k,
+            n,
+        })
+    }
+
+    fn people(&self) -> usize {
+        self.data.people.len()
+    }
+
+    fn actions(&self) -> usize {
+        self.data.actions.len()
+    }
+
+    /// Returns (rows, cells) of a role.
+    fn shape(&self, roles: Roles) -> (usize, usize) {
+        match roles {
+            Roles::People => (self.people(), self.actions()),
+            Roles::Actions => (self.actions(), self.people()),
+        }
+    }
+
+    /// Returns the representative-cycle vector index of (row, cell) in a role.
+    fn id(&self, roles: Roles, row: usize, cell: usize) -> usize {
+        match roles {
+            Roles::People => row * self.actions() + cell,
+            Roles::Actions => cell * self.actions() + row,
+        }
+    }
+
+    /// Returns the vector index used as data under `repeats` (mean cycles are stored after).
+    fn data_id(&self, roles: Roles, row: usize, cell: usize, repeats: Repeats) -> usize {
+        self.id(roles, row, cell) + if repeats == Repeats::Mean { self.n } else { 0 }
+    }
+
+    /// Builds the explicit vector of a coefficient vector (sparse sum).
+    fn explicit(&self, coef: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.data.feature_len];
+        for (c, v) in coef.iter().zip(&self.vectors) {
+            if *c != 0.0 {
+                for (o, x) in out.iter_mut().zip(v) {
+                    *o += c * x;
+                }
+            }
+        }
+        out
+    }
+
+    /// Scores a synthesized motion (coefficients and explicit vector) against real vector `target`.
+    fn score(&self, coef: &[f64], explicit: &[f64], target: usize, acc: &mut Acc) {
+        let truth = &self.vectors[target];
+        acc.cases += 1;
+        acc.mpjpe += self.metrics.mpjpe(explicit, truth);
+        acc.velocity += self.metrics.root_velocity_error(explicit, truth);
+        acc.duration += self.metrics.duration_error(explicit, truth);
+        let kc = &self.k * nalgebra::DVector::from_column_slice(coef);
+        let cc: f64 = coef.iter().zip(kc.iter()).map(|(a, b)| a * b).sum();
+        let dist = |q: usize| cc - 2.0 * kc[q] + self.k[(q, q)];
+        let (all, action) = self.nearest(dist, target);
+        acc.nn_all += usize::from(all);
+        acc.nn_action += usize::from(action);
+    }
+
+    /// Returns whether `target` is the nearest of all real recordings and of those of its action.
+    fn nearest(&self, dist: impl Fn(usize) -> f64, target: usize) -> (bool, bool) {
+        let e = self.actions();
+        let argmin = |it: &mut dyn Iterator<Item = usize>| {
+            it.map(|q| (q, dist(q)))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(q, _)| q)
+        };
+        let all = argmin(&mut (0..self.n));
+        let same = argmin(&mut (0..self.n).filter(|q| q % e == target % e));
+        (all == Some(target), same == Some(target))
+    }
+
+    /// Evaluates one estimator in one role, both observation schemes; returns their sums.
+    fn run(&self, roles: Roles, variant: &Variant) -> Result<[Acc; 2], EvalError> {
+        let (rows, cells) = self.shape(roles);
+        let repeats = variant.repeats;
+        if repeats == Repeats::Mode {
+            return Err(EvalError::Data(
+                "the repetition mode is not part of the leave-one-out table (use mean cycles)".into(),
+            ));
+        }
+        let mut accs = [Acc::default(), Acc::default()];
+        for r in 0..rows {
+            let train: Vec<usize> = (0..rows).filter(|&t| t != r).collect();
+            let ids: Vec<Vec<usize>> = train
+                .iter()
+                .map(|&t| (0..cells).map(|c| self.data_id(roles, t, c, repeats)).collect())
+                .collect();
+            let model = match &variant.estimator {
+                Estimator::Model(o) => {
+                    let fopts = FoldOptions::from_model(o, roles == Roles::People);
+                    let fold = Fold::new(&self.k, ids.clone(), fopts)?;
+                    let inner = if needs_selection(o) {
+                        Some(InnerFolds::new(&self.k, &ids, fopts)?)
+                    } else {
+                        None
+                    };
+                    Some((o, fold, inner))
+                }
+                _ => None,
+            };
+            for (acc, scheme) in accs.iter_mut().zip([Observe::One, Observe::AllButOne]) {
+                for (obs, targets) in scheme.sets(cells) {
+                    let predictions = match &model {
+                        Some((o, fold, inner)) => self.model_case(roles, r, &obs, &targets, o, fold, inner.as_ref()),
+                        None => self.baseline_case(roles, r, &ids, &obs, &targets, &variant.estimator, repeats),
+                    };
+                    for (e, coef, explicit) in predictions {
+                        self.score(&coef, &explicit, self.id(roles, r, e), acc);
+                    }
+                }
+            }
+        }
+        Ok(accs)
+    }
+
+    /// Synthesizes the targets of one case with the model; returns (target, coefficients, vector).
+    #[allow(clippy::too_many_arguments)]
+    fn model_case(
+        &self,
+        roles: Roles,
+        r: usize,
+        obs: &[usize],
+        targets: &[usize],
+        options: &ModelOptions,
+        fold: &Fold,
+        inner: Option<&InnerFolds>,
+    ) -> Vec<(usize, Vec<f64>, Vec<f64>)> {
+        let queries: Vec<Query> = obs
+            .iter()
+            .map(|&c| fold.query(&self.k, self.data_id(roles, r, c, options.repeats), c))
+            .collect();
+        let qrefs: Vec<&Query> = queries.iter().collect();
+        let selection = match inner {
+            Some(inner) => inner.select(&self.k, obs, options.ridge, options.transfer),
+            None => Selection {
+                rho: match options.ridge {
+                    Ridge::Fixed(v) => v,
+                    _ => 0.0,
+                },
+                lambda: vec![
+                    match options.transfer {
+                        Transfer::Fixed(l) => l,
+                        _ => 0.0,
+                    };
+                    fold.cells()
+                ],
+            },
+        };
+        let sol = fold.solve(&qrefs, selection.rho);
+        let transfer = targets.iter().any(|&e| selection.lambda[e] != 0.0);
+        let (rc, rv) = if transfer {
+            let rc = fold.residual_coefficients(&qrefs, &sol);
+            let rv = self.explicit(&rc);
+            (rc, rv)
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        targets
+            .iter()
+            .map(|&e| {
+                let mut coef = fold.base_coefficients(&sol, e);
+                let mut v = self.explicit(&coef);
+                let l = selection.lambda[e];
+                if transfer && l != 0.0 {
+                    coef.iter_mut().zip(&rc).for_each(|(c, x)| *c += l * x);
+                    v.iter_mut().zip(&rv).for_each(|(c, x)| *c += l * x);
+                }
+                (e, coef, v)
+            })
+            .collect()
+    }
+
+    /// Synthesizes the targets of one case with a baseline.
+    #[allow(clippy::too_many_arguments)]
+    fn baseline_case(
+        &self,
+        roles: Roles,
+        r: usize,
+        ids: &[Vec<usize>],
+        obs: &[usize],
+        targets: &[usize],
+        estimator: &Estimator,
+        repeats: Repeats,
+    ) -> Vec<(usize, Vec<f64>, Vec<f64>)> {
+        let m = 2 * self.n;
+        let t = ids.len() as f64;
+        let add_mean = |coef: &mut Vec<f64>, c: usize, f: f64| {
+            for row in ids {
+                coef[row[c]] += f / t;
+            }
+        };
+        let nearest = if *estimator == Estimator::Nearest {
+            let observed: Vec<usize> = obs.iter().map(|&c| self.data_id(roles, r, c, repeats)).collect();
+            (0..ids.len()).min_by(|&a, &b| {
+                let d = |row: &Vec<usize>| -> f64 {
+                    obs.iter()
+                        .zip(&observed)
+                        .map(|(&c, &y)| self.k[(row[c], row[c])] - 2.0 * self.k[(row[c], y)] + self.k[(y, y)])
+                        .sum()
+                };
+                d(&ids[a]).total_cmp(&d(&ids[b]))
+            })
+        } else {
+            None
+        };
+        targets
+            .iter()
+            .map(|&e| {
+                let mut coef = vec![0.0; m];
+                match estimator {
+                    Estimator::Mean => add_mean(&mut coef, e, 1.0),
+                    Estimator::Additive => {
+                        add_mean(&mut coef, e, 1.0);
+                        let f = 1.0 / obs.len() as f64;
+                        for &c in obs {
+                            coef[self.data_id(roles, r, c, repeats)] += f;
+                            add_mean(&mut coef, c, -f);
+                        }
+                    }
+                    Estimator::Nearest => {
+                        if let Some(row) = nearest {
+                            coef[ids[row][e]] = 1.0;
+                        }
+                    }
+                    Estimator::Model(_) => {}
+                }
+                let v = self.explicit(&coef);
+                (e, coef, v)
+            })
+            .collect()
+    }
+
+    /// Computes the noise-floor rows: second takes, other cycles of the same clip, and the
+    /// distance between different people doing the same action (context).
+    pub fn noise_rows(&self) -> Vec<Row> {
+        let section = SECTIONS[4];
+        let e = self.actions();
+        let mut rows = Vec::new();
+        let explicit_nn = |v: &[f64], target: usize| {
+            let dist = |q: usize| {
+                self.vectors[q]
+                    .iter()
+                    .zip(v)
+                    .map(|(a, b)| (a - b) * (a - b))
+                    .sum::<f64>()
+            };
+            self.nearest(dist, target)
+        };
+        let mut by_action: Vec<Acc> = vec![Acc::default(); e];
+        for (p, a, clip) in &self.data.second_takes {
+            let target = p * e + a;
+            let v = clip.features();
+            if v.len() != self.data.feature_len {
+                continue;
+            }
+            let acc = &mut by_action[*a];
+            acc.cases += 1;
+            acc.mpjpe += self.metrics.mpjpe(v, &self.vectors[target]);
+            acc.velocity += self.metrics.root_velocity_error(v, &self.vectors[target]);
+            acc.duration += self.metrics.duration_error(v, &self.vectors[target]);
+            let (all, same) = explicit_nn(v, target);
+            acc.nn_all += usize::from(all);
+            acc.nn_action += usize::from(same);
+        }
+        for (a, acc) in by_action.iter().enumerate().filter(|(_, acc)| acc.cases > 0) {
+            rows.push(acc.row(
+                section,
+                &format!("{} take 2 vs take 1", self.data.actions[a]),
+                "another real take of the same person and action",
+            ));
+        }
+        let mut repeats = Acc::default();
+        for (target, clip) in self.data.clips.iter().enumerate() {
+            for (k, v) in clip.cycles.iter().enumerate() {
+                if k == clip.representative {
+                    continue;
+                }
+                repeats.cases += 1;
+                repeats.mpjpe += self.metrics.mpjpe(v, &self.vectors[target]);
+                repeats.velocity += self.metrics.root_velocity_error(v, &self.vectors[target]);
+                repeats.duration += self.metrics.duration_error(v, &self.vectors[target]);
+                let (all, same) = explicit_nn(v, target);
+                repeats.nn_all += usize::from(all);
+                repeats.nn_action += usize::from(same);
+            }
+        }
+        if repeats.cases > 0 {
+            rows.push(repeats.row(
+                section,
+                "another cycle of the same clip",
+                "every non-representative cycle vs the representative",
+            ));
+        }
+        let mut context = Acc::default();
+        for a in 0..e {
+            for p in 0..self.people() {
+                for q in (0..self.people()).filter(|&q| q != p) {
+                    let (x, y) = (&self.vectors[p * e + a], &self.vectors[q * e + a]);
+                    context.cases += 1;
+                    context.mpjpe += self.metrics.mpjpe(x, y);
+                    context.velocity += self.metrics.root_velocity_error(x, y);
+                    context.duration += self.metrics.duration_error(x, y);
+                }
+            }
+        }
+        let mut row = context.row(section, "a different person, same action", "context: no model at all");
+        row.nn_all_pct = None;
+        row.nn_action_pct = None;
+        rows.push(row);
+        rows
+    }
+
+    /// Computes the whole table for the given variants (baselines and models).
+    pub fn table(&self, variants: &[Variant]) -> Result<Table, EvalError> {
+        let mut sections: Vec<Vec<Row>> = vec![Vec::new(); 4];
+        for v in variants {
+            for (k, roles) in [Roles::People, Roles::Actions].into_iter().enumerate() {
+                let [one, rest] = self.run(roles, v)?;
+                sections[2 * k].push(one.row(SECTIONS[2 * k], &v.name, &v.description));
+                sections[2 * k + 1].push(rest.row(SECTIONS[2 * k + 1], &v.name, &v.description));
+            }
+        }
+        let mut rows: Vec<Row> = sections.into_iter().flatten().collect();
+        rows.extend(self.noise_rows());
+        Ok(Table {
+            people: self.data.people.clone(),
+            actions: self.data.actions.clone(),
+            feature_len: self.data.feature_len,
+            rows,
+            elapsed_ms: None,
+        })
+    }
+}

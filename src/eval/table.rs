@@ -1,0 +1,99 @@
+//! The leave-one-out table: rows per section and method, printable and serializable.
+
+use std::fmt;
+
+use serde::Serialize;
+
+/// One row: a method (or baseline, or noise floor) in one section, averaged over its cases.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Row {
+    /// Section title (which direction and how many observed).
+    pub section: String,
+    /// Method name.
+    pub method: String,
+    /// What the method does.
+    pub description: String,
+    /// Number of synthesized (or compared) motions.
+    pub cases: usize,
+    /// Mean per-joint position error, cm.
+    pub mpjpe_cm: f64,
+    /// Mean root-velocity error (units of the feature layout, cm/s).
+    pub root_velocity_error: f64,
+    /// Mean absolute cycle-duration error, s.
+    pub duration_error_s: f64,
+    /// % whose nearest real motion (of all) is the right person and action.
+    pub nn_all_pct: Option<f64>,
+    /// % whose nearest real motion of the target action is the right person.
+    pub nn_action_pct: Option<f64>,
+}
+
+/// The whole leave-one-out table.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Table {
+    /// People (rows of the data grid).
+    pub people: Vec<String>,
+    /// Actions (columns of the data grid).
+    pub actions: Vec<String>,
+    /// Feature vector length.
+    pub feature_len: usize,
+    /// Rows, grouped by section in order.
+    pub rows: Vec<Row>,
+    /// Time taken, when the caller measured it (ms).
+    pub elapsed_ms: Option<f64>,
+}
+
+impl Table {
+    /// Returns the row of a method in a section whose title starts with `section`.
+    pub fn find(&self, section: &str, method: &str) -> Option<&Row> {
+        self.rows
+            .iter()
+            .find(|r| r.section.starts_with(section) && r.method == method)
+    }
+}
+
+fn pct(v: Option<f64>) -> String {
+    v.map_or("—".to_string(), |v| format!("{v:.1}"))
+}
+
+impl fmt::Display for Table {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "leave-one-out over {} people × {} actions ({}), {} features; chance NN-all {:.1} %, NN-action {:.1} %",
+            self.people.len(),
+            self.actions.len(),
+            self.actions.join(", "),
+            self.feature_len,
+            100.0 / (self.people.len() * self.actions.len()).max(1) as f64,
+            100.0 / self.people.len().max(1) as f64
+        )?;
+        let mut section = "";
+        for r in &self.rows {
+            if r.section != section {
+                section = &r.section;
+                writeln!(f, "\n## {section}")?;
+                writeln!(
+                    f,
+                    "| {:<24} | {:>5} | {:>8} | {:>9} | {:>8} | {:>6} | {:>9} |",
+                    "method", "cases", "MPJPE cm", "root vel.", "dur. s", "NN-all", "NN-action"
+                )?;
+                writeln!(f, "|{:-<26}|{:->7}|{:->10}|{:->11}|{:->10}|{:->8}|{:->11}|", "", "", "", "", "", "", "")?;
+            }
+            writeln!(
+                f,
+                "| {:<24} | {:>5} | {:>8.2} | {:>9.2} | {:>8.3} | {:>6} | {:>9} |",
+                r.method,
+                r.cases,
+                r.mpjpe_cm,
+                r.root_velocity_error,
+                r.duration_error_s,
+                pct(r.nn_all_pct),
+                pct(r.nn_action_pct)
+            )?;
+        }
+        if let Some(ms) = self.elapsed_ms {
+            writeln!(f, "\ncomputed in {ms:.0} ms")?;
+        }
+        Ok(())
+    }
+}
