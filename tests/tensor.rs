@@ -1,6 +1,8 @@
 //! Tensor algebra, HOSVD and HOOI against the Kolda–Bader example and structural invariants.
 
-use motion_signatures::tensor::{Hosvd, HosvdOptions, Tensor, TensorError};
+use motion_signatures::tensor::{
+    Hooi, HooiInit, HooiOptions, Hosvd, HosvdOptions, Tensor, TensorError,
+};
 use nalgebra::DMatrix;
 
 /// Kolda & Bader (2009) 3×4×2 example: X(:,:,1) = [1 4 7 10; 2 5 8 11; 3 6 9 12], X(:,:,2) = 13..24.
@@ -253,4 +255,472 @@ fn shape_errors_are_typed_and_name_the_mode() {
     };
     assert!(broken.unfold(0).is_err() && broken.mode_product(0, &bad).is_err());
     assert!(Hosvd::new(&broken, &HosvdOptions::default()).is_err());
+}
+
+/// Returns a random `rows × cols` matrix with orthonormal columns.
+fn orthonormal(rng: &mut Rng, rows: usize, cols: usize) -> DMatrix<f64> {
+    let q = rng.matrix(rows, cols).qr().q();
+    q.columns(0, cols).into_owned()
+}
+
+/// Returns `core ×1 U_1 … ×N U_N` with random orthonormal factors: multilinear rank = core shape.
+fn planted(rng: &mut Rng, shape: &[usize], ranks: &[usize], decay: f64) -> Tensor {
+    let mut core = rng.tensor(ranks);
+    let len = core.data.len() as f64;
+    for (off, v) in core.data.iter_mut().enumerate() {
+        *v *= decay.powf(off as f64 / len);
+    }
+    let mut t = core;
+    for (n, (&i, &r)) in shape.iter().zip(ranks).enumerate() {
+        t = t.mode_product(n, &orthonormal(rng, i, r)).unwrap();
+    }
+    t
+}
+
+fn add_noise(rng: &mut Rng, t: &Tensor, level: f64) -> Tensor {
+    let scale = level * t.norm() / (t.data.len() as f64).sqrt();
+    let data = t.data.iter().map(|v| v + scale * rng.normal()).collect();
+    Tensor::new(t.shape.clone(), data).unwrap()
+}
+
+#[test]
+fn full_core_is_all_orthogonal_with_squared_singular_values() {
+    let mut rng = Rng(3);
+    for shape in [vec![5usize, 4, 6], vec![3, 2, 2, 4], vec![2, 3, 20]] {
+        let t = rng.tensor(&shape);
+        let h = Hosvd::new(&t, &HosvdOptions::default()).unwrap();
+        for n in 0..shape.len() {
+            let s = h.core.unfold(n).unwrap();
+            let g = &s * s.transpose();
+            for i in 0..g.nrows() {
+                let expect = h.singular_values[n][i].powi(2);
+                assert!(
+                    (g[(i, i)] - expect).abs() < 1e-10 * g.amax(),
+                    "mode {n} diag {i}"
+                );
+                for j in 0..i {
+                    assert!(
+                        g[(i, j)].abs() < 1e-10 * g.amax(),
+                        "mode {n} ({i},{j}) = {}",
+                        g[(i, j)]
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn all_orders_work() {
+    let mut rng = Rng(5);
+    // Order 2 is the matrix SVD: the core is diagonal with the singular values.
+    let t = rng.tensor(&[7, 4]);
+    let h = Hosvd::new(&t, &HosvdOptions::default()).unwrap();
+    assert_hosvd_invariants(&t, &h);
+    let svd: Vec<f64> = t
+        .unfold(0)
+        .unwrap()
+        .singular_values()
+        .iter()
+        .copied()
+        .collect();
+    let mut svd = svd;
+    svd.sort_by(|a, b| b.total_cmp(a));
+    for (i, s) in svd.iter().enumerate() {
+        assert!(
+            (h.core.get(&[i, i]).unwrap().abs() - s).abs() < 1e-10,
+            "core diagonal {i}"
+        );
+    }
+    for shape in [
+        vec![6usize],
+        vec![7, 4],
+        vec![4, 3, 5],
+        vec![3, 4, 2, 5],
+        vec![2, 2, 2, 2, 3],
+    ] {
+        let t = rng.tensor(&shape);
+        let h = Hosvd::new(&t, &HosvdOptions::default()).unwrap();
+        assert_hosvd_invariants(&t, &h);
+        let err = t.relative_error(&h.reconstruct().unwrap()).unwrap();
+        assert!(err <= 1e-10, "order {}: {err:e}", shape.len());
+        let ranks: Vec<usize> = h.ranks().iter().map(|&r| r.div_ceil(2)).collect();
+        let hooi = Hooi::new(&t, &ranks, &HooiOptions::default()).unwrap();
+        assert_eq!(hooi.ranks(), &ranks[..]);
+        assert!(hooi.relative_error.is_finite());
+    }
+}
+
+#[test]
+fn tolerance_guarantee_holds_over_seeds_and_tolerances() {
+    let tolerances = [
+        1e-9, 1e-6, 1e-3, 0.01, 0.05, 0.1, 0.2, 0.35, 0.5, 0.75, 0.99,
+    ];
+    let shapes = [
+        vec![6usize, 5, 7],
+        vec![4, 3, 40],
+        vec![8, 2, 3, 3],
+        vec![3, 9],
+    ];
+    for seed in 0..24u64 {
+        let mut rng = Rng(100 + seed);
+        let shape = &shapes[seed as usize % shapes.len()];
+        let full: Vec<usize> = Hosvd::new(&rng.tensor(shape), &HosvdOptions::default())
+            .unwrap()
+            .ranks()
+            .to_vec();
+        let ranks: Vec<usize> = full.iter().map(|&r| (r / 2).max(1)).collect();
+        let clean = planted(&mut rng, shape, &ranks, 0.05);
+        let t = add_noise(&mut rng, &clean, 1e-3 * seed as f64);
+        for &tol in &tolerances {
+            let h = Hosvd::new(
+                &t,
+                &HosvdOptions {
+                    ranks: None,
+                    tol: Some(tol),
+                },
+            )
+            .unwrap();
+            assert_hosvd_invariants(&t, &h);
+            let err = t.relative_error(&h.reconstruct().unwrap()).unwrap();
+            assert!(
+                err <= tol,
+                "seed {seed} tol {tol}: error {err} (ranks {:?})",
+                h.ranks()
+            );
+            assert_eq!(h.relative_error, Some(err));
+            assert!(
+                err <= h.error_bound * (1.0 + 1e-9) + 1e-12,
+                "seed {seed} tol {tol}: error {err:e} above the HOSVD bound {:e} ranks {:?}",
+                h.error_bound,
+                h.ranks()
+            );
+            // Locally minimal: dropping one more slice in any mode breaks the tolerance.
+            for n in 0..shape.len() {
+                let mut smaller = h.ranks().to_vec();
+                if smaller[n] == 1 {
+                    continue;
+                }
+                smaller[n] -= 1;
+                let g = Hosvd::new(
+                    &t,
+                    &HosvdOptions {
+                        ranks: Some(smaller.clone()),
+                        tol: None,
+                    },
+                )
+                .unwrap();
+                let e = t.relative_error(&g.reconstruct().unwrap()).unwrap();
+                assert!(
+                    e > tol * (1.0 - 1e-6),
+                    "seed {seed} tol {tol}: {smaller:?} also fits ({e})"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn tolerance_below_rounding_returns_full_rank() {
+    let t = Rng(9).tensor(&[4, 5, 3]);
+    let h = Hosvd::new(
+        &t,
+        &HosvdOptions {
+            ranks: None,
+            tol: Some(0.0),
+        },
+    )
+    .unwrap();
+    assert_eq!(h.ranks(), &[4, 5, 3]);
+    assert!(h.relative_error.unwrap() < 1e-14);
+}
+
+#[test]
+fn planted_low_multilinear_rank_is_recovered() {
+    let mut rng = Rng(21);
+    let cases = [
+        (vec![10usize, 8, 9], vec![3usize, 2, 4]),
+        (vec![4, 3, 60], vec![2, 2, 3]),
+        (vec![6, 5, 4, 7], vec![2, 3, 2, 2]),
+        (vec![15, 6, 300], vec![5, 3, 12]),
+    ];
+    for (shape, ranks) in cases {
+        let t = planted(&mut rng, &shape, &ranks, 0.1);
+        let h = Hosvd::new(
+            &t,
+            &HosvdOptions {
+                ranks: Some(ranks.clone()),
+                tol: None,
+            },
+        )
+        .unwrap();
+        assert_hosvd_invariants(&t, &h);
+        let err = t.relative_error(&h.reconstruct().unwrap()).unwrap();
+        assert!(err < 1e-12, "{shape:?}: HOSVD at planted ranks {err:e}");
+        for (n, s) in h.singular_values.iter().enumerate() {
+            assert!(
+                s[ranks[n] - 1] > 1e-6 * s[0],
+                "mode {n} lost a planted direction"
+            );
+            assert!(
+                s.iter().skip(ranks[n]).all(|v| *v < 1e-7 * s[0]),
+                "mode {n} tail {s:?}"
+            );
+        }
+        let by_tol = Hosvd::new(
+            &t,
+            &HosvdOptions {
+                ranks: None,
+                tol: Some(1e-9),
+            },
+        )
+        .unwrap();
+        assert_eq!(
+            by_tol.ranks(),
+            &ranks[..],
+            "{shape:?}: tolerance should find the planted ranks"
+        );
+        let hooi = Hooi::new(&t, &ranks, &HooiOptions::default()).unwrap();
+        assert!(
+            hooi.relative_error < 1e-12,
+            "{shape:?}: HOOI {:e}",
+            hooi.relative_error
+        );
+        for (n, u) in hooi.factors.iter().enumerate() {
+            assert_orthonormal(u, &format!("HOOI factor {n}"));
+            // Same subspace as HOSVD's.
+            let p = &h.factors[n].transpose() * u;
+            assert!(
+                (p.singular_values().min() - 1.0).abs() < 1e-9,
+                "mode {n} subspace differs"
+            );
+        }
+    }
+}
+
+#[test]
+fn hooi_is_never_worse_than_hosvd() {
+    for seed in 0..12u64 {
+        let mut rng = Rng(500 + seed);
+        let shape = [7usize, 6, 5 + seed as usize];
+        let clean = planted(&mut rng, &shape, &[3, 3, 3], 0.3);
+        let t = add_noise(&mut rng, &clean, 0.5);
+        let ranks = [2usize, 3, 2];
+        let h = Hosvd::new(
+            &t,
+            &HosvdOptions {
+                ranks: Some(ranks.to_vec()),
+                tol: None,
+            },
+        )
+        .unwrap();
+        let hosvd_err = t.relative_error(&h.reconstruct().unwrap()).unwrap();
+        let opts = HooiOptions {
+            n_iter_max: 50,
+            tol: 1e-12,
+            ..HooiOptions::default()
+        };
+        let hooi = Hooi::new(&t, &ranks, &opts).unwrap();
+        let hooi_err = t.relative_error(&hooi.reconstruct().unwrap()).unwrap();
+        assert_eq!(hooi.relative_error, hooi_err);
+        assert!(
+            hooi_err <= hosvd_err,
+            "seed {seed}: HOOI {hooi_err} > HOSVD {hosvd_err}"
+        );
+        assert!(hooi.iterations >= 1 && hooi.iterations <= 50);
+        assert_eq!(hooi.errors.len(), hooi.iterations + 1);
+        assert!(
+            (hooi.errors[0] - hosvd_err).abs() < 1e-7,
+            "errors[0] is the HOSVD start"
+        );
+        for w in hooi.errors.windows(2) {
+            assert!(w[1] <= w[0] + 1e-10, "HOOI error rose: {:?}", hooi.errors);
+        }
+        let capped = Hooi::new(
+            &t,
+            &ranks,
+            &HooiOptions {
+                n_iter_max: 1,
+                ..opts
+            },
+        )
+        .unwrap();
+        assert_eq!(capped.iterations, 1);
+        let restarted = Hooi::new(
+            &t,
+            &ranks,
+            &HooiOptions {
+                init: HooiInit::Factors(capped.factors.clone()),
+                ..opts
+            },
+        )
+        .unwrap();
+        assert!(restarted.relative_error <= capped.relative_error + 1e-15);
+    }
+}
+
+#[test]
+fn zero_rank_deficient_and_unit_modes_give_no_nan() {
+    let mut rng = Rng(77);
+    let mut cases = vec![
+        Tensor::zeros(vec![3, 4, 2]).unwrap(),
+        Tensor::zeros(vec![2, 2, 30]).unwrap(),
+        Tensor::zeros(vec![1, 1, 1]).unwrap(),
+        Tensor::new(vec![1, 1, 1], vec![-3.0]).unwrap(),
+        rng.tensor(&[1, 5, 1]),
+        rng.tensor(&[7, 1, 3]),
+        rng.tensor(&[1, 1, 9]),
+        kolda_bader(),
+    ];
+    // Tall and rank one in every mode: the same fibre repeated, scaled.
+    let fibre: Vec<f64> = (0..30).map(|_| rng.normal()).collect();
+    cases.push(
+        Tensor::from_fn(vec![2, 2, 30], |i| {
+            fibre[i[2]] * (1 + i[0] + 2 * i[1]) as f64
+        })
+        .unwrap(),
+    );
+    // Tall with a duplicated slab: rank 3 of 4 in the long mode.
+    let a = rng.tensor(&[3, 25]);
+    cases.push(
+        Tensor::from_fn(vec![2, 2, 25], |i| {
+            a.get(&[(i[0] + 2 * i[1]).min(2), i[2]]).unwrap()
+        })
+        .unwrap(),
+    );
+    for t in &cases {
+        let h = Hosvd::new(t, &HosvdOptions::default()).unwrap();
+        assert_hosvd_invariants(t, &h);
+        let rec = h.reconstruct().unwrap();
+        let err = t.relative_error(&rec).unwrap();
+        assert!(err <= 1e-10, "{:?}: full-rank error {err:e}", t.shape);
+        let ones = vec![1usize; t.order()];
+        let low = Hosvd::new(
+            t,
+            &HosvdOptions {
+                ranks: Some(ones.clone()),
+                tol: None,
+            },
+        )
+        .unwrap();
+        assert_hosvd_invariants(t, &low);
+        let by_tol = Hosvd::new(
+            t,
+            &HosvdOptions {
+                ranks: None,
+                tol: Some(1e-8),
+            },
+        )
+        .unwrap();
+        assert!(by_tol.relative_error.unwrap() <= 1e-8, "{:?}", t.shape);
+        assert!(by_tol.core.data.iter().all(|v| v.is_finite()));
+        let hooi = Hooi::new(t, &ones, &HooiOptions::default()).unwrap();
+        assert!(hooi.relative_error.is_finite());
+        assert!(hooi.core.data.iter().all(|v| v.is_finite()));
+        hooi.factors
+            .iter()
+            .for_each(|u| assert_orthonormal(u, "HOOI factor"));
+    }
+    let zero = Hosvd::new(
+        &cases[0],
+        &HosvdOptions {
+            ranks: None,
+            tol: Some(0.1),
+        },
+    )
+    .unwrap();
+    assert_eq!(zero.ranks(), &[1, 1, 1], "a zero tensor needs rank 1 only");
+    assert_eq!(zero.relative_error, Some(0.0));
+    let kb = Hosvd::new(
+        &kolda_bader(),
+        &HosvdOptions {
+            ranks: None,
+            tol: Some(1e-10),
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        kb.ranks(),
+        &[2, 2, 2],
+        "Kolda–Bader has multilinear rank (2, 2, 2)"
+    );
+}
+
+#[test]
+fn decompositions_are_deterministic() {
+    let t = Rng(8).tensor(&[6, 5, 40]);
+    let opts = HosvdOptions {
+        ranks: Some(vec![3, 3, 10]),
+        tol: None,
+    };
+    assert_eq!(
+        Hosvd::new(&t, &opts).unwrap(),
+        Hosvd::new(&t, &opts).unwrap()
+    );
+    // Negating the data negates the core but keeps the sign-normalised factors.
+    let neg = Tensor::new(t.shape.clone(), t.data.iter().map(|v| -v).collect()).unwrap();
+    let (a, b) = (
+        Hosvd::new(&t, &opts).unwrap(),
+        Hosvd::new(&neg, &opts).unwrap(),
+    );
+    for (u, v) in a.factors.iter().zip(&b.factors) {
+        assert!(max_abs_diff(u, v) < 1e-10);
+    }
+}
+
+#[test]
+fn option_errors_are_typed() {
+    let x = kolda_bader();
+    let with =
+        |ranks: Option<Vec<usize>>, tol: Option<f64>| Hosvd::new(&x, &HosvdOptions { ranks, tol });
+    assert!(matches!(
+        with(Some(vec![2, 2]), None),
+        Err(TensorError::ModeCount {
+            order: 3,
+            actual: 2,
+            ..
+        })
+    ));
+    let err = with(Some(vec![2, 5, 2]), None).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            TensorError::Rank {
+                mode: 1,
+                rank: 5,
+                max: 4
+            }
+        ),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("mode 1"), "{err}");
+    assert!(matches!(
+        with(Some(vec![0, 1, 1]), None),
+        Err(TensorError::Rank { mode: 0, .. })
+    ));
+    assert!(matches!(
+        with(None, Some(-0.1)),
+        Err(TensorError::BadOption { name: "tol", .. })
+    ));
+    assert!(matches!(
+        with(None, Some(f64::NAN)),
+        Err(TensorError::BadOption { .. })
+    ));
+    let mut nan = x.clone();
+    *nan.get_mut(&[1, 2, 1]).unwrap() = f64::NAN;
+    let err = Hosvd::new(&nan, &HosvdOptions::default()).unwrap_err();
+    assert!(
+        matches!(&err, TensorError::NonFinite { index, .. } if index == &vec![1, 2, 1]),
+        "{err:?}"
+    );
+    let bad_init = HooiOptions {
+        init: HooiInit::Factors(vec![DMatrix::zeros(3, 2); 3]),
+        ..HooiOptions::default()
+    };
+    let err = Hooi::new(&x, &[2, 2, 2], &bad_init).unwrap_err();
+    assert!(
+        matches!(err, TensorError::MatrixShape { mode: 1, .. }),
+        "{err:?}"
+    );
+    assert!(Hooi::new(&x, &[2, 2, 3], &HooiOptions::default()).is_err());
 }

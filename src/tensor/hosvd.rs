@@ -93,9 +93,13 @@ pub(crate) fn expand(core: &Tensor, factors: &[DMatrix<f64>]) -> Result<Tensor, 
     Ok(out)
 }
 
-/// Returns `t ×1 U_1ᵀ … ×N U_Nᵀ`, shrinking the most-reducing modes first.
-pub(crate) fn project(t: &Tensor, factors: &[DMatrix<f64>]) -> Result<Tensor, TensorError> {
-    let mut order: Vec<usize> = (0..factors.len()).collect();
+/// Returns `t ×1 U_1ᵀ … ×N U_Nᵀ` (leaving out mode `skip`), shrinking the most-reducing modes first.
+pub(crate) fn project(
+    t: &Tensor,
+    factors: &[DMatrix<f64>],
+    skip: Option<usize>,
+) -> Result<Tensor, TensorError> {
+    let mut order: Vec<usize> = (0..factors.len()).filter(|&m| Some(m) != skip).collect();
     order.sort_by(|&a, &b| growth(&factors[a]).total_cmp(&growth(&factors[b])));
     let mut out = t.clone();
     for n in order {
@@ -161,7 +165,7 @@ fn build(t: &Tensor, svds: &[ModeSvd], ranks: &[usize]) -> Result<Hosvd, TensorE
         .zip(ranks)
         .map(|(s, &k)| s.factor(&t.data, k))
         .collect();
-    let core = project(t, &factors)?;
+    let core = project(t, &factors, None)?;
     let singular_values: Vec<Vec<f64>> = svds.iter().map(|s| s.sigma.clone()).collect();
     let error_bound = bound(&singular_values, ranks, t.norm());
     Ok(Hosvd {
@@ -230,13 +234,19 @@ fn with_tolerance(
         ranks[n] += 1;
         (h, err) = measured(t, svds, &ranks)?;
     }
-    let smaller = shrink(&h.core, err * err, budget);
-    if smaller != ranks {
+    // The nested-energy identity holds to about 1e-15·‖D‖² (factor orthonormality): if the exact
+    // budget fails verification, retry clear of that rounding.
+    for margin in [0.0, 1e-14 * norm * norm] {
+        let smaller = shrink(&h.core, err * err, budget - margin);
+        if smaller == ranks {
+            break;
+        }
         let candidate = truncate(&h, &smaller)?;
         let cand_err = t.relative_error(&candidate.reconstruct()?)? * norm;
         if cand_err <= tol * norm {
             h = candidate;
             err = cand_err;
+            break;
         }
     }
     h.error_bound = bound(&h.singular_values, h.ranks(), norm);
@@ -286,15 +296,12 @@ fn shrink(core: &Tensor, mut err2: f64, budget: f64) -> Vec<usize> {
     let mut block = shape.clone();
     loop {
         let size: usize = block.iter().product();
-        let pick = (0..order).filter(|&n| block[n] > 1).min_by(|&a, &b| {
-            let per = |n: usize| slice[n][block[n] - 1] / (size / block[n]) as f64;
-            per(a).total_cmp(&per(b))
-        });
+        let per = |n: usize| slice[n][block[n] - 1] / (size / block[n]) as f64;
+        let pick = (0..order)
+            .filter(|&n| block[n] > 1 && err2 + slice[n][block[n] - 1] <= budget)
+            .min_by(|&a, &b| per(a).total_cmp(&per(b)));
         let Some(n) = pick else { break };
         let energy = slice[n][block[n] - 1];
-        if err2 + energy > budget {
-            break;
-        }
         err2 += energy;
         let k = block[n] - 1;
         let mut sub = block.clone();

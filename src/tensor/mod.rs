@@ -40,10 +40,12 @@
 
 mod dense;
 mod error;
+mod hooi;
 mod hosvd;
 mod kernels;
 mod modesvd;
 
 pub use dense::Tensor;
 pub use error::TensorError;
+pub use hooi::{Hooi, HooiInit, HooiOptions};
 pub use hosvd::{Hosvd, HosvdOptions};

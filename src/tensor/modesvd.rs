@@ -48,13 +48,16 @@ impl ModeSvd {
 
     /// Returns the leading `k` left singular vectors (`I_n × k`, orthonormal, sign rule applied).
     ///
-    /// `k` must not exceed `sigma.len()`; `data` must be the tensor passed to [`ModeSvd::new`].
+    /// `k ≤ I_n`; columns beyond the unfolding's rank are an orthonormal completion. `data` must be
+    /// the tensor passed to [`ModeSvd::new`].
     pub fn factor(&self, data: &[f64], k: usize) -> DMatrix<f64> {
+        let k = k.min(self.split.size);
         let mut u = match &self.basis {
             Basis::Left(vectors) => vectors.columns(0, k).into_owned(),
             Basis::Right(vectors) => {
-                let v = vectors.columns(0, k).into_owned();
+                let v = vectors.columns(0, k.min(vectors.ncols())).into_owned();
                 let y = kernels::unfolding_times(data, self.split, &v);
+                let y = y.resize_horizontally(k, 0.0);
                 orthonormalize(y, self.sigma.first().copied().unwrap_or(0.0))
             }
         };
