@@ -291,17 +291,36 @@ impl Fold {
     /// Returns the synthesized motion for cell `e` as coefficients over the `m` vectors:
     /// mean + `B_eᵀ p` + `λ` × mean residual of the observed motions.
     pub fn coefficients(&self, observed: &[&Query], sol: &Solution, e: usize, lambda: f64) -> Vec<f64> {
+        let mut coef = self.base_coefficients(sol, e);
+        if lambda != 0.0 {
+            for (c, r) in coef.iter_mut().zip(self.residual_coefficients(observed, sol)) {
+                *c += lambda * r;
+            }
+        }
+        coef
+    }
+
+    /// Returns mean + `B_eᵀ p` (the synthesized motion without transfer) as coefficients.
+    pub fn base_coefficients(&self, sol: &Solution, e: usize) -> Vec<f64> {
         let mut coef = vec![0.0; self.m];
         let w = &self.p * &sol.p;
         self.add_basis(&mut coef, &w, e, 1.0);
         self.add_mean(&mut coef, e, 1.0);
-        if lambda != 0.0 && !observed.is_empty() {
-            let f = lambda / observed.len() as f64;
-            for q in observed {
-                coef[q.j] += f;
-                self.add_mean(&mut coef, q.cell, -f);
-                self.add_basis(&mut coef, &w, q.cell, -f);
-            }
+        coef
+    }
+
+    /// Returns the mean residual of the observed motions, `mean_O (ȳ_c − B_cᵀ p)`, as coefficients.
+    pub fn residual_coefficients(&self, observed: &[&Query], sol: &Solution) -> Vec<f64> {
+        let mut coef = vec![0.0; self.m];
+        if observed.is_empty() {
+            return coef;
+        }
+        let w = &self.p * &sol.p;
+        let f = 1.0 / observed.len() as f64;
+        for q in observed {
+            coef[q.j] += f;
+            self.add_mean(&mut coef, q.cell, -f);
+            self.add_basis(&mut coef, &w, q.cell, -f);
         }
         coef
     }
@@ -356,9 +375,9 @@ impl InnerFolds {
     /// Builds one fold per training row left out.
     pub fn new(k: &DMatrix<f64>, ids: &[Vec<usize>], opts: FoldOptions) -> Result<InnerFolds, ModelError> {
         let mut folds = Vec::with_capacity(ids.len());
-        if ids.len() < 3 {
+        if ids.len() < 2 {
             return Err(ModelError::Options(format!(
-                "choosing ridge or transfer by inner leave-one-out needs at least 3 training rows, got {}",
+                "choosing ridge or transfer by inner leave-one-out needs at least 2 training rows, got {}",
                 ids.len()
             )));
         }
