@@ -3,21 +3,43 @@
 use std::fmt;
 
 /// What went wrong while reading a BVH file.
+///
+/// Texts quoted from the file (`found`, `text`, `name`, ...) are cut to 40 characters when they are
+/// stored, so an error about a 1 GB token stays small.
 #[derive(Clone, Debug, PartialEq)]
 pub enum BvhErrorKind {
+    /// The text is empty or holds only whitespace.
+    Empty,
     /// The file does not start with `HIERARCHY`.
-    MissingHierarchy,
-    /// A keyword other than the expected one(s) was found.
+    MissingHierarchy {
+        /// The first word of the file.
+        found: String,
+    },
+    /// A keyword or value other than the expected one(s) was found.
     Unexpected {
         /// What the grammar allows here.
         expected: String,
         /// What the file holds instead.
         found: String,
     },
-    /// The file ended inside the hierarchy or before the motion header was complete.
+    /// A line ended before everything it must hold (e.g. the three numbers of an OFFSET).
+    LineEnds {
+        /// What was still expected on the line.
+        expected: String,
+    },
+    /// The file ended before the hierarchy or the motion header was complete.
     UnexpectedEnd {
         /// What was still expected.
         expected: String,
+    },
+    /// A `}` with no open joint or End Site block.
+    UnbalancedBrace,
+    /// `MOTION` or the end of the file reached while joint blocks are still open.
+    Unclosed {
+        /// How many blocks are still open.
+        open: usize,
+        /// What was reached (`MOTION` or the end of the file).
+        found: String,
     },
     /// A value that should be a number is not one.
     BadNumber {
@@ -37,13 +59,13 @@ pub enum BvhErrorKind {
     /// A CHANNELS count that disagrees with the names listed.
     ChannelCount {
         /// The declared count.
-        declared: String,
+        declared: usize,
         /// How many names follow.
         listed: usize,
     },
     /// A joint without a name.
     MissingName,
-    /// `Frame Time` is zero, negative or not finite.
+    /// `Frame Time` is zero or negative.
     BadFrameTime {
         /// The value read.
         value: f64,
@@ -66,6 +88,15 @@ pub enum BvhErrorKind {
     },
     /// The hierarchy declares no channels at all.
     NoChannels,
+    /// Joints × frames exceeds what the file's size can honestly hold (see [`parse`](super::parse)).
+    TooLarge {
+        /// Joints in the hierarchy.
+        joints: usize,
+        /// Frame rows in the motion.
+        frames: usize,
+        /// The largest joints × frames allowed for this file.
+        limit: usize,
+    },
 }
 
 /// A BVH error with the place it was found.
@@ -75,9 +106,9 @@ pub struct BvhError {
     pub file: Option<String>,
     /// 1-based line number.
     pub line: usize,
-    /// 1-based column, where it helps.
+    /// 1-based column (in characters; a tab counts as one), where it helps.
     pub column: Option<usize>,
-    /// The joint being read, if any.
+    /// The joint being read (in the motion: the joint owning the value), if any.
     pub joint: Option<String>,
     /// What went wrong.
     pub kind: BvhErrorKind,
@@ -100,7 +131,7 @@ impl BvhError {
     }
 
     pub(crate) fn in_joint(mut self, joint: Option<&str>) -> Self {
-        self.joint = joint.map(str::to_owned);
+        self.joint = joint.map(snippet);
         self
     }
 
@@ -111,29 +142,55 @@ impl BvhError {
     }
 }
 
+/// Returns `text` cut to at most 40 characters (with `…` when cut), for storing in an error.
+pub(crate) fn snippet(text: &str) -> String {
+    const MAX: usize = 40;
+    match text.char_indices().nth(MAX) {
+        None => text.to_owned(),
+        Some((cut, _)) => format!("{}…", &text[..cut]),
+    }
+}
+
 impl fmt::Display for BvhErrorKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            BvhErrorKind::MissingHierarchy => write!(f, "not a BVH file: expected HIERARCHY"),
+            BvhErrorKind::Empty => {
+                write!(f, "the file is empty (a BVH file starts with HIERARCHY)")
+            }
+            BvhErrorKind::MissingHierarchy { found } => {
+                write!(f, "not a BVH file: expected HIERARCHY, found '{found}'")
+            }
             BvhErrorKind::Unexpected { expected, found } => {
-                write!(f, "expected {expected}, found {}", shorten(found))
+                write!(f, "expected {expected}, found '{found}'")
+            }
+            BvhErrorKind::LineEnds { expected } => {
+                write!(f, "line ends early: expected {expected}")
             }
             BvhErrorKind::UnexpectedEnd { expected } => {
                 write!(f, "file ends early: expected {expected}")
             }
-            BvhErrorKind::BadNumber { text } => write!(f, "not a number: {}", shorten(text)),
+            BvhErrorKind::UnbalancedBrace => {
+                write!(f, "unbalanced '}}': no joint or End Site block is open")
+            }
+            BvhErrorKind::Unclosed { open, found } => {
+                let blocks = if *open == 1 { "block" } else { "blocks" };
+                write!(
+                    f,
+                    "{found} reached with {open} {blocks} still open (missing '}}')"
+                )
+            }
+            BvhErrorKind::BadNumber { text } => write!(f, "not a number: '{text}'"),
             BvhErrorKind::NonFinite { text } => {
-                write!(f, "value {} is not a finite number", shorten(text))
+                write!(f, "value '{text}' is not a finite number")
             }
             BvhErrorKind::BadChannel { name } => write!(
                 f,
-                "unknown channel {} (expected X/Y/Z position or rotation)",
-                shorten(name)
+                "unknown channel '{name}' (expected Xposition, Yposition, Zposition, Xrotation, \
+                 Yrotation or Zrotation)"
             ),
             BvhErrorKind::ChannelCount { declared, listed } => write!(
                 f,
-                "CHANNELS declares {} but lists {listed} channel names",
-                shorten(declared)
+                "CHANNELS declares {declared} but lists {listed} channel names"
             ),
             BvhErrorKind::MissingName => write!(f, "joint has no name"),
             BvhErrorKind::BadFrameTime { value } => {
@@ -151,23 +208,24 @@ impl fmt::Display for BvhErrorKind {
                 "frame {} has {found} values, expected {expected} (one per channel)",
                 frame + 1
             ),
-            BvhErrorKind::FrameCount { declared, found } => write!(
-                f,
-                "header says Frames: {declared} but the file holds {found} frame rows"
-            ),
+            BvhErrorKind::FrameCount { declared, found } => {
+                let rows = if *found == 1 { "row" } else { "rows" };
+                write!(
+                    f,
+                    "header says Frames: {declared} but the file holds {found} frame {rows}"
+                )
+            }
             BvhErrorKind::NoChannels => write!(f, "the hierarchy declares no channels"),
+            BvhErrorKind::TooLarge {
+                joints,
+                frames,
+                limit,
+            } => write!(
+                f,
+                "{joints} joints × {frames} frames exceeds the limit of {limit} joint positions \
+                 for a file of this size"
+            ),
         }
-    }
-}
-
-/// Keeps hostile input (a 1 GB token) out of error messages.
-fn shorten(text: &str) -> String {
-    const MAX: usize = 40;
-    if text.chars().count() <= MAX {
-        format!("'{text}'")
-    } else {
-        let head: String = text.chars().take(MAX).collect();
-        format!("'{head}…'")
     }
 }
 
@@ -181,7 +239,7 @@ impl fmt::Display for BvhError {
             write!(f, ", column {c}")?;
         }
         if let Some(j) = &self.joint {
-            write!(f, " (joint {})", shorten(j))?;
+            write!(f, " (joint '{j}')")?;
         }
         write!(f, ": {}", self.kind)
     }

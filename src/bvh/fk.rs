@@ -1,4 +1,10 @@
 //! Forward kinematics: channel values to world joint positions.
+//!
+//! World position of joint `j` with parent `p`: `pos[j] = pos[p] + R[p] · t[j]`, world rotation
+//! `R[j] = R[p] · L[j]`, where `t[j]` is the OFFSET with position channels replacing their
+//! components and `L[j]` is the product of the joint's rotation channels in file order
+//! (intrinsic composition). Roots use the identity as parent rotation and the origin as parent
+//! position. Rotation matrices act on column vectors.
 
 use super::Bvh;
 
@@ -15,11 +21,15 @@ pub struct Positions {
 
 impl Positions {
     /// Returns the position of joint `j` in frame `f`.
+    ///
+    /// Panics when `f` or `j` is out of range.
     pub fn at(&self, f: usize, j: usize) -> [f64; 3] {
         self.data[f * self.joints + j]
     }
 
     /// Returns all joint positions of frame `f`.
+    ///
+    /// Panics when `f` is out of range.
     pub fn frame(&self, f: usize) -> &[[f64; 3]] {
         &self.data[f * self.joints..(f + 1) * self.joints]
     }
@@ -30,6 +40,9 @@ pub(crate) type Mat3 = [[f64; 3]; 3];
 
 pub(crate) const IDENTITY: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
+// `mul`, `apply`, `axis_rotation` and `local_transform` are the crate's shared rotation helpers
+// (see API.md); the fast path below does not need all of them.
+#[allow(dead_code)]
 pub(crate) fn mul(a: &Mat3, b: &Mat3) -> Mat3 {
     let mut m = [[0.0; 3]; 3];
     for (r, row) in m.iter_mut().enumerate() {
@@ -49,6 +62,7 @@ pub(crate) fn apply(m: &Mat3, v: [f64; 3]) -> [f64; 3] {
 }
 
 /// Returns the rotation by `degrees` about axis 0 (X), 1 (Y) or 2 (Z).
+#[allow(dead_code)]
 pub(crate) fn axis_rotation(axis: usize, degrees: f64) -> Mat3 {
     let (s, c) = degrees.to_radians().sin_cos();
     match axis {
@@ -58,49 +72,185 @@ pub(crate) fn axis_rotation(axis: usize, degrees: f64) -> Mat3 {
     }
 }
 
+/// Multiplies `m` on the right by the rotation of `degrees` about `axis`, in place.
+///
+/// Equal to `mul(m, &axis_rotation(axis, degrees))`, but only the two affected columns change.
+#[inline]
+fn rotate_right(m: &mut Mat3, axis: usize, degrees: f64) {
+    let (s, c) = degrees.to_radians().sin_cos();
+    // Columns (a, b) become (c·a + s·b, c·b − s·a): X turns (Y, Z), Y turns (Z, X), Z turns (X, Y).
+    let (a, b) = match axis {
+        0 => (1, 2),
+        1 => (2, 0),
+        _ => (0, 1),
+    };
+    for row in m.iter_mut() {
+        let (x, y) = (row[a], row[b]);
+        row[a] = c * x + s * y;
+        row[b] = c * y - s * x;
+    }
+}
+
 /// Returns joint `j`'s local translation and rotation in one frame row.
+///
+/// Channels whose index falls outside `row` are ignored.
+#[allow(dead_code)]
 pub(crate) fn local_transform(bvh: &Bvh, j: usize, row: &[f64]) -> ([f64; 3], Mat3) {
     let joint = &bvh.joints[j];
     let mut t = joint.offset;
     let mut r = IDENTITY;
     for (k, ch) in joint.channels.iter().enumerate() {
-        let v = row[joint.first_channel + k];
+        let Some(&v) = row.get(joint.first_channel + k) else {
+            continue;
+        };
         if ch.is_position() {
             t[ch.axis()] = v;
         } else {
-            r = mul(&r, &axis_rotation(ch.axis(), v));
+            rotate_right(&mut r, ch.axis(), v);
         }
     }
     (t, r)
 }
 
+/// One channel's job in a frame: which axis, and where its value sits in the row.
+#[derive(Clone, Copy)]
+struct Op {
+    axis: usize,
+    index: usize,
+}
+
+/// What forward kinematics needs of one joint, worked out once per file.
+struct JointPlan {
+    /// Parent index, always below this joint's own.
+    parent: Option<usize>,
+    offset: [f64; 3],
+    /// Ranges into the shared position and rotation op lists.
+    positions: std::ops::Range<usize>,
+    rotations: std::ops::Range<usize>,
+    /// Only joints with children need their world rotation.
+    needs_rotation: bool,
+}
+
+/// Precomputed per-joint channel plans for a [`Bvh`].
+struct Plan {
+    joints: Vec<JointPlan>,
+    position_ops: Vec<Op>,
+    rotation_ops: Vec<Op>,
+}
+
+impl Plan {
+    /// Builds the plan. A parent index that does not come before its child is treated as no
+    /// parent, and channels outside the frame row are ignored, so a hand-built inconsistent
+    /// [`Bvh`] cannot make forward kinematics panic (parsed files never have either).
+    fn new(bvh: &Bvh) -> Plan {
+        let n = bvh.joints.len();
+        let mut has_children = vec![false; n];
+        let parents: Vec<Option<usize>> = bvh
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(j, joint)| joint.parent.filter(|&p| p < j))
+            .collect();
+        for p in parents.iter().flatten() {
+            has_children[*p] = true;
+        }
+        let mut plan = Plan {
+            joints: Vec::with_capacity(n),
+            position_ops: Vec::new(),
+            rotation_ops: Vec::new(),
+        };
+        for (j, joint) in bvh.joints.iter().enumerate() {
+            let p0 = plan.position_ops.len();
+            let r0 = plan.rotation_ops.len();
+            for (k, ch) in joint.channels.iter().enumerate() {
+                let index = joint.first_channel.saturating_add(k);
+                if index >= bvh.channel_count {
+                    continue;
+                }
+                let op = Op {
+                    axis: ch.axis(),
+                    index,
+                };
+                if ch.is_position() {
+                    plan.position_ops.push(op);
+                } else if has_children[j] {
+                    plan.rotation_ops.push(op);
+                }
+            }
+            plan.joints.push(JointPlan {
+                parent: parents[j],
+                offset: joint.offset,
+                positions: p0..plan.position_ops.len(),
+                rotations: r0..plan.rotation_ops.len(),
+                needs_rotation: has_children[j],
+            });
+        }
+        plan
+    }
+}
+
 pub(crate) fn world_positions(bvh: &Bvh) -> Positions {
     let n = bvh.joints.len();
     let frames = bvh.frame_count();
-    let mut data = Vec::with_capacity(frames * n);
+    let plan = Plan::new(bvh);
+    let mut data = vec![[0.0; 3]; frames * n];
     let mut rot = vec![IDENTITY; n];
-    let mut pos = vec![[0.0; 3]; n];
-    for f in 0..frames {
-        let row = bvh.frame(f);
-        for j in 0..n {
-            let (t, r) = local_transform(bvh, j, row);
-            match bvh.joints[j].parent {
-                Some(p) => {
-                    let d = apply(&rot[p], t);
-                    pos[j] = [pos[p][0] + d[0], pos[p][1] + d[1], pos[p][2] + d[2]];
-                    rot[j] = mul(&rot[p], &r);
+    if n == 0 || bvh.channel_count == 0 {
+        return Positions {
+            frames,
+            joints: n,
+            data,
+        };
+    }
+    for (row, out) in bvh
+        .motion
+        .chunks_exact(bvh.channel_count)
+        .zip(data.chunks_exact_mut(n))
+    {
+        for (j, jp) in plan.joints.iter().enumerate() {
+            let mut t = jp.offset;
+            for op in &plan.position_ops[jp.positions.clone()] {
+                t[op.axis] = row[op.index];
+            }
+            let (base, mut m) = match jp.parent {
+                Some(p) => (out[p], rot[p]),
+                None => ([0.0; 3], IDENTITY),
+            };
+            let d = apply(&m, t);
+            out[j] = [base[0] + d[0], base[1] + d[1], base[2] + d[2]];
+            if jp.needs_rotation {
+                for op in &plan.rotation_ops[jp.rotations.clone()] {
+                    let v = row[op.index];
+                    if v != 0.0 {
+                        rotate_right(&mut m, op.axis, v);
+                    }
                 }
-                None => {
-                    pos[j] = t;
-                    rot[j] = r;
-                }
+                rot[j] = m;
             }
         }
-        data.extend_from_slice(&pos);
     }
     Positions {
         frames,
         joints: n,
         data,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotate_right_equals_full_product() {
+        let mut m = mul(&axis_rotation(0, 31.0), &axis_rotation(1, -47.0));
+        for axis in 0..3 {
+            let full = mul(&m, &axis_rotation(axis, 23.5));
+            rotate_right(&mut m, axis, 23.5);
+            for r in 0..3 {
+                for c in 0..3 {
+                    assert!((m[r][c] - full[r][c]).abs() < 1e-15, "axis {axis}");
+                }
+            }
+        }
     }
 }

@@ -5,11 +5,14 @@
 //! by a size the file merely claims; every error carries the line (and column where useful) it was
 //! found on.
 //!
-//! Conventions, as three.js's `BVHLoader` and Blender read BVH:
+//! Conventions (Blender's reading of BVH; see the shared data README for why they matter):
 //! - a joint's position channels *replace* the matching components of its OFFSET (the joint's whole
-//!   local translation), and components without a channel keep the OFFSET value;
+//!   local translation), and components without a channel keep the OFFSET value. three.js's
+//!   `BVHLoader` instead adds the channel values to OFFSET, which puts the hips of the Bandai files
+//!   near 186 cm instead of 90 cm;
 //! - rotation channels are in degrees and compose intrinsically in file order: channels
-//!   `Zrotation Xrotation Yrotation` give the local rotation `Rz · Rx · Ry`.
+//!   `Zrotation Xrotation Yrotation` give the local rotation `Rz · Rx · Ry`;
+//! - world positions are in file units and file axes (see [`Positions`]).
 
 mod error;
 mod fk;
@@ -132,6 +135,8 @@ impl Bvh {
     }
 
     /// Returns the channel values of frame `f`.
+    ///
+    /// Panics when `f` is not below [`Bvh::frame_count`].
     pub fn frame(&self, f: usize) -> &[f64] {
         &self.motion[f * self.channel_count..(f + 1) * self.channel_count]
     }

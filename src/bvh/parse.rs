@@ -1,396 +1,430 @@
-//! The BVH reader: a single pass over lines, no recursion, no allocation by claimed sizes.
+//! The BVH reader: one pass over the bytes, no recursion, no allocation by claimed sizes.
+//!
+//! The hierarchy is read token by token with a small byte cursor; the motion section, which is
+//! nearly all of a file, has its own tight loop that parses numbers straight into the motion array
+//! (see [`fast_number`]). Columns are only counted when an error is built.
 
-use super::error::{BvhError, BvhErrorKind};
+use super::error::{snippet, BvhError, BvhErrorKind};
 use super::{Bvh, Channel, Joint};
 
-/// A whitespace-separated token with its 1-based line and column.
+/// Joint positions allowed beyond one per byte of text (see [`parse`]).
+const JOINT_FRAMES_SLACK: usize = 1 << 20;
+
+/// Tells whether an ASCII byte is whitespace that does not end a line.
+#[inline(always)]
+fn is_inline_space(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | 0x0b | 0x0c)
+}
+
+/// A whitespace-separated token: its text, its byte offset, its line and where that line starts.
 #[derive(Clone, Copy)]
 struct Token<'a> {
     text: &'a str,
+    start: usize,
     line: usize,
-    column: usize,
+    line_start: usize,
 }
 
-/// Splits one line into tokens with columns (counted in characters).
-fn tokens_of(line_text: &str, line: usize) -> impl Iterator<Item = Token<'_>> {
-    let mut column = 0usize;
-    let mut start: Option<(usize, usize)> = None;
-    let mut out = Vec::new();
-    for (byte, ch) in line_text.char_indices() {
-        column += 1;
-        if ch.is_whitespace() {
-            if let Some((b, c)) = start.take() {
-                out.push(Token {
-                    text: &line_text[b..byte],
-                    line,
-                    column: c,
-                });
-            }
-        } else if start.is_none() {
-            start = Some((byte, column));
-        }
-    }
-    if let Some((b, c)) = start {
-        out.push(Token {
-            text: &line_text[b..],
-            line,
-            column: c,
-        });
-    }
-    out.into_iter()
+/// A position in the text: byte offset plus the 1-based line it is on.
+///
+/// Lines end at LF, CRLF or a lone CR. Every other Unicode whitespace separates tokens. `pos` is
+/// always on a character boundary: it moves over ASCII bytes one at a time and over other
+/// characters whole.
+struct Cursor<'a> {
+    text: &'a str,
+    bytes: &'a [u8],
+    pos: usize,
+    line: usize,
+    line_start: usize,
+    /// Line of the last token read (where "file ends early" errors point).
+    last_token_line: usize,
 }
 
-/// Hierarchy tokens, each line's tokens kept together so names can take the rest of a line.
-struct Lines<'a> {
-    lines: std::iter::Enumerate<std::str::Lines<'a>>,
-    pending: std::collections::VecDeque<Token<'a>>,
-    last_line: usize,
-}
-
-impl<'a> Lines<'a> {
+impl<'a> Cursor<'a> {
     fn new(text: &'a str) -> Self {
-        Lines {
-            lines: text.lines().enumerate(),
-            pending: Default::default(),
-            last_line: 0,
+        Cursor {
+            text,
+            bytes: text.as_bytes(),
+            pos: 0,
+            line: 1,
+            line_start: 0,
+            last_token_line: 1,
         }
+    }
+
+    /// Returns the byte length of the non-line-ending whitespace character at `at`, or 0.
+    #[inline]
+    fn space_len(&self, at: usize) -> usize {
+        match self.bytes.get(at) {
+            Some(&b) if is_inline_space(b) => 1,
+            Some(&b) if b >= 0x80 => unicode_space_len(self.text, at),
+            _ => 0,
+        }
+    }
+
+    fn skip_space(&mut self) {
+        loop {
+            let n = self.space_len(self.pos);
+            if n == 0 {
+                return;
+            }
+            self.pos += n;
+        }
+    }
+
+    fn at_line_end(&self) -> bool {
+        matches!(self.bytes.get(self.pos), None | Some(b'\n' | b'\r'))
+    }
+
+    /// Consumes one line break; returns false at the end of the text.
+    fn newline(&mut self) -> bool {
+        match self.bytes.get(self.pos) {
+            Some(b'\n') => self.pos += 1,
+            Some(b'\r') => {
+                self.pos += 1;
+                if self.bytes.get(self.pos) == Some(&b'\n') {
+                    self.pos += 1;
+                }
+            }
+            _ => return false,
+        }
+        self.line += 1;
+        self.line_start = self.pos;
+        true
+    }
+
+    fn token_at(&mut self, start: usize, end: usize) -> Token<'a> {
+        self.last_token_line = self.line;
+        Token {
+            text: &self.text[start..end],
+            start,
+            line: self.line,
+            line_start: self.line_start,
+        }
+    }
+
+    /// Returns the next token on the current line, if any.
+    fn token_in_line(&mut self) -> Option<Token<'a>> {
+        self.skip_space();
+        if self.at_line_end() {
+            return None;
+        }
+        let start = self.pos;
+        self.pos = token_end(self.text, start);
+        Some(self.token_at(start, self.pos))
     }
 
     /// Returns the next token, reading further lines as needed.
     fn next_token(&mut self) -> Option<Token<'a>> {
         loop {
-            if let Some(t) = self.pending.pop_front() {
+            if let Some(t) = self.token_in_line() {
                 return Some(t);
             }
-            let (i, line) = self.lines.next()?;
-            self.last_line = i + 1;
-            self.pending.extend(tokens_of(line, i + 1));
+            if !self.newline() {
+                return None;
+            }
         }
     }
 
-    /// Takes the tokens left on the current line.
-    fn rest_of_line(&mut self) -> Vec<Token<'a>> {
-        self.pending.drain(..).collect()
+    /// Returns the rest of the current line without surrounding whitespace (None when blank).
+    fn rest_of_line(&mut self) -> Option<Token<'a>> {
+        self.skip_space();
+        let start = self.pos;
+        while !self.at_line_end() {
+            self.pos += 1;
+        }
+        let text = self.text[start..self.pos].trim_end();
+        (!text.is_empty()).then(|| self.token_at(start, start + text.len()))
     }
 
-    fn end_error(&self, expected: &str) -> BvhError {
-        BvhError::new(
-            self.last_line.max(1),
-            BvhErrorKind::UnexpectedEnd {
+    /// Returns an error located at the last token read.
+    fn end_error(&self, kind: BvhErrorKind) -> BvhError {
+        BvhError::new(self.last_token_line, kind)
+    }
+}
+
+/// Returns the byte length of the whitespace character starting at byte `at`, or 0.
+///
+/// Only called on a non-ASCII byte at a character boundary. Line breaks never reach here.
+#[cold]
+fn unicode_space_len(text: &str, at: usize) -> usize {
+    match text.get(at..).and_then(|s| s.chars().next()) {
+        Some(c) if c.is_whitespace() => c.len_utf8(),
+        _ => 0,
+    }
+}
+
+/// Returns where the token starting at `start` ends (at whitespace, a line break or the end).
+#[inline]
+fn token_end(text: &str, start: usize) -> usize {
+    let bytes = text.as_bytes();
+    let mut i = start;
+    while let Some(&b) = bytes.get(i) {
+        if b < 0x80 {
+            if is_inline_space(b) || b == b'\n' || b == b'\r' {
+                break;
+            }
+            i += 1;
+        } else {
+            if unicode_space_len(text, i) > 0 {
+                break;
+            }
+            // Step over the whole character.
+            i += text
+                .get(i..)
+                .and_then(|s| s.chars().next())
+                .map_or(1, char::len_utf8);
+        }
+    }
+    i
+}
+
+/// Returns the 1-based column (in characters) of byte `at` on the line starting at `line_start`.
+fn column_of(text: &str, line_start: usize, at: usize) -> usize {
+    1 + text
+        .as_bytes()
+        .get(line_start..at)
+        .map_or(0, |s| s.iter().filter(|&&b| b & 0xC0 != 0x80).count())
+}
+
+impl Token<'_> {
+    fn column(&self, text: &str) -> usize {
+        column_of(text, self.line_start, self.start)
+    }
+
+    fn error(&self, text: &str, kind: BvhErrorKind) -> BvhError {
+        BvhError::new(self.line, kind).at_column(self.column(text))
+    }
+
+    fn unexpected(&self, text: &str, expected: &str) -> BvhError {
+        self.error(
+            text,
+            BvhErrorKind::Unexpected {
                 expected: expected.to_owned(),
+                found: snippet(self.text),
             },
         )
     }
 }
 
-fn number(t: Token<'_>) -> Result<f64, BvhError> {
-    let v: f64 = t.text.parse().map_err(|_| {
-        BvhError::new(
-            t.line,
-            BvhErrorKind::BadNumber {
-                text: t.text.to_owned(),
-            },
-        )
-        .at_column(t.column)
-    })?;
-    if !v.is_finite() {
-        return Err(BvhError::new(
-            t.line,
-            BvhErrorKind::NonFinite {
-                text: t.text.to_owned(),
-            },
-        )
-        .at_column(t.column));
+/// Exact powers of ten (every one up to 10^22 is a double).
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Parses a plain decimal number starting at byte `i` (`[+-]digits[.digits][(e|E)[+-]digits]`)
+/// when it can be rounded exactly in one step, returning its value and where it ends.
+///
+/// This is Clinger's fast path: a mantissa of at most 19 digits whose value is ≤ 2^53 is an exact
+/// double, and so is 10^k for k ≤ 22, so one IEEE multiplication or division rounds the exact
+/// decimal correctly. `None` (more digits, larger exponents, anything unusual, or a token that
+/// does not end at whitespace) sends the caller to `str::parse`, which decides and rounds every
+/// other case; the results are bit-identical either way.
+#[inline(always)]
+fn fast_number(b: &[u8], mut i: usize) -> Option<(f64, usize)> {
+    let negative = match b.get(i) {
+        Some(b'-') => {
+            i += 1;
+            true
+        }
+        Some(b'+') => {
+            i += 1;
+            false
+        }
+        _ => false,
+    };
+    let mut mantissa = 0u64;
+    let int_start = i;
+    while let Some(&c) = b.get(i) {
+        let d = c.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+        i += 1;
     }
-    Ok(v)
+    let mut digits = i - int_start;
+    let mut exponent = 0i32;
+    if b.get(i) == Some(&b'.') {
+        i += 1;
+        let frac_start = i;
+        while let Some(&c) = b.get(i) {
+            let d = c.wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+            i += 1;
+        }
+        let frac = i - frac_start;
+        digits += frac;
+        // More than 19 digits may have wrapped the mantissa; the slow path takes those.
+        exponent = -(frac.min(64) as i32);
+    }
+    if digits == 0 || digits > 19 {
+        return None;
+    }
+    if let Some(b'e' | b'E') = b.get(i) {
+        i += 1;
+        let exp_negative = match b.get(i) {
+            Some(b'-') => {
+                i += 1;
+                true
+            }
+            Some(b'+') => {
+                i += 1;
+                false
+            }
+            _ => false,
+        };
+        let exp_start = i;
+        let mut e = 0i32;
+        while let Some(&c) = b.get(i) {
+            let d = c.wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            e = e * 10 + i32::from(d);
+            i += 1;
+            if i - exp_start > 4 {
+                return None;
+            }
+        }
+        if i == exp_start {
+            return None;
+        }
+        exponent += if exp_negative { -e } else { e };
+    }
+    match b.get(i) {
+        None => {}
+        Some(&c) if is_inline_space(c) || c == b'\n' || c == b'\r' => {}
+        Some(_) => return None,
+    }
+    if mantissa > 1 << 53 {
+        return None;
+    }
+    let m = mantissa as f64;
+    let value = match exponent {
+        0..=22 => m * POW10[exponent as usize],
+        -22..=-1 => m / POW10[(-exponent) as usize],
+        _ => return None,
+    };
+    Some((if negative { -value } else { value }, i))
 }
 
-fn unexpected(t: Token<'_>, expected: &str) -> BvhError {
-    BvhError::new(
-        t.line,
-        BvhErrorKind::Unexpected {
-            expected: expected.to_owned(),
-            found: t.text.to_owned(),
-        },
-    )
-    .at_column(t.column)
+/// Parses one number token, rejecting text that is not a number and NaN/infinite values.
+#[cold]
+fn slow_number(text: &str) -> Result<f64, BvhErrorKind> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err(BvhErrorKind::NonFinite {
+            text: snippet(text),
+        }),
+        Err(_) => Err(BvhErrorKind::BadNumber {
+            text: snippet(text),
+        }),
+    }
+}
+
+fn number(t: &Token<'_>, text: &str) -> Result<f64, BvhError> {
+    if let Some((v, end)) = fast_number(t.text.as_bytes(), 0) {
+        if end == t.text.len() {
+            return Ok(v);
+        }
+    }
+    slow_number(t.text).map_err(|kind| t.error(text, kind))
+}
+
+/// An open block of the hierarchy.
+#[derive(Clone, Copy)]
+enum Block {
+    /// A ROOT or JOINT, by index into the joints.
+    Joint(usize),
+    /// An End Site of the joint with this index.
+    EndSite(usize),
+}
+
+impl Block {
+    fn joint(self) -> usize {
+        match self {
+            Block::Joint(j) | Block::EndSite(j) => j,
+        }
+    }
 }
 
 /// Parses BVH text.
 ///
-/// Accepts any whitespace (tabs, CRLF, trailing spaces), keywords in any case, names with spaces or
-/// colons, several ROOTs, any count and order of channels on any joint. `Frames:` must match the
-/// number of frame rows, every row must hold one value per channel, and every value must be finite.
+/// Accepts a byte-order mark, any whitespace (tabs, CRLF, lone CR, trailing spaces), keywords in
+/// any case, names with spaces or colons (the rest of the ROOT/JOINT line), `{` on the line of its
+/// ROOT/JOINT/End Site, several ROOTs, any count and order of channels on any joint, and numbers
+/// as Rust's `f64` parser reads them (`-1.5`, `.5`, `5.`, `1e-3`, `+2E+2`). `Frames` and
+/// `Frame Time` take an optional colon.
+///
+/// Rejects, with the line (and column, joint) where it is found: a missing HIERARCHY, misplaced
+/// or unbalanced braces, unknown channels, CHANNELS counts that disagree with the names, text that
+/// is not a number, NaN and infinite values, `Frame Time` ≤ 0, a `Frames` count other than the
+/// number of frame rows, rows with the wrong number of values, and a hierarchy with no channels.
+///
+/// Memory stays proportional to the text, whatever a header claims: rows are counted as they are
+/// read and the motion array is only reserved up front when the text can hold the claimed rows.
+/// Because forward kinematics produces one position per joint per frame, a file whose joints ×
+/// frames exceeds its byte length plus 2^20 (possible only with many channel-less joints) is
+/// rejected as [`BvhErrorKind::TooLarge`].
 pub fn parse(text: &str) -> Result<Bvh, BvhError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut lines = Lines::new(text);
-    match lines.next_token() {
+    let mut cur = Cursor::new(text);
+    match cur.next_token() {
         Some(t) if t.text.eq_ignore_ascii_case("HIERARCHY") => {}
         Some(t) => {
-            return Err(BvhError::new(t.line, BvhErrorKind::MissingHierarchy).at_column(t.column))
+            return Err(t.error(
+                text,
+                BvhErrorKind::MissingHierarchy {
+                    found: snippet(t.text),
+                },
+            ))
         }
-        None => return Err(BvhError::new(1, BvhErrorKind::MissingHierarchy)),
+        None => return Err(BvhError::new(1, BvhErrorKind::Empty)),
     }
-
-    let mut joints: Vec<Joint> = Vec::new();
-    let mut channel_count = 0usize;
-    // Open blocks: Some(joint index) for a joint, None for an End Site.
-    let mut stack: Vec<Option<usize>> = Vec::new();
-    // A declared joint or End Site waiting for its `{`.
-    let mut awaiting_brace: Option<Option<usize>> = None;
-    let current = |stack: &[Option<usize>], joints: &[Joint]| -> Option<String> {
-        stack
-            .iter()
-            .rev()
-            .find_map(|s| s.map(|j| joints[j].name.clone()))
-    };
-
-    let motion_token = loop {
-        let Some(t) = lines.next_token() else {
-            return Err(lines.end_error(if stack.is_empty() {
-                "ROOT or MOTION"
-            } else {
-                "}"
-            }));
-        };
-        let joint_name = || current(&stack, &joints);
-        if let Some(block) = awaiting_brace.take() {
-            if t.text != "{" {
-                return Err(unexpected(t, "{").in_joint(joint_name().as_deref()));
-            }
-            stack.push(block);
-            continue;
-        }
-        let word = t.text;
-        if word.eq_ignore_ascii_case("ROOT") || word.eq_ignore_ascii_case("JOINT") {
-            let is_root = word.eq_ignore_ascii_case("ROOT");
-            let parent = stack.last().copied();
-            if is_root && !stack.is_empty() {
-                return Err(unexpected(t, "JOINT, End Site, OFFSET, CHANNELS or }")
-                    .in_joint(joint_name().as_deref()));
-            }
-            if !is_root && stack.is_empty() {
-                return Err(unexpected(t, "ROOT"));
-            }
-            if let Some(None) = parent {
-                return Err(
-                    unexpected(t, "OFFSET or } inside End Site").in_joint(joint_name().as_deref())
-                );
-            }
-            let mut rest = lines.rest_of_line();
-            let brace = rest.last().is_some_and(|r| r.text == "{");
-            if brace {
-                rest.pop();
-            }
-            if rest.is_empty() {
-                return Err(BvhError::new(t.line, BvhErrorKind::MissingName).at_column(t.column));
-            }
-            let name = rest.iter().map(|r| r.text).collect::<Vec<_>>().join(" ");
-            joints.push(Joint {
-                name,
-                parent: parent.flatten(),
-                offset: [0.0; 3],
-                channels: Vec::new(),
-                first_channel: channel_count,
-                end_site: None,
-                line: t.line,
-            });
-            let block = Some(joints.len() - 1);
-            if brace {
-                stack.push(block);
-            } else {
-                awaiting_brace = Some(block);
-            }
-        } else if word.eq_ignore_ascii_case("End") {
-            let mut rest = lines.rest_of_line();
-            let brace = rest.last().is_some_and(|r| r.text == "{");
-            if brace {
-                rest.pop();
-            }
-            if rest.len() != 1 || !rest[0].text.eq_ignore_ascii_case("Site") {
-                return Err(unexpected(t, "End Site").in_joint(joint_name().as_deref()));
-            }
-            match stack.last() {
-                Some(Some(_)) => {}
-                _ => return Err(unexpected(t, "JOINT, OFFSET, CHANNELS or }")),
-            }
-            if brace {
-                stack.push(None);
-            } else {
-                awaiting_brace = Some(None);
-            }
-        } else if word.eq_ignore_ascii_case("OFFSET") {
-            let mut v = [0.0; 3];
-            for slot in &mut v {
-                let n = lines
-                    .pending
-                    .pop_front()
-                    .ok_or_else(|| {
-                        BvhError::new(
-                            t.line,
-                            BvhErrorKind::UnexpectedEnd {
-                                expected: "three numbers after OFFSET".into(),
-                            },
-                        )
-                    })
-                    .map_err(|e| e.in_joint(joint_name().as_deref()))?;
-                *slot = number(n).map_err(|e| e.in_joint(joint_name().as_deref()))?;
-            }
-            match stack.last() {
-                Some(Some(j)) => joints[*j].offset = v,
-                Some(None) => {
-                    let owner = stack.iter().rev().find_map(|s| *s);
-                    if let Some(j) = owner {
-                        joints[j].end_site = Some(v);
-                    }
-                }
-                None => return Err(unexpected(t, "ROOT or MOTION")),
-            }
-        } else if word.eq_ignore_ascii_case("CHANNELS") {
-            let Some(Some(j)) = stack.last().copied() else {
-                return Err(unexpected(t, "OFFSET or }").in_joint(joint_name().as_deref()));
-            };
-            let rest = lines.rest_of_line();
-            let Some((count, names)) = rest.split_first() else {
-                return Err(BvhError::new(
-                    t.line,
-                    BvhErrorKind::UnexpectedEnd {
-                        expected: "a channel count after CHANNELS".into(),
-                    },
-                )
-                .in_joint(joint_name().as_deref()));
-            };
-            if count.text.parse::<usize>().ok() != Some(names.len()) {
-                return Err(BvhError::new(
-                    count.line,
-                    BvhErrorKind::ChannelCount {
-                        declared: count.text.to_owned(),
-                        listed: names.len(),
-                    },
-                )
-                .at_column(count.column)
-                .in_joint(joint_name().as_deref()));
-            }
-            let mut channels = Vec::with_capacity(names.len());
-            for n in names {
-                let c = Channel::from_name(n.text).ok_or_else(|| {
-                    BvhError::new(
-                        n.line,
-                        BvhErrorKind::BadChannel {
-                            name: n.text.to_owned(),
-                        },
-                    )
-                    .at_column(n.column)
-                    .in_joint(joint_name().as_deref())
-                })?;
-                channels.push(c);
-            }
-            // A second CHANNELS line on one joint would break the frame-row layout.
-            if !joints[j].channels.is_empty() {
-                return Err(
-                    unexpected(t, "one CHANNELS line per joint").in_joint(joint_name().as_deref())
-                );
-            }
-            let joint = &mut joints[j];
-            joint.first_channel = channel_count;
-            channel_count += channels.len();
-            joint.channels = channels;
-        } else if word == "}" {
-            if stack.pop().is_none() {
-                return Err(unexpected(t, "ROOT or MOTION"));
-            }
-        } else if word.eq_ignore_ascii_case("MOTION") && stack.is_empty() {
-            break t;
-        } else {
-            let expected = if stack.is_empty() {
-                "ROOT or MOTION"
-            } else {
-                "JOINT, End Site, OFFSET, CHANNELS or }"
-            };
-            return Err(unexpected(t, expected).in_joint(joint_name().as_deref()));
-        }
-    };
-    if joints.is_empty() {
-        return Err(unexpected(motion_token, "ROOT"));
-    }
-    // Channels are laid out in joint declaration order, whatever order CHANNELS lines came in.
-    let mut next = 0;
-    for j in &mut joints {
-        j.first_channel = next;
-        next += j.channels.len();
-    }
+    let (joints, motion_token) = hierarchy(&mut cur)?;
+    let channel_count: usize = joints.iter().map(|j| j.channels.len()).sum();
     if channel_count == 0 {
         return Err(BvhError::new(motion_token.line, BvhErrorKind::NoChannels));
     }
 
-    let frames_declared = read_header_value(&mut lines, "Frames")?;
-    let declared = frames_declared.1;
-    let declared_frames = declared.text.parse::<usize>().map_err(|_| {
-        BvhError::new(
-            declared.line,
+    let frames_token = header_value(&mut cur, &["Frames"], "Frames:")?;
+    let declared_frames = frames_token.text.parse::<usize>().map_err(|_| {
+        frames_token.error(
+            text,
             BvhErrorKind::BadNumber {
-                text: declared.text.to_owned(),
+                text: snippet(frames_token.text),
             },
         )
-        .at_column(declared.column)
     })?;
-    let (_, ft) = read_header_value(&mut lines, "Frame Time")?;
-    let frame_time = number(ft)?;
+    let time_token = header_value(&mut cur, &["Frame", "Time"], "Frame Time:")?;
+    let frame_time = number(&time_token, text)?;
     if frame_time <= 0.0 {
-        return Err(
-            BvhError::new(ft.line, BvhErrorKind::BadFrameTime { value: frame_time })
-                .at_column(ft.column),
-        );
-    }
-    if let Some(extra) = lines.pending.pop_front() {
-        return Err(unexpected(extra, "end of line after Frame Time"));
+        return Err(time_token.error(text, BvhErrorKind::BadFrameTime { value: frame_time }));
     }
 
-    // Reserve by what the text can hold, never by the header's claim.
-    // Every value needs at least two bytes (a digit and a separator).
-    let mut motion: Vec<f64> = Vec::with_capacity(
-        declared_frames
-            .saturating_mul(channel_count)
-            .min(text.len() / 2),
-    );
-    let mut rows = 0usize;
-    let mut last_line = ft.line;
-    for (i, line) in lines.lines.by_ref() {
-        last_line = i + 1;
-        let mut count = 0usize;
-        let start = motion.len();
-        for t in tokens_of(line, i + 1) {
-            count += 1;
-            if count <= channel_count {
-                motion.push(number(t)?);
-            }
-        }
-        if count == 0 {
-            continue;
-        }
-        if count != channel_count {
-            motion.truncate(start);
-            return Err(BvhError::new(
-                i + 1,
-                BvhErrorKind::RowLength {
-                    frame: rows,
-                    found: count,
-                    expected: channel_count,
-                },
-            ));
-        }
-        rows += 1;
-    }
+    let (motion, rows) = motion_rows(&mut cur, &joints, channel_count, declared_frames)?;
     if rows != declared_frames {
-        return Err(BvhError::new(
-            if rows < declared_frames {
-                last_line
-            } else {
-                declared.line
-            },
+        return Err(frames_token.error(
+            text,
             BvhErrorKind::FrameCount {
                 declared: declared_frames,
                 found: rows,
+            },
+        ));
+    }
+    let limit = text.len().saturating_add(JOINT_FRAMES_SLACK);
+    if rows.saturating_mul(joints.len()) > limit {
+        return Err(frames_token.error(
+            text,
+            BvhErrorKind::TooLarge {
+                joints: joints.len(),
+                frames: rows,
+                limit,
             },
         ));
     }
@@ -402,47 +436,521 @@ pub fn parse(text: &str) -> Result<Bvh, BvhError> {
     })
 }
 
-/// Reads `Frames: N` or `Frame Time: T` (colon attached or not, any case) and returns the value token.
-fn read_header_value<'a>(
-    lines: &mut Lines<'a>,
-    key: &str,
-) -> Result<(Token<'a>, Token<'a>), BvhError> {
-    let expected = format!("{key}:");
-    let first = lines
-        .next_token()
-        .ok_or_else(|| lines.end_error(&expected))?;
-    let mut words: Vec<Token<'a>> = vec![first];
-    words.extend(lines.rest_of_line());
-    let line_text = words.iter().map(|t| t.text).collect::<Vec<_>>().join(" ");
-    let Some((head, tail)) = line_text.split_once(':') else {
-        return Err(unexpected(first, &expected));
-    };
-    if !head.trim().eq_ignore_ascii_case(key) {
-        return Err(unexpected(first, &expected));
+/// Reads the hierarchy up to and including `MOTION`; returns the joints and the MOTION token.
+fn hierarchy<'a>(cur: &mut Cursor<'a>) -> Result<(Vec<Joint>, Token<'a>), BvhError> {
+    let text = cur.text;
+    let mut joints: Vec<Joint> = Vec::new();
+    let mut has_channels: Vec<bool> = Vec::new();
+    let mut stack: Vec<Block> = Vec::new();
+    // A declared joint or End Site still waiting for its `{`.
+    let mut awaiting_brace: Option<Block> = None;
+    const IN_JOINT: &str = "JOINT, End Site, OFFSET, CHANNELS or '}'";
+
+    loop {
+        let innermost = stack.last().copied();
+        let joint_name = move |joints: &[Joint]| -> Option<String> {
+            awaiting_brace
+                .or(innermost)
+                .and_then(|b| joints.get(b.joint()))
+                .map(|j| j.name.clone())
+        };
+        let Some(t) = cur.next_token() else {
+            let kind = if stack.is_empty() && awaiting_brace.is_none() {
+                BvhErrorKind::UnexpectedEnd {
+                    expected: if joints.is_empty() {
+                        "ROOT".into()
+                    } else {
+                        "MOTION".into()
+                    },
+                }
+            } else {
+                BvhErrorKind::Unclosed {
+                    open: stack.len() + usize::from(awaiting_brace.is_some()),
+                    found: "end of file".into(),
+                }
+            };
+            return Err(cur.end_error(kind).in_joint(joint_name(&joints).as_deref()));
+        };
+        if let Some(block) = awaiting_brace {
+            if t.text != "{" {
+                return Err(t
+                    .unexpected(text, "'{'")
+                    .in_joint(joint_name(&joints).as_deref()));
+            }
+            awaiting_brace = None;
+            stack.push(block);
+            continue;
+        }
+        let word = t.text;
+        if word.eq_ignore_ascii_case("ROOT") || word.eq_ignore_ascii_case("JOINT") {
+            let is_root = word.eq_ignore_ascii_case("ROOT");
+            let parent = match (is_root, innermost) {
+                (true, None) => None,
+                (false, Some(Block::Joint(p))) => Some(p),
+                (true, Some(_)) => {
+                    return Err(t
+                        .unexpected(text, IN_JOINT)
+                        .in_joint(joint_name(&joints).as_deref()))
+                }
+                (false, None) => return Err(t.unexpected(text, "ROOT or MOTION")),
+                (false, Some(Block::EndSite(_))) => {
+                    return Err(t
+                        .unexpected(text, "OFFSET or '}' inside End Site")
+                        .in_joint(joint_name(&joints).as_deref()))
+                }
+            };
+            let (name, brace) = name_and_brace(cur.rest_of_line());
+            if name.is_empty() {
+                return Err(t.error(text, BvhErrorKind::MissingName));
+            }
+            joints.push(Joint {
+                name: name.to_owned(),
+                parent,
+                offset: [0.0; 3],
+                channels: Vec::new(),
+                first_channel: 0,
+                end_site: None,
+                line: t.line,
+            });
+            has_channels.push(false);
+            let block = Block::Joint(joints.len() - 1);
+            if brace {
+                stack.push(block);
+            } else {
+                awaiting_brace = Some(block);
+            }
+        } else if word.eq_ignore_ascii_case("End") {
+            let (site, brace) = name_and_brace(cur.rest_of_line());
+            if !site.eq_ignore_ascii_case("Site") {
+                return Err(t
+                    .unexpected(text, "End Site")
+                    .in_joint(joint_name(&joints).as_deref()));
+            }
+            let block = match innermost {
+                Some(Block::Joint(j)) => Block::EndSite(j),
+                Some(Block::EndSite(_)) => {
+                    return Err(t
+                        .unexpected(text, "OFFSET or '}' inside End Site")
+                        .in_joint(joint_name(&joints).as_deref()))
+                }
+                None => return Err(t.unexpected(text, "ROOT or MOTION")),
+            };
+            if brace {
+                stack.push(block);
+            } else {
+                awaiting_brace = Some(block);
+            }
+        } else if word.eq_ignore_ascii_case("OFFSET") {
+            let Some(block) = innermost else {
+                return Err(t.unexpected(text, "ROOT or MOTION"));
+            };
+            let mut v = [0.0; 3];
+            for slot in &mut v {
+                let Some(n) = cur.token_in_line() else {
+                    return Err(BvhError::new(
+                        t.line,
+                        BvhErrorKind::LineEnds {
+                            expected: "three numbers after OFFSET".into(),
+                        },
+                    )
+                    .at_column(column_of(text, cur.line_start, cur.pos))
+                    .in_joint(joint_name(&joints).as_deref()));
+                };
+                *slot = number(&n, text).map_err(|e| e.in_joint(joint_name(&joints).as_deref()))?;
+            }
+            match block {
+                Block::Joint(j) => joints[j].offset = v,
+                Block::EndSite(j) => joints[j].end_site = Some(v),
+            }
+        } else if word.eq_ignore_ascii_case("CHANNELS") {
+            let Some(Block::Joint(j)) = innermost else {
+                let expected = if innermost.is_some() {
+                    "OFFSET or '}' inside End Site"
+                } else {
+                    "ROOT or MOTION"
+                };
+                return Err(t
+                    .unexpected(text, expected)
+                    .in_joint(joint_name(&joints).as_deref()));
+            };
+            if has_channels[j] {
+                return Err(t
+                    .unexpected(text, "one CHANNELS line per joint")
+                    .in_joint(joint_name(&joints).as_deref()));
+            }
+            let channels =
+                channels(cur, t).map_err(|e| e.in_joint(joint_name(&joints).as_deref()))?;
+            has_channels[j] = true;
+            joints[j].channels = channels;
+        } else if word == "}" {
+            if stack.pop().is_none() {
+                return Err(t.error(text, BvhErrorKind::UnbalancedBrace));
+            }
+        } else if word.eq_ignore_ascii_case("MOTION") {
+            if !stack.is_empty() {
+                return Err(t
+                    .error(
+                        text,
+                        BvhErrorKind::Unclosed {
+                            open: stack.len(),
+                            found: "MOTION".into(),
+                        },
+                    )
+                    .in_joint(joint_name(&joints).as_deref()));
+            }
+            if joints.is_empty() {
+                return Err(t.unexpected(text, "ROOT"));
+            }
+            break Ok((lay_out_channels(joints), t));
+        } else {
+            let expected = if stack.is_empty() {
+                "ROOT or MOTION"
+            } else if let Some(Block::EndSite(_)) = innermost {
+                "OFFSET or '}' inside End Site"
+            } else {
+                IN_JOINT
+            };
+            return Err(t
+                .unexpected(text, expected)
+                .in_joint(joint_name(&joints).as_deref()));
+        }
     }
-    let value_text = tail.trim();
-    if value_text.is_empty() {
+}
+
+/// Lays channels out in joint declaration order (the order of values in a frame row).
+fn lay_out_channels(mut joints: Vec<Joint>) -> Vec<Joint> {
+    let mut next = 0;
+    for j in &mut joints {
+        j.first_channel = next;
+        next += j.channels.len();
+    }
+    joints
+}
+
+/// Splits a ROOT/JOINT/End line's rest into the name and whether it ends with the block's `{`.
+fn name_and_brace(rest: Option<Token<'_>>) -> (&str, bool) {
+    let rest = rest.map_or("", |t| t.text);
+    match rest.strip_suffix('{') {
+        Some(name) => (name.trim_end(), true),
+        None => (rest, false),
+    }
+}
+
+/// Reads `count name...` after CHANNELS. The names must be on the CHANNELS line; what follows
+/// them on that line (e.g. a `}`) is left for the hierarchy reader.
+fn channels(cur: &mut Cursor<'_>, keyword: Token<'_>) -> Result<Vec<Channel>, BvhError> {
+    let text = cur.text;
+    let Some(count_token) = cur.token_in_line() else {
         return Err(BvhError::new(
-            first.line,
-            BvhErrorKind::UnexpectedEnd {
-                expected: format!("a value after {expected}"),
+            keyword.line,
+            BvhErrorKind::LineEnds {
+                expected: "a channel count after CHANNELS".into(),
             },
         ));
-    }
-    // The value is the last token; its column is where it starts on the line.
-    let value = *words.last().unwrap_or(&first);
-    let value = if value.text.contains(':') {
-        let (_, v) = value.text.split_once(':').unwrap_or(("", value.text));
-        Token {
-            text: v,
-            line: value.line,
-            column: value.column + value.text.len() - v.len(),
-        }
-    } else {
-        value
     };
-    if value.text != value_text {
-        return Err(unexpected(value, &format!("one value after {expected}")));
+    let declared: usize = count_token.text.parse().map_err(|_| {
+        count_token.error(
+            text,
+            BvhErrorKind::BadNumber {
+                text: snippet(count_token.text),
+            },
+        )
+    })?;
+    let mut channels = Vec::with_capacity(declared.min(6));
+    let count_error =
+        |listed| count_token.error(text, BvhErrorKind::ChannelCount { declared, listed });
+    while channels.len() < declared {
+        let Some(n) = cur.token_in_line() else {
+            return Err(count_error(channels.len()));
+        };
+        let c = Channel::from_name(n.text).ok_or_else(|| {
+            n.error(
+                text,
+                BvhErrorKind::BadChannel {
+                    name: snippet(n.text),
+                },
+            )
+        })?;
+        channels.push(c);
     }
-    Ok((first, value))
+    // Further channel names on the line mean the count is too small.
+    let after = (cur.pos, cur.line_start, cur.last_token_line);
+    let mut listed = channels.len();
+    while let Some(n) = cur.token_in_line() {
+        if Channel::from_name(n.text).is_none() {
+            break;
+        }
+        listed += 1;
+    }
+    if listed != channels.len() {
+        return Err(count_error(listed));
+    }
+    (cur.pos, cur.line_start, cur.last_token_line) = after;
+    Ok(channels)
+}
+
+/// Reads a header line `Frames: N` / `Frame Time: T` (colon optional, any case, any spacing)
+/// and returns the value token.
+fn header_value<'a>(
+    cur: &mut Cursor<'a>,
+    key: &[&str],
+    label: &str,
+) -> Result<Token<'a>, BvhError> {
+    let text = cur.text;
+    let Some(first) = cur.next_token() else {
+        return Err(cur.end_error(BvhErrorKind::UnexpectedEnd {
+            expected: label.to_owned(),
+        }));
+    };
+    cur.pos = first.start;
+    let line = cur.rest_of_line().unwrap_or(first);
+    let s = line.text;
+    let mismatch = || first.unexpected(text, label);
+    let skip_space = |mut i: usize| {
+        while let Some(c) = s.get(i..).and_then(|r| r.chars().next()) {
+            if !c.is_whitespace() {
+                break;
+            }
+            i += c.len_utf8();
+        }
+        i
+    };
+    let mut i = 0;
+    for (k, word) in key.iter().enumerate() {
+        if k > 0 {
+            let j = skip_space(i);
+            if j == i {
+                return Err(mismatch());
+            }
+            i = j;
+        }
+        match s.as_bytes().get(i..i + word.len()) {
+            Some(w) if w.eq_ignore_ascii_case(word.as_bytes()) => i += word.len(),
+            _ => return Err(mismatch()),
+        }
+    }
+    let j = skip_space(i);
+    let spaced = j > i;
+    i = j;
+    if s.as_bytes().get(i) == Some(&b':') {
+        i = skip_space(i + 1);
+    } else if !spaced && i < s.len() {
+        return Err(mismatch());
+    }
+    let value = &s[i..];
+    let at = line.start + i;
+    if value.is_empty() {
+        return Err(BvhError::new(
+            line.line,
+            BvhErrorKind::LineEnds {
+                expected: format!("a value after {label}"),
+            },
+        )
+        .at_column(column_of(text, line.line_start, at)));
+    }
+    let end = token_end(text, at);
+    let token = Token {
+        text: &text[at..end],
+        start: at,
+        line: line.line,
+        line_start: line.line_start,
+    };
+    if end < line.start + s.len() {
+        let extra_start = line.start + skip_space(end - line.start);
+        let extra = Token {
+            text: &text[extra_start..token_end(text, extra_start)],
+            start: extra_start,
+            ..token
+        };
+        return Err(extra.unexpected(text, &format!("one value after {label}")));
+    }
+    Ok(token)
+}
+
+/// Reads the frame rows after the `Frame Time` line into one frame-major array; returns it and
+/// the number of rows. Blank lines are skipped. Hot loop: no per-row allocation, numbers parsed
+/// in place, columns and joints only worked out for an error.
+fn motion_rows(
+    cur: &mut Cursor<'_>,
+    joints: &[Joint],
+    channel_count: usize,
+    declared_frames: usize,
+) -> Result<(Vec<f64>, usize), BvhError> {
+    let text = cur.text;
+    let bytes = cur.bytes;
+    let mut pos = cur.pos;
+    let mut line = cur.line;
+    // Each value takes at least two bytes (a digit and a separator): trust the header only when
+    // the rest of the text could hold what it claims.
+    let room = (bytes.len() - pos.min(bytes.len())) / 2 + 1;
+    let claimed = declared_frames.saturating_mul(channel_count);
+    let mut motion: Vec<f64> = Vec::with_capacity(if claimed <= room { claimed } else { 0 });
+    let mut rows = 0usize;
+    loop {
+        // `pos` is at the end of the previous line.
+        match bytes.get(pos) {
+            None => break,
+            Some(b'\r') => {
+                pos += 1;
+                if bytes.get(pos) == Some(&b'\n') {
+                    pos += 1;
+                }
+            }
+            Some(_) => pos += 1,
+        }
+        line += 1;
+        let line_start = pos;
+        let mut count = 0usize;
+        loop {
+            while let Some(&b) = bytes.get(pos) {
+                if is_inline_space(b) {
+                    pos += 1;
+                } else if b >= 0x80 {
+                    match unicode_space_len(text, pos) {
+                        0 => break,
+                        n => pos += n,
+                    }
+                } else {
+                    break;
+                }
+            }
+            match bytes.get(pos) {
+                None | Some(b'\n' | b'\r') => break,
+                _ => {}
+            }
+            if count < channel_count {
+                if let Some((v, end)) = fast_number(bytes, pos) {
+                    motion.push(v);
+                    pos = end;
+                } else {
+                    let end = token_end(text, pos);
+                    let v = slow_number(&text[pos..end]).map_err(|kind| {
+                        BvhError::new(line, kind)
+                            .at_column(column_of(text, line_start, pos))
+                            .in_joint(channel_owner(joints, count))
+                    })?;
+                    motion.push(v);
+                    pos = end;
+                }
+            } else {
+                pos = token_end(text, pos);
+            }
+            count += 1;
+        }
+        if count == 0 {
+            continue;
+        }
+        if count != channel_count {
+            return Err(BvhError::new(
+                line,
+                BvhErrorKind::RowLength {
+                    frame: rows,
+                    found: count,
+                    expected: channel_count,
+                },
+            ));
+        }
+        rows += 1;
+    }
+    cur.pos = pos;
+    Ok((motion, rows))
+}
+
+/// Returns the name of the joint whose channels hold value `c` of a frame row.
+fn channel_owner(joints: &[Joint], c: usize) -> Option<&str> {
+    joints
+        .iter()
+        .find(|j| c >= j.first_channel && c < j.first_channel + j.channels.len())
+        .map(|j| j.name.as_str())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fast_number;
+
+    /// A tiny deterministic generator (SplitMix64).
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        }
+        fn below(&mut self, n: usize) -> usize {
+            (self.next() % n as u64) as usize
+        }
+    }
+
+    /// Checks the fast path against `str::parse` on random number-like strings: whenever the
+    /// fast path answers, std must accept the same text and give the very same bits.
+    #[test]
+    fn fast_path_agrees_bitwise_with_std() {
+        let mut rng = Rng(7);
+        let alphabet = b"0123456789012345678901234567890123456789.eE+-";
+        let mut answered = 0;
+        for _ in 0..200_000 {
+            let len = 1 + rng.below(24);
+            let s: String = (0..len)
+                .map(|_| alphabet[rng.below(alphabet.len())] as char)
+                .collect();
+            if let Some((v, end)) = fast_number(s.as_bytes(), 0) {
+                assert_eq!(end, s.len(), "{s}");
+                let std: f64 = s.parse().unwrap_or_else(|_| panic!("std rejects {s}"));
+                assert_eq!(v.to_bits(), std.to_bits(), "{s}");
+                answered += 1;
+            }
+        }
+        assert!(
+            answered > 10_000,
+            "fast path answered only {answered} times"
+        );
+    }
+
+    /// Checks that typical motion values (up to 15 digits, plain or with an exponent) all take
+    /// the fast path, with std's bits.
+    #[test]
+    fn fast_path_takes_typical_values() {
+        let mut rng = Rng(11);
+        for _ in 0..100_000 {
+            let int = rng.next() % 100_000;
+            let frac_digits = rng.below(10);
+            let frac = rng.next() % 10u64.pow(frac_digits as u32);
+            let sign = ["", "-", "+"][rng.below(3)];
+            let exp = ["", "e-06", "E+2", "e7", "e-12"][rng.below(5)];
+            let s = if frac_digits == 0 {
+                format!("{sign}{int}{exp}")
+            } else {
+                format!("{sign}{int}.{frac:0w$}{exp}", w = frac_digits)
+            };
+            let (v, end) = fast_number(s.as_bytes(), 0).unwrap_or_else(|| panic!("slow: {s}"));
+            assert_eq!(end, s.len());
+            assert_eq!(
+                v.to_bits(),
+                s.parse::<f64>().map(f64::to_bits).unwrap_or(0),
+                "{s}"
+            );
+        }
+    }
+
+    #[test]
+    fn fast_path_declines_what_it_cannot_round_in_one_step() {
+        for s in [
+            "12345678901234567890",
+            "9007199254740993",
+            "1e23",
+            "1e-23",
+            "inf",
+            "nan",
+            ".",
+            "-",
+            "1e",
+            "1e+",
+            "1.5x",
+            "0x10",
+        ] {
+            assert!(fast_number(s.as_bytes(), 0).is_none(), "{s}");
+        }
+    }
 }
