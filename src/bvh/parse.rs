@@ -356,7 +356,8 @@ impl Block {
 /// Parses BVH text.
 ///
 /// Accepts a byte-order mark, any whitespace (tabs, CRLF, lone CR, trailing spaces), keywords in
-/// any case, names with spaces or colons (the rest of the ROOT/JOINT line), `{` on the line of its
+/// any case, names with spaces or colons (the rest of the ROOT/JOINT line, each run of whitespace
+/// inside it read as one space), `{` on the line of its
 /// ROOT/JOINT/End Site, several ROOTs, any count and order of channels on any joint, and numbers
 /// as Rust's `f64` parser reads them (`-1.5`, `.5`, `5.`, `1e-3`, `+2E+2`). `Frames` and
 /// `Frame Time` take an optional colon.
@@ -455,18 +456,22 @@ fn hierarchy<'a>(cur: &mut Cursor<'a>) -> Result<(Vec<Joint>, Token<'a>), BvhErr
                 .map(|j| j.name.clone())
         };
         let Some(t) = cur.next_token() else {
-            let kind = if stack.is_empty() && awaiting_brace.is_none() {
+            let kind = if awaiting_brace.is_some() {
+                BvhErrorKind::UnexpectedEnd {
+                    expected: "'{'".into(),
+                }
+            } else if !stack.is_empty() {
+                BvhErrorKind::Unclosed {
+                    open: stack.len(),
+                    found: "end of file".into(),
+                }
+            } else {
                 BvhErrorKind::UnexpectedEnd {
                     expected: if joints.is_empty() {
                         "ROOT".into()
                     } else {
                         "MOTION".into()
                     },
-                }
-            } else {
-                BvhErrorKind::Unclosed {
-                    open: stack.len() + usize::from(awaiting_brace.is_some()),
-                    found: "end of file".into(),
                 }
             };
             return Err(cur.end_error(kind).in_joint(joint_name(&joints).as_deref()));
@@ -504,7 +509,7 @@ fn hierarchy<'a>(cur: &mut Cursor<'a>) -> Result<(Vec<Joint>, Token<'a>), BvhErr
                 return Err(t.error(text, BvhErrorKind::MissingName));
             }
             joints.push(Joint {
-                name: name.to_owned(),
+                name: normalize_name(name),
                 parent,
                 offset: [0.0; 3],
                 channels: Vec::new(),
@@ -633,6 +638,15 @@ fn name_and_brace(rest: Option<Token<'_>>) -> (&str, bool) {
     match rest.strip_suffix('{') {
         Some(name) => (name.trim_end(), true),
         None => (rest, false),
+    }
+}
+
+/// Returns a joint name with each run of whitespace inside it made one space.
+fn normalize_name(name: &str) -> String {
+    if name.contains(|c: char| c.is_whitespace() && c != ' ') || name.contains("  ") {
+        name.split_whitespace().collect::<Vec<_>>().join(" ")
+    } else {
+        name.to_owned()
     }
 }
 
