@@ -104,3 +104,26 @@ pub(crate) fn world_positions(bvh: &Bvh) -> Positions {
         data,
     }
 }
+
+/// Returns the world position of joint `j`'s End Site in one frame row (`None` without an End Site).
+///
+/// Composes the transforms of `j`'s ancestors only, so it costs the joint's depth, not the rig size.
+pub(crate) fn end_site_world(bvh: &Bvh, j: usize, row: &[f64]) -> Option<[f64; 3]> {
+    let tip = bvh.joints.get(j)?.end_site?;
+    let mut chain = vec![j];
+    let mut at = j;
+    while let Some(p) = bvh.joints[at].parent {
+        chain.push(p);
+        at = p;
+    }
+    let mut pos = [0.0; 3];
+    let mut rot = IDENTITY;
+    for &k in chain.iter().rev() {
+        let (t, r) = local_transform(bvh, k, row);
+        let d = apply(&rot, t);
+        pos = [pos[0] + d[0], pos[1] + d[1], pos[2] + d[2]];
+        rot = mul(&rot, &r);
+    }
+    let d = apply(&rot, tip);
+    Some([pos[0] + d[0], pos[1] + d[1], pos[2] + d[2]])
+}

@@ -17,6 +17,7 @@ mod parse;
 mod write;
 
 pub use error::{BvhError, BvhErrorKind};
+pub(crate) use fk::end_site_world;
 pub use fk::Positions;
 pub use parse::parse;
 pub use write::write;

@@ -1,5 +1,30 @@
 //! The canonical skeleton: a fixed set of joints every rig is mapped onto, in centimetres, Y up.
+//!
+//! [`map`] finds, in any BVH rig, which joints play the canonical roles (by names where they are
+//! telling, by topology and proportions where not), the file's length unit and up axis, and the
+//! body's left and right (see [`detect`] for the method). [`Motion::from_bvh`] then gives the
+//! canonical world positions per frame.
+//!
+//! Canonical coordinates: centimetres, Y up, right-handed, the floor at y = 0 (where the lowest
+//! foot joint rests), the file's horizontal origin kept. The pelvis is the joint where the legs and
+//! the spine branch (the hips joint, not a dummy root above it); hips are the thigh roots, knees,
+//! ankles, shoulders (upper-arm roots), elbows and wrists their joints; the toe is the toe-base /
+//! ball joint; the head is the head joint (skull base), not the head top.
 
+mod chain;
+pub mod detect;
+mod error;
+mod mapping;
+mod names;
+
+pub use error::SkeletonError;
+pub use mapping::{
+    Derivation, JointSource, Mapping, SideBasis, Sides, Source, UnitKind, Units, UpAxis,
+    TOE_FRACTION,
+};
+pub use names::Side;
+
+use crate::bvh::Bvh;
 use serde::Serialize;
 
 /// The canonical joints, in this order everywhere (feature layouts, exports, the page).
@@ -184,5 +209,57 @@ impl Motion {
     /// Returns the canonical joint positions of frame `f`.
     pub fn frame(&self, f: usize) -> &[[f64; 3]] {
         &self.positions[f * JOINT_COUNT..(f + 1) * JOINT_COUNT]
+    }
+}
+
+/// Returns `bvh` itself, or a one-frame copy in its rest pose (OFFSETs, no rotation) when it has
+/// no frames, so that geometry is always available.
+fn with_frames(bvh: &Bvh) -> std::borrow::Cow<'_, Bvh> {
+    if bvh.frame_count() > 0 {
+        return std::borrow::Cow::Borrowed(bvh);
+    }
+    let mut row = vec![0.0; bvh.channel_count];
+    for joint in &bvh.joints {
+        for (k, ch) in joint.channels.iter().enumerate() {
+            if ch.is_position() {
+                if let Some(v) = row.get_mut(joint.first_channel + k) {
+                    *v = joint.offset[ch.axis()];
+                }
+            }
+        }
+    }
+    let mut rest = bvh.clone();
+    rest.motion = row;
+    std::borrow::Cow::Owned(rest)
+}
+
+/// Maps a rig onto the canonical skeleton: which joint plays each canonical role, units, up axis,
+/// sides (see [`detect`]).
+pub fn map(bvh: &Bvh) -> Result<Mapping, SkeletonError> {
+    let geo = with_frames(bvh);
+    let positions = geo.world_positions();
+    detect::map_positions(&geo, &positions)
+}
+
+impl Motion {
+    /// Maps `bvh` (see [`map`]) and returns its canonical world positions for every frame, with
+    /// the mapping used.
+    pub fn from_bvh(bvh: &Bvh) -> Result<(Motion, Mapping), SkeletonError> {
+        let geo = with_frames(bvh);
+        let positions = geo.world_positions();
+        let mapping = detect::map_positions(&geo, &positions)?;
+        let frames = bvh.frame_count();
+        let mut out = Vec::with_capacity(frames * JOINT_COUNT);
+        for f in 0..frames {
+            out.extend_from_slice(&detect::canonical_frame(&mapping, bvh, &positions, f));
+        }
+        Ok((
+            Motion {
+                frame_time: bvh.frame_time,
+                frames,
+                positions: out,
+            },
+            mapping,
+        ))
     }
 }
