@@ -213,3 +213,355 @@ fn bandai_maps_by_name() {
         assert_eq!(m.unused, vec!["joint_Root".to_owned()]);
     }
 }
+
+fn skeleton_file(name: &str) -> bvh::Bvh {
+    load(&common::data_root().join("skeletons").join(name))
+}
+
+/// Asserts that each canonical joint comes from the named source joint.
+fn assert_sources(m: &Mapping, file: &str, expect: &[(Canonical, &str)]) {
+    for &(c, n) in expect {
+        assert_eq!(source_name(m, c), n, "{file}: {}", c.name());
+    }
+}
+
+#[test]
+fn cmu_3dsmax_names_map_and_units_are_cmu() {
+    use Canonical::*;
+    let m = skeleton::map(&skeleton_file("cmu3dsmax_131_01_mj_start_walk_stop.bvh")).unwrap();
+    assert_sources(
+        &m,
+        "cmu3dsmax",
+        &[
+            (Pelvis, "Hips"),
+            (Spine, "Chest"),
+            (Chest, "Chest2"),
+            (Neck, "Neck"),
+            (Head, "Head"),
+            (LeftShoulder, "LeftShoulder"),
+            (LeftElbow, "LeftElbow"),
+            (LeftWrist, "LeftWrist"),
+            (RightWrist, "RightWrist"),
+            (LeftHip, "LeftHip"),
+            (LeftKnee, "LeftKnee"),
+            (LeftAnkle, "LeftAnkle"),
+            (LeftToe, "LeftToe"),
+            (RightHip, "RightHip"),
+            (RightToe, "RightToe"),
+        ],
+    );
+    // LeftCollar sits on Chest2 (zero offset): it carries no position, the collar is derived.
+    assert!(matches!(m.source(LeftCollar), Source::Derived(_)));
+    assert!(m.unused.contains(&"LHipJoint".to_owned()));
+    assert!(m.unused.contains(&"LFingers".to_owned()));
+    assert_eq!(m.units.kind, skeleton::UnitKind::CmuUnit);
+    assert!((m.units.scale_to_cm - 2.54 / 0.45).abs() < 1e-12);
+}
+
+#[test]
+fn cmu_m21_names_map() {
+    use Canonical::*;
+    let m = skeleton::map(&skeleton_file("m21_walk.bvh")).unwrap();
+    assert_sources(
+        &m,
+        "m21",
+        &[
+            (Pelvis, "Hips"),
+            (Spine, "Spine"),
+            (Chest, "Spine1"),
+            (Neck, "Neck1"),
+            (Head, "Head"),
+            (LeftShoulder, "LeftArm"),
+            (LeftElbow, "LeftForeArm"),
+            (LeftWrist, "LeftHand"),
+            (RightShoulder, "RightArm"),
+            (LeftHip, "LeftUpLeg"),
+            (LeftKnee, "LeftLeg"),
+            (LeftAnkle, "LeftFoot"),
+            (LeftToe, "LeftToeBase"),
+            (RightKnee, "RightLeg"),
+        ],
+    );
+    assert_eq!(m.units.kind, skeleton::UnitKind::Centimetre);
+}
+
+#[test]
+fn mixamo_names_map_and_fingers_are_unused() {
+    use Canonical::*;
+    let m = skeleton::map(&skeleton_file("mixamo_freebvh_test.bvh")).unwrap();
+    assert_sources(
+        &m,
+        "mixamo",
+        &[
+            (Pelvis, "mixamorig:Hips"),
+            (Spine, "mixamorig:Spine"),
+            (Chest, "mixamorig:Spine2"),
+            (Neck, "mixamorig:Neck"),
+            (Head, "mixamorig:Head"),
+            (LeftCollar, "mixamorig:LeftShoulder"),
+            (LeftShoulder, "mixamorig:LeftArm"),
+            (LeftElbow, "mixamorig:LeftForeArm"),
+            (LeftWrist, "mixamorig:LeftHand"),
+            (RightWrist, "mixamorig:RightHand"),
+            (LeftHip, "mixamorig:LeftUpLeg"),
+            (LeftKnee, "mixamorig:LeftLeg"),
+            (LeftAnkle, "mixamorig:LeftFoot"),
+            (LeftToe, "mixamorig:LeftToeBase"),
+            (RightToe, "mixamorig:RightToeBase"),
+        ],
+    );
+    for unused in [
+        "mixamorig:HeadTop_End",
+        "mixamorig:LeftHandIndex1",
+        "mixamorig:LeftEye",
+    ] {
+        assert!(m.unused.contains(&unused.to_owned()), "{unused} used");
+    }
+}
+
+#[test]
+fn mocapbank_toe_comes_from_the_ankle_end_site() {
+    use Canonical::*;
+    let bvh = skeleton_file("mocapbank_test.bvh");
+    let (motion, m) = Motion::from_bvh(&bvh).unwrap();
+    assert_sources(
+        &m,
+        "mocapbank",
+        &[
+            (Pelvis, "Hips"),
+            (Spine, "Chest"),
+            (Chest, "Chest2"),
+            (Neck, "Neck"),
+            (Head, "Head"),
+            (LeftCollar, "LeftCollar"),
+            (LeftShoulder, "LeftShoulder"),
+            (LeftElbow, "LeftElbow"),
+            (LeftWrist, "LeftWrist"),
+            (LeftHip, "LeftHip"),
+            (LeftKnee, "LeftKnee"),
+            (LeftAnkle, "LeftAnkle"),
+            (LeftToe, "LeftAnkle"),
+            (RightToe, "RightAnkle"),
+        ],
+    );
+    assert!(matches!(m.source(LeftToe), Source::EndSite { .. }));
+    // The End Site is 19.3 cm from the ankle; the toe point sits at 70 % of it, rigidly.
+    let tip = (1.1879f64.powi(2) + 7.4484f64.powi(2) + 17.8063f64.powi(2)).sqrt();
+    for f in [0, motion.frames / 2, motion.frames - 1] {
+        let d = norm(sub(motion.at(f, LeftToe), motion.at(f, LeftAnkle)));
+        assert!(
+            (d - skeleton::TOE_FRACTION * tip).abs() < 1e-6,
+            "frame {f}: {d}"
+        );
+    }
+}
+
+/// Canonical positions relative to the pelvis, frame by frame.
+fn relative(m: &Motion) -> Vec<[f64; 3]> {
+    (0..m.frames)
+        .flat_map(|f| {
+            let p = m.at(f, Canonical::Pelvis);
+            m.frame(f)
+                .iter()
+                .map(move |q| sub(*q, p))
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// Largest distance between two relative motions over the given joints.
+fn max_gap(a: &[[f64; 3]], b: &[[f64; 3]], joints: &[Canonical]) -> f64 {
+    let n = skeleton::JOINT_COUNT;
+    let frames = a.len() / n;
+    assert_eq!(a.len(), b.len());
+    let mut worst = 0.0f64;
+    for f in 0..frames {
+        for c in joints {
+            worst = worst.max(norm(sub(a[f * n + c.index()], b[f * n + c.index()])));
+        }
+    }
+    worst
+}
+
+/// The fixtures are one body (legs 41 + 40 cm, T-pose, walking 8 frames) written in different
+/// conventions: their canonical poses must agree whatever the names, units, up axis or handedness.
+#[test]
+fn fixture_conventions_give_the_same_canonical_body() {
+    use Canonical::*;
+    let reference = Motion::from_bvh(&fixture("skel_metre.bvh")).unwrap();
+    let reference_rel = relative(&reference.0);
+    let no_toes: Vec<Canonical> = Canonical::ALL
+        .into_iter()
+        .filter(|c| !matches!(c, LeftToe | RightToe))
+        .collect();
+    for (file, toes) in [
+        ("skel_renamed.bvh", true),
+        ("skel_zup_inch.bvh", true),
+        ("skel_mirrored.bvh", true),
+        ("skel_fingers_twist.bvh", false),
+    ] {
+        let (motion, mapping) = Motion::from_bvh(&fixture(file)).unwrap();
+        let joints = if toes {
+            &Canonical::ALL[..]
+        } else {
+            &no_toes[..]
+        };
+        let gap = max_gap(&reference_rel, &relative(&motion), joints);
+        assert!(gap < 0.05, "{file}: {gap:.4} cm from the metre version");
+        assert!((mapping.stature_cm - 81.0 / 0.491).abs() < 0.1, "{file}");
+        let m = measures(&motion);
+        assert!(m.foot_floor.abs() < 6.0, "{file}: feet at {}", m.foot_floor);
+        assert_eq!(m.left_hip_left, 1.0, "{file}");
+    }
+    assert_eq!(reference.1.units.kind, skeleton::UnitKind::Metre);
+    // Forward travel of the root is 9 cm per frame along the body's facing (+Z).
+    let step = sub(reference.0.at(1, Pelvis), reference.0.at(0, Pelvis));
+    assert!(
+        (step[2] - 9.0).abs() < 1e-6 && step[0].abs() < 1e-6,
+        "{step:?}"
+    );
+}
+
+#[test]
+fn renamed_rig_maps_by_topology_and_geometry() {
+    use Canonical::*;
+    let (motion, m) = Motion::from_bvh(&fixture("skel_renamed.bvh")).unwrap();
+    assert_sources(
+        &m,
+        "renamed",
+        &[
+            (Pelvis, "qa"),
+            (Spine, "zorb"),
+            (Chest, "x17"),
+            (Neck, "kel"),
+            (Head, "mup"),
+            (LeftCollar, "vwi"),
+            (LeftShoulder, "ddo"),
+            (LeftElbow, "yab"),
+            (LeftWrist, "fen"),
+            (RightCollar, "gro"),
+            (RightShoulder, "hik"),
+            (RightElbow, "jul"),
+            (RightWrist, "pna"),
+            (LeftHip, "sto"),
+            (LeftKnee, "tiv"),
+            (LeftAnkle, "wex"),
+            (LeftToe, "bry"),
+            (RightHip, "cqu"),
+            (RightKnee, "nox"),
+            (RightAnkle, "gop"),
+            (RightToe, "irk"),
+        ],
+    );
+    assert_eq!(m.sides.legs, SideBasis::Geometry);
+    assert_eq!(m.sides.arms, SideBasis::Geometry);
+    assert_eq!(m.unused, vec!["n0".to_owned()]);
+    // The body stands 94 cm below the file's origin: the floor is moved to y = 0.
+    assert!((m.floor_cm + 94.4).abs() < 0.5, "floor {}", m.floor_cm);
+    assert!(measures(&motion).foot_floor.abs() < 1e-6);
+}
+
+#[test]
+fn z_up_inch_biped_rig_is_detected() {
+    use Canonical::*;
+    let m = skeleton::map(&fixture("skel_zup_inch.bvh")).unwrap();
+    assert_eq!(m.up, skeleton::UpAxis::Z);
+    assert_eq!(m.units.kind, skeleton::UnitKind::Inch);
+    assert_sources(
+        &m,
+        "biped",
+        &[
+            // The thighs hang from "Bip01 Spine"; the pelvis is the pelvis-named joint above.
+            (Pelvis, "Bip01 Pelvis"),
+            (Spine, "Bip01 Spine"),
+            (Chest, "Bip01 Spine1"),
+            (LeftCollar, "Bip01 L Clavicle"),
+            (LeftShoulder, "Bip01 L UpperArm"),
+            (RightElbow, "Bip01 R Forearm"),
+            (LeftHip, "Bip01 L Thigh"),
+            (LeftKnee, "Bip01 L Calf"),
+            (LeftToe, "Bip01 L Toe0"),
+        ],
+    );
+    assert_eq!(m.unused, vec!["Bip01".to_owned()]);
+}
+
+#[test]
+fn left_handed_file_is_mirrored_back() {
+    let m = skeleton::map(&fixture("skel_mirrored.bvh")).unwrap();
+    assert!(m.mirrored);
+    assert_eq!(m.sides.legs, SideBasis::Names);
+    assert_eq!(m.source_name(Canonical::LeftHip), Some("LeftHip"));
+}
+
+#[test]
+fn fingers_and_twist_bones_are_skipped() {
+    use Canonical::*;
+    let m = skeleton::map(&fixture("skel_fingers_twist.bvh")).unwrap();
+    assert_sources(
+        &m,
+        "motionbuilder",
+        &[
+            (Spine, "Ab"),
+            (Chest, "Chest"),
+            (LeftCollar, "LeftCollar"),
+            (LeftShoulder, "LeftShoulder"),
+            (LeftElbow, "LeftElbow"),
+            (LeftWrist, "LeftWrist"),
+            (RightWrist, "RightWrist"),
+            (LeftHip, "LeftHip"),
+            (LeftKnee, "LeftKnee"),
+            (LeftAnkle, "LeftAnkle"),
+            (RightKnee, "RightKnee"),
+        ],
+    );
+    assert!(matches!(m.source(LeftToe), Source::EndSite { .. }));
+    for unused in [
+        "LeftUpLegRoll",
+        "LeftArmTwist",
+        "LeftHandIndex1",
+        "RightHandThumb2",
+    ] {
+        assert!(m.unused.contains(&unused.to_owned()), "{unused} used");
+    }
+}
+
+#[test]
+fn rig_without_legs_is_a_clear_error() {
+    let err = skeleton::map(&fixture("skel_nolegs.bvh")).unwrap_err();
+    assert!(
+        matches!(err, skeleton::SkeletonError::NoLegs { .. }),
+        "{err:?}"
+    );
+    let msg = err.to_string();
+    assert!(msg.contains("leg") && msg.contains("'Hips'"), "{msg}");
+    // Without fingers only three limb ends remain.
+    let tiny = "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n \
+        JOINT Head\n {\n  OFFSET 0 50 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n  End Site\n  {\n   OFFSET 0 10 0\n  }\n }\n \
+        JOINT LeftArm\n {\n  OFFSET 20 40 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n  End Site\n  {\n   OFFSET 30 0 0\n  }\n }\n \
+        JOINT RightArm\n {\n  OFFSET -20 40 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n  End Site\n  {\n   OFFSET -30 0 0\n  }\n }\n}\n\
+        MOTION\nFrames: 1\nFrame Time: 0.04\n0 90 0 0 0 0 0 0 0 0 0 0 0 0 0\n";
+    let err = skeleton::map(&bvh::parse(tiny).unwrap()).unwrap_err();
+    assert!(
+        matches!(err, skeleton::SkeletonError::TooFewLimbEnds { ref found, .. } if found.len() == 3),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("two legs"), "{err}");
+}
+
+#[test]
+fn rest_pose_is_used_without_frames() {
+    let text = common::read(
+        &PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures"))
+            .join("skel_metre.bvh"),
+    );
+    let header = &text[..text.find("Frames:").unwrap()];
+    let bvh = bvh::parse(&format!("{header}Frames: 0\nFrame Time: 0.0333333\n")).unwrap();
+    let (motion, m) = Motion::from_bvh(&bvh).unwrap();
+    assert_eq!(motion.frames, 0);
+    assert_eq!(m.units.kind, skeleton::UnitKind::Metre);
+    assert_eq!(
+        m.source_name(Canonical::LeftKnee),
+        Some("Character1_LeftLeg")
+    );
+}

@@ -256,6 +256,10 @@ struct Ends {
     feet: [usize; 2],
     hands: [usize; 2],
     head: usize,
+    /// Where the two legs meet (the legs' base).
+    legs_base: usize,
+    /// The canonical pelvis: `legs_base`, or a pelvis-named ancestor close above it (3ds Max
+    /// Biped hangs the thighs from the first spine joint).
     pelvis: usize,
 }
 
@@ -352,6 +356,7 @@ fn label_ends(rig: &Rig<'_>, ends: &[usize]) -> Result<Ends, SkeletonError> {
                             feet: [fa, fb],
                             hands: [ha, hb],
                             head,
+                            legs_base: pelvis,
                             pelvis,
                         },
                     ));
@@ -363,6 +368,24 @@ fn label_ends(rig: &Rig<'_>, ends: &[usize]) -> Result<Ends, SkeletonError> {
         root: rig.name(rig.root).to_owned(),
         ends: ends.iter().map(|&j| rig.name(j).to_owned()).collect(),
     })
+}
+
+/// Returns a pelvis-named ancestor of `legs_base` within 0.1 of body height, else `legs_base`.
+fn pelvis_above(rig: &Rig<'_>, legs_base: usize, height: f64) -> usize {
+    if rig.names[legs_base].score(Part::Pelvis) > 0.0 {
+        return legs_base;
+    }
+    let mut at = legs_base;
+    while let Some(p) = rig.bvh.joints[at].parent {
+        if rig.depth[legs_base] - rig.depth[p] > 0.1 * height {
+            break;
+        }
+        if rig.names[p].score(Part::Pelvis) >= super::names::STRONG {
+            return p;
+        }
+        at = p;
+    }
+    legs_base
 }
 
 /// Chain points for `joints`, plus the toe point of the last joint's End Site when `end_site`.
@@ -621,17 +644,18 @@ pub(crate) fn map_positions(bvh: &Bvh, positions: &Positions) -> Result<Mapping,
     use Canonical::*;
     let rig = Rig::new(bvh, positions)?;
     let picked = pick_ends(&rig)?;
-    let ends = label_ends(&rig, &picked)?;
-    let leg_path = |f: usize| rig.reach(f) - rig.depth[ends.pelvis];
+    let mut ends = label_ends(&rig, &picked)?;
+    let leg_path = |f: usize| rig.reach(f) - rig.depth[ends.legs_base];
     let height0 = 0.5 * (leg_path(ends.feet[0]) + leg_path(ends.feet[1])) / LEG_PATH_SHARE;
     if height0 <= 0.0 {
         return Err(SkeletonError::Degenerate {
             root: rig.name(rig.root).to_owned(),
         });
     }
+    ends.pelvis = pelvis_above(&rig, ends.legs_base, height0);
     let legs = [
-        solve_leg(&rig, ends.pelvis, ends.feet[0], height0, "first leg")?,
-        solve_leg(&rig, ends.pelvis, ends.feet[1], height0, "second leg")?,
+        solve_leg(&rig, ends.legs_base, ends.feet[0], height0, "first leg")?,
+        solve_leg(&rig, ends.legs_base, ends.feet[1], height0, "second leg")?,
     ];
     let arm_base = |h: usize| rig.lca(h, ends.head);
     let arms = [
