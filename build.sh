@@ -37,22 +37,32 @@ setup() {
   fi
 }
 
-# Prints the directory holding the motion data, downloading it when nothing local exists.
+# Prints the directory holding the motion data (a folder with dataset-1/ inside), downloading the
+# page's default files from the data set's public repository when nothing local exists.
 data_dir() {
   if [ -n "${MOTION_DATA:-}" ]; then echo "$MOTION_DATA"; return; fi
-  if [ -d "$ROOT/../shared/data/bandai-namco" ]; then echo "$ROOT/../shared/data/bandai-namco"; return; fi
+  if [ -d "$ROOT/../shared/data/bandai-namco/dataset-1" ]; then echo "$ROOT/../shared/data/bandai-namco"; return; fi
   local cache="$ROOT/.data/bandai-namco"
-  if [ ! -d "$cache/dataset-1" ]; then
-    log "downloading Bandai Namco dataset-1 locomotion clips (CC BY-NC 4.0)"
-    mkdir -p "$cache/dataset-1"
-    local base=https://raw.githubusercontent.com/BandaiNamcoResearchInc/Bandai-Namco-Research-Motiondataset/master/dataset/Bandai-Namco-Research-Motiondataset-1/data
-    for content in walk walk-back walk-left walk-right run dash; do
-      for style in normal happy sad angry proud not-confident masculinity feminine childish old tired active musical giant chimpira; do
-        f="dataset-1_${content}_${style}_001.bvh"
-        curl -fsSL "$base/$f" -o "$cache/dataset-1/$f" || log "could not download $f"
+  mkdir -p "$cache/dataset-1"
+  # A commit whose tree holds the BVH files one by one (later commits pack them in a Git LFS zip).
+  local repo=https://raw.githubusercontent.com/BandaiNamcoResearchInc/Bandai-Namco-Research-Motiondataset
+  local sub=dataset/Bandai-Namco-Research-Motiondataset-1
+  local f ref got=0
+  for content in walk walk-back walk-left walk-right run dash; do
+    for style in normal happy sad angry proud not-confident masculinity feminine childish old tired active musical giant chimpira; do
+      for take in 001 002; do
+        [ "$take" = 002 ] && [ "$content" != walk ] && continue
+        f="dataset-1_${content}_${style}_${take}.bvh"
+        [ -s "$cache/dataset-1/$f" ] && continue
+        [ "$got" = 0 ] && log "downloading Bandai Namco dataset-1 locomotion clips (CC BY-NC 4.0) into $cache" && got=1
+        for ref in 3c23012e5022a736046171553a27a592735122c9 master; do
+          curl -fsSL --retry 2 "$repo/$ref/$sub/data/$f" -o "$cache/dataset-1/$f.part" && mv "$cache/dataset-1/$f.part" "$cache/dataset-1/$f" && break
+        done
+        [ -s "$cache/dataset-1/$f" ] || { rm -f "$cache/dataset-1/$f.part"; log "could not download $f"; }
       done
     done
-  fi
+  done
+  [ -s "$cache/LICENSE-CC-BY-NC-4.0.txt" ] || curl -fsSL "$repo/master/$sub/LICENSE" -o "$cache/LICENSE-CC-BY-NC-4.0.txt" || true
   echo "$cache"
 }
 
@@ -60,9 +70,11 @@ build_wasm() {
   log "building wasm package into www/pkg"
   wasm-pack build --target web --release --out-dir www/pkg --no-typescript --no-pack
   local wasm=www/pkg/motion_signatures_bg.wasm
+  # wasm-opt from npm binaryen (Debian's binaryen writes broken modules); features Rust enables by default.
   wasm-opt -O3 --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext --enable-mutable-globals "$wasm" -o "$wasm.opt"
   mv "$wasm.opt" "$wasm"
   rm -f www/pkg/.gitignore
+  log "wasm: $(wc -c <"$wasm") bytes raw, $(gzip -9c "$wasm" | wc -c) bytes gzipped"
 }
 
 build_data() {
@@ -86,20 +98,22 @@ case "${1:-serve}" in
     setup
     log "cargo fmt --check"; cargo fmt --all -- --check
     log "cargo clippy (host)"; cargo clippy --all-targets -- -D warnings
-    log "cargo clippy (wasm32)"; cargo clippy --lib --target wasm32-unknown-unknown -- -D warnings
+    log "cargo clippy (wasm32)"; cargo clippy --target wasm32-unknown-unknown --lib --test wasm -- -D warnings
     log "cargo test"; cargo test
     log "wasm-pack test (headless chromium)"
-    CHROMEDRIVER=/usr/bin/chromedriver WASM_BINDGEN_TEST_TIMEOUT=120 wasm-pack test --headless --chrome --release
+    CHROMEDRIVER=/usr/bin/chromedriver WASM_BINDGEN_TEST_TIMEOUT=120 wasm-pack test --headless --chrome --release -- --test wasm
     build_wasm
     build_data
     log "page tests (playwright-core + chromium)"; node tests/web/run.mjs
     ;;
   bench)
     setup
-    cargo run --release --quiet --bin mosig -- bench all "$(data_dir)"
+    failed=0
+    cargo run --release --quiet --bin mosig -- bench all "$(data_dir)" || { log "native benchmarks failed"; failed=1; }
     build_wasm
     build_data
-    node tests/web/bench.mjs
+    node tests/web/bench.mjs "$(data_dir)" || { log "wasm benchmarks failed"; failed=1; }
+    exit "$failed"
     ;;
   *) echo "usage: ./build.sh [serve|build|test|bench]" >&2; exit 2 ;;
 esac

@@ -1,0 +1,80 @@
+//! Browser tests of the exported wasm API (`wasm-pack test --headless --chrome -- --test wasm`).
+#![cfg(target_arch = "wasm32")]
+
+use motion_signatures::wasm::{version, Clip};
+use wasm_bindgen::JsValue;
+use wasm_bindgen_test::*;
+
+wasm_bindgen_test_configure!(run_in_browser);
+
+/// Two-joint chain: a root that moves along X and turns 90° about Z in frame 2, a child 10 units
+/// up its local Y, and an End Site 5 further. Channel order ZXY on the child like the Bandai files.
+const CHAIN: &str = "HIERARCHY\r\nROOT Hips\r\n{\r\n\tOFFSET 0 0 0\r\n\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\r\n\tJOINT mixamorig:Spine 1\r\n\t{\r\n\t\tOFFSET 0 10 0\r\n\t\tCHANNELS 3 Zrotation Xrotation Yrotation\r\n\t\tEnd Site\r\n\t\t{\r\n\t\t\tOFFSET 0 5 0\r\n\t\t}\r\n\t}\r\n}\r\nMOTION\r\nFrames: 2\r\nFrame Time: 0.0333333\r\n0 90 0 0 0 0 0 0 0\r\n3 90 0 90 0 0 0 0 0\r\n";
+
+fn get(value: &JsValue, key: &str) -> JsValue {
+    js_sys::Reflect::get(value, &JsValue::from_str(key)).expect("property readable")
+}
+
+#[wasm_bindgen_test]
+fn parses_and_runs_forward_kinematics() {
+    let clip = Clip::parse(CHAIN, Some("chain.bvh".into())).expect("fixture parses");
+    assert_eq!(clip.frame_count(), 2);
+    assert_eq!(clip.joint_count(), 2);
+    assert!((clip.frame_time() - 0.0333333).abs() < 1e-12);
+    assert_eq!(clip.joint_names(), vec!["Hips", "mixamorig:Spine 1"]);
+    assert_eq!(clip.parents(), vec![-1, 0]);
+
+    let p = clip.world_positions();
+    assert_eq!(p.len(), 2 * 2 * 3);
+    let expected = [
+        // frame 1: root at (0, 90, 0), child 10 above it
+        [0.0, 90.0, 0.0],
+        [0.0, 100.0, 0.0],
+        // frame 2: root at (3, 90, 0) turned 90° about Z, so local +Y points along world -X
+        [3.0, 90.0, 0.0],
+        [-7.0, 90.0, 0.0],
+    ];
+    for (k, want) in expected.iter().enumerate() {
+        for axis in 0..3 {
+            let got = p[k * 3 + axis];
+            assert!(
+                (f64::from(got) - want[axis]).abs() < 1e-4,
+                "position {k} axis {axis}: {got} != {}",
+                want[axis]
+            );
+        }
+    }
+}
+
+#[wasm_bindgen_test]
+fn bytes_and_written_text_parse_to_the_same_clip() {
+    let from_bytes = Clip::from_bytes(CHAIN.as_bytes(), None).expect("bytes parse");
+    let again = Clip::parse(&from_bytes.to_bvh(), None).expect("written text parses");
+    assert_eq!(again.joint_names(), from_bytes.joint_names());
+    let (a, b) = (from_bytes.world_positions(), again.world_positions());
+    assert_eq!(a.len(), b.len());
+    assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-4));
+}
+
+#[wasm_bindgen_test]
+fn a_broken_file_throws_a_located_error() {
+    let broken = CHAIN.replace("0 10 0", "0 ten 0");
+    let error = match Clip::parse(&broken, Some("broken.bvh".into())) {
+        Ok(_) => panic!("a non-number offset must be rejected"),
+        Err(e) => e,
+    };
+    assert_eq!(
+        get(&error, "file").as_string().as_deref(),
+        Some("broken.bvh")
+    );
+    assert_eq!(get(&error, "line").as_f64(), Some(8.0));
+    let message = get(&error, "message").as_string().expect("message");
+    assert!(message.starts_with("broken.bvh: line 8"), "{message}");
+    assert!(get(&error, "problem")
+        .as_string()
+        .is_some_and(|p| p.contains("ten")));
+
+    let not_text = Clip::from_bytes(&[0x48, 0xff, 0xfe], Some("x.bvh".into()));
+    assert!(not_text.is_err());
+    assert!(!version().is_empty());
+}
