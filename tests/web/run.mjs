@@ -85,6 +85,19 @@ test('playback controls pause, step and resize with the window', async (ctx) => 
   await page.close();
 });
 
+test('embed.html shows <motion-figure> elements', async (ctx) => {
+  const { page, problems } = await open(ctx, `${ctx.url}embed.html`);
+  await page.waitForFunction(() => [...document.querySelectorAll('motion-figure')].every((f) => f.scene.figures.length === 1), null, { timeout: 30000 });
+  await page.waitForTimeout(300);
+  for (const id of ['happy', 'tired']) {
+    const shot = decodePng(await page.locator(`#${id}`).screenshot({ path: path.join(SHOTS, `embed-${id}.png`) }));
+    const lit = countPixels(shot, (r, g, b) => Math.max(r, g, b) > 120 && Math.max(r, g, b) - Math.min(r, g, b) > 50);
+    assert.ok(lit > 200, `#${id} shows a figure (${lit} coloured pixels)`);
+  }
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
 const filter = process.argv[2] || '';
 const selected = tests.filter((t) => t.name.includes(filter));
 if (selected.length === 0) throw new Error(`no page test matches '${filter}'`);
