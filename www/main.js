@@ -10,7 +10,7 @@ const $ = (id) => document.getElementById(id);
 
 function setProgress(fraction, text) {
   $('progress').value = fraction;
-  $('progress-text').textContent = text;
+  $('status').textContent = text;
 }
 
 function showError(error) {
@@ -61,8 +61,8 @@ async function main() {
   scene.figures.push(figure);
   renderer.setGrid(groundExtent(clip.positions, 100), 50);
   playback.setDuration(figure.duration, figure.frameTime);
-  $('clip-info').textContent = `${first.file}: ${clip.frames} frames, ${clip.parents.length} joints, ${(1 / clip.frameTime).toFixed(0)} fps`;
-  setProgress(1, 'Ready');
+  $('status').textContent = `${first.file}: ${clip.frames} frames, ${clip.parents.length} joints, ${(1 / clip.frameTime).toFixed(0)} fps`;
+  $('progress').value = 1;
   $('loading').classList.add('done');
 
   // The first drawn bone starts at the pelvis (or the root) in every rig seen so far.
