@@ -160,6 +160,21 @@ impl Acc {
     }
 }
 
+/// One synthesized motion waiting for its explicit vector.
+struct Pred {
+    scheme: usize,
+    cell: usize,
+    base: Vec<f64>,
+    resid: Option<usize>,
+    lambda: f64,
+}
+
+/// The synthesized motions of one case: `base + λ · residual` per target cell.
+struct Case {
+    residual: Option<Vec<f64>>,
+    targets: Vec<(usize, Vec<f64>, f64)>,
+}
+
 /// The leave-one-out evaluation of a data grid: shared vectors and Gram matrix.
 pub struct LeaveOneOut<'a> {
     /// The data.
@@ -167,6 +182,8 @@ pub struct LeaveOneOut<'a> {
     metrics: &'a dyn Metrics,
     /// Representative cycles (`0..n`, person-major), then mean cycles (`n..2n`).
     vectors: Vec<Vec<f64>>,
+    /// The vectors as the columns of `X` (`G × 2n`).
+    x: DMatrix<f64>,
     /// `K = Xᵀ X` of `vectors`.
     k: DMatrix<f64>,
     n: usize,
@@ -208,6 +225,7 @@ impl<'a> LeaveOneOut<'a> {
             data,
             metrics,
             vectors,
+            x,
             k,
             n,
         })
@@ -242,17 +260,18 @@ impl<'a> LeaveOneOut<'a> {
         self.id(roles, row, cell) + if repeats == Repeats::Mean { self.n } else { 0 }
     }
 
-    /// Builds the explicit vector of a coefficient vector (sparse sum).
-    fn explicit(&self, coef: &[f64]) -> Vec<f64> {
-        let mut out = vec![0.0; self.data.feature_len];
-        for (c, v) in coef.iter().zip(&self.vectors) {
-            if *c != 0.0 {
-                for (o, x) in out.iter_mut().zip(v) {
-                    *o += c * x;
-                }
-            }
+    /// Builds the explicit vectors of several coefficient vectors at once: the columns of their
+    /// union support gathered, then one matrix product (`G × k`, one column per vector).
+    fn explicit_many(&self, coefs: &[&[f64]]) -> DMatrix<f64> {
+        let support: Vec<usize> = (0..2 * self.n)
+            .filter(|&j| coefs.iter().any(|c| c[j] != 0.0))
+            .collect();
+        if support.is_empty() {
+            return DMatrix::zeros(self.data.feature_len, coefs.len());
         }
-        out
+        let xs = self.x.select_columns(&support);
+        let c = DMatrix::from_fn(support.len(), coefs.len(), |i, p| coefs[p][support[i]]);
+        xs * c
     }
 
     /// Scores a synthesized motion (coefficients and explicit vector) against real vector `target`.
@@ -262,9 +281,12 @@ impl<'a> LeaveOneOut<'a> {
         acc.mpjpe += self.metrics.mpjpe(explicit, truth);
         acc.velocity += self.metrics.root_velocity_error(explicit, truth);
         acc.duration += self.metrics.duration_error(explicit, truth);
-        let kc = &self.k * nalgebra::DVector::from_column_slice(coef);
-        let cc: f64 = coef.iter().zip(kc.iter()).map(|(a, b)| a * b).sum();
-        let dist = |q: usize| cc - 2.0 * kc[q] + self.k[(q, q)];
+        // ‖Xc − x_q‖² = cᵀKc − 2(Kc)_q + K_qq over the non-zero coefficients only.
+        let nz: Vec<(usize, f64)> = coef.iter().copied().enumerate().filter(|(_, c)| *c != 0.0).collect();
+        let kc = |q: usize| nz.iter().map(|&(j, c)| c * self.k[(q, j)]).sum::<f64>();
+        let cc: f64 = nz.iter().map(|&(i, c)| c * kc(i)).sum();
+        let kq: Vec<f64> = (0..self.n).map(kc).collect();
+        let dist = |q: usize| cc - 2.0 * kq[q] + self.k[(q, q)];
         let (all, action) = self.nearest(dist, target);
         acc.nn_all += usize::from(all);
         acc.nn_action += usize::from(action);
@@ -284,6 +306,11 @@ impl<'a> LeaveOneOut<'a> {
     }
 
     /// Evaluates one estimator in one role, both observation schemes; returns their sums.
+    ///
+    /// Every synthesized motion is `base + λ · residual`: the base depends on the target cell only
+    /// through that cell's training vectors, the residual is shared by every target of a case. Per
+    /// held-out row the residuals are built in one product and the bases in one product per target
+    /// cell, so the explicit vectors cost a few dense matrix products instead of many vector sums.
     fn run(&self, roles: Roles, variant: &Variant) -> Result<[Acc; 2], EvalError> {
         let (rows, cells) = self.shape(roles);
         let repeats = variant.repeats;
@@ -312,22 +339,46 @@ impl<'a> LeaveOneOut<'a> {
                 }
                 _ => None,
             };
-            for (acc, scheme) in accs.iter_mut().zip([Observe::One, Observe::AllButOne]) {
-                for (obs, targets) in scheme.sets(cells) {
-                    let predictions = match &model {
+            let mut residuals: Vec<Vec<f64>> = Vec::new();
+            let mut preds: Vec<Pred> = Vec::new();
+            for (scheme, observe) in [Observe::One, Observe::AllButOne].into_iter().enumerate() {
+                for (obs, targets) in observe.sets(cells) {
+                    let case = match &model {
                         Some((o, fold, inner)) => self.model_case(roles, r, &obs, &targets, o, fold, inner.as_ref()),
                         None => self.baseline_case(roles, r, &ids, &obs, &targets, &variant.estimator, repeats),
                     };
-                    for (e, coef, explicit) in predictions {
-                        self.score(&coef, &explicit, self.id(roles, r, e), acc);
+                    let resid = case.residual.map(|c| {
+                        residuals.push(c);
+                        residuals.len() - 1
+                    });
+                    for (cell, base, lambda) in case.targets {
+                        preds.push(Pred { scheme, cell, base, resid, lambda });
                     }
+                }
+            }
+            let rrefs: Vec<&[f64]> = residuals.iter().map(Vec::as_slice).collect();
+            let rx = self.explicit_many(&rrefs);
+            for e in 0..cells {
+                let group: Vec<&Pred> = preds.iter().filter(|p| p.cell == e).collect();
+                let brefs: Vec<&[f64]> = group.iter().map(|p| p.base.as_slice()).collect();
+                let bx = self.explicit_many(&brefs);
+                let g = self.data.feature_len;
+                for (k, p) in group.iter().enumerate() {
+                    let mut coef = p.base.clone();
+                    let mut v = bx.as_slice()[k * g..(k + 1) * g].to_vec();
+                    if let (Some(i), true) = (p.resid, p.lambda != 0.0) {
+                        coef.iter_mut().zip(&residuals[i]).for_each(|(c, x)| *c += p.lambda * x);
+                        let rv = &rx.as_slice()[i * g..(i + 1) * g];
+                        v.iter_mut().zip(rv).for_each(|(c, x)| *c += p.lambda * x);
+                    }
+                    self.score(&coef, &v, self.id(roles, r, e), &mut accs[p.scheme]);
                 }
             }
         }
         Ok(accs)
     }
 
-    /// Synthesizes the targets of one case with the model; returns (target, coefficients, vector).
+    /// Synthesizes the targets of one case with the model.
     #[allow(clippy::too_many_arguments)]
     fn model_case(
         &self,
@@ -338,7 +389,7 @@ impl<'a> LeaveOneOut<'a> {
         options: &ModelOptions,
         fold: &Fold,
         inner: Option<&InnerFolds>,
-    ) -> Vec<(usize, Vec<f64>, Vec<f64>)> {
+    ) -> Case {
         let queries: Vec<Query> = obs
             .iter()
             .map(|&c| fold.query(&self.k, self.data_id(roles, r, c, options.repeats), c))
@@ -362,26 +413,13 @@ impl<'a> LeaveOneOut<'a> {
         };
         let sol = fold.solve(&qrefs, selection.rho);
         let transfer = targets.iter().any(|&e| selection.lambda[e] != 0.0);
-        let (rc, rv) = if transfer {
-            let rc = fold.residual_coefficients(&qrefs, &sol);
-            let rv = self.explicit(&rc);
-            (rc, rv)
-        } else {
-            (Vec::new(), Vec::new())
-        };
-        targets
-            .iter()
-            .map(|&e| {
-                let mut coef = fold.base_coefficients(&sol, e);
-                let mut v = self.explicit(&coef);
-                let l = selection.lambda[e];
-                if transfer && l != 0.0 {
-                    coef.iter_mut().zip(&rc).for_each(|(c, x)| *c += l * x);
-                    v.iter_mut().zip(&rv).for_each(|(c, x)| *c += l * x);
-                }
-                (e, coef, v)
-            })
-            .collect()
+        Case {
+            residual: transfer.then(|| fold.residual_coefficients(&qrefs, &sol)),
+            targets: targets
+                .iter()
+                .map(|&e| (e, fold.base_coefficients(&sol, e), selection.lambda[e]))
+                .collect(),
+        }
     }
 
     /// Synthesizes the targets of one case with a baseline.
@@ -395,7 +433,7 @@ impl<'a> LeaveOneOut<'a> {
         targets: &[usize],
         estimator: &Estimator,
         repeats: Repeats,
-    ) -> Vec<(usize, Vec<f64>, Vec<f64>)> {
+    ) -> Case {
         let m = 2 * self.n;
         let t = ids.len() as f64;
         let add_mean = |coef: &mut Vec<f64>, c: usize, f: f64| {
@@ -403,45 +441,37 @@ impl<'a> LeaveOneOut<'a> {
                 coef[row[c]] += f / t;
             }
         };
-        let nearest = if *estimator == Estimator::Nearest {
-            let observed: Vec<usize> = obs.iter().map(|&c| self.data_id(roles, r, c, repeats)).collect();
-            (0..ids.len()).min_by(|&a, &b| {
-                let d = |row: &Vec<usize>| -> f64 {
-                    obs.iter()
-                        .zip(&observed)
-                        .map(|(&c, &y)| self.k[(row[c], row[c])] - 2.0 * self.k[(row[c], y)] + self.k[(y, y)])
-                        .sum()
-                };
-                d(&ids[a]).total_cmp(&d(&ids[b]))
-            })
-        } else {
-            None
-        };
-        targets
+        let observed: Vec<usize> = obs.iter().map(|&c| self.data_id(roles, r, c, repeats)).collect();
+        let nearest = (0..ids.len()).min_by(|&a, &b| {
+            let d = |row: &Vec<usize>| -> f64 {
+                obs.iter()
+                    .zip(&observed)
+                    .map(|(&c, &y)| self.k[(row[c], row[c])] - 2.0 * self.k[(row[c], y)] + self.k[(y, y)])
+                    .sum()
+            };
+            d(&ids[a]).total_cmp(&d(&ids[b]))
+        });
+        let residual = (*estimator == Estimator::Additive).then(|| {
+            let mut coef = vec![0.0; m];
+            let f = 1.0 / obs.len() as f64;
+            for (&c, &y) in obs.iter().zip(&observed) {
+                coef[y] += f;
+                add_mean(&mut coef, c, -f);
+            }
+            coef
+        });
+        let targets = targets
             .iter()
             .map(|&e| {
                 let mut coef = vec![0.0; m];
-                match estimator {
-                    Estimator::Mean => add_mean(&mut coef, e, 1.0),
-                    Estimator::Additive => {
-                        add_mean(&mut coef, e, 1.0);
-                        let f = 1.0 / obs.len() as f64;
-                        for &c in obs {
-                            coef[self.data_id(roles, r, c, repeats)] += f;
-                            add_mean(&mut coef, c, -f);
-                        }
-                    }
-                    Estimator::Nearest => {
-                        if let Some(row) = nearest {
-                            coef[ids[row][e]] = 1.0;
-                        }
-                    }
-                    Estimator::Model(_) => {}
+                match (estimator, nearest) {
+                    (Estimator::Nearest, Some(row)) => coef[ids[row][e]] = 1.0,
+                    _ => add_mean(&mut coef, e, 1.0),
                 }
-                let v = self.explicit(&coef);
-                (e, coef, v)
+                (e, coef, if residual.is_some() { 1.0 } else { 0.0 })
             })
-            .collect()
+            .collect();
+        Case { residual, targets }
     }
 
     /// Computes the noise-floor rows: second takes, other cycles of the same clip, and the

@@ -105,24 +105,31 @@ pub(crate) fn sorted_eigen(m: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
     (values, vectors)
 }
 
-/// Solves `min ‖d − Bᵀp‖² + μ‖p‖²` from `M = B Bᵀ` and `b = B d`, `μ = ρ·trace(M)/r`, dropping
-/// directions with eigenvalue `≤ PINV_RCOND² · max` (the pseudo-inverse's rule, squared because
-/// `M`'s eigenvalues are squared singular values).
-pub(crate) fn ridge_solve(m: &DMatrix<f64>, b: &DVector<f64>, rho: f64) -> DVector<f64> {
+/// Solves `min ‖d − Bᵀp‖² + μ‖p‖²` from `M = B Bᵀ` and `b = B d` for every `ρ` of `rhos`
+/// (`μ = ρ·trace(M)/r`) with one eigen-decomposition, dropping directions with eigenvalue
+/// `≤ PINV_RCOND² · max` (the pseudo-inverse's rule, squared because `M`'s eigenvalues are squared
+/// singular values).
+pub(crate) fn ridge_solve_many(m: &DMatrix<f64>, b: &DVector<f64>, rhos: &[f64]) -> Vec<DVector<f64>> {
     let r = m.nrows();
     let (values, vectors) = sorted_eigen(m.clone());
     let max = values.first().copied().unwrap_or(0.0).max(0.0);
-    let mu = rho * m.trace().max(0.0) / r.max(1) as f64;
-    let mut p = DVector::zeros(r);
-    for (k, &s) in values.iter().enumerate() {
-        if s <= PINV_RCOND * PINV_RCOND * max || s <= 0.0 {
-            continue;
-        }
-        let u = vectors.column(k);
-        let coef = u.dot(b) / (s + mu);
-        p.axpy(coef, &u, 1.0);
-    }
-    p
+    let trace = m.trace().max(0.0) / r.max(1) as f64;
+    let kept: Vec<(f64, f64, usize)> = values
+        .iter()
+        .enumerate()
+        .filter(|(_, &s)| s > PINV_RCOND * PINV_RCOND * max && s > 0.0)
+        .map(|(k, &s)| (s, vectors.column(k).dot(b), k))
+        .collect();
+    rhos.iter()
+        .map(|&rho| {
+            let mu = rho * trace;
+            let mut p = DVector::zeros(r);
+            for &(s, ub, k) in &kept {
+                p.axpy(ub / (s + mu), &vectors.column(k), 1.0);
+            }
+            p
+        })
+        .collect()
 }
 
 impl Fold {
@@ -248,6 +255,11 @@ impl Fold {
 
     /// Solves the signature from observed queries (eq. 7 with one, eq. 8 with several).
     pub fn solve(&self, observed: &[&Query], rho: f64) -> Solution {
+        self.solve_many(observed, &[rho]).remove(0)
+    }
+
+    /// Solves the signature for several ridge strengths at once (one eigen-decomposition).
+    pub fn solve_many(&self, observed: &[&Query], rhos: &[f64]) -> Vec<Solution> {
         let r = self.p.ncols();
         let mut m = DMatrix::zeros(r, r);
         let mut b = DVector::zeros(r);
@@ -255,10 +267,11 @@ impl Fold {
             m += self.bb(q.cell, q.cell);
             b += &q.by[q.cell];
         }
-        Solution {
-            p: ridge_solve(&m, &b, rho),
-            rho,
-        }
+        ridge_solve_many(&m, &b, rhos)
+            .into_iter()
+            .zip(rhos)
+            .map(|(p, &rho)| Solution { p, rho })
+            .collect()
     }
 
     /// Returns `(‖u‖², ⟨u, v⟩, ‖v‖²)` for target cell `e` with truth `z`: `u` is the synthesized
@@ -369,6 +382,8 @@ pub fn needs_selection(options: &ModelOptions) -> bool {
 pub struct InnerFolds {
     /// `(left-out row's vectors per cell, fold on the others)`.
     pub folds: Vec<(Vec<usize>, Fold)>,
+    /// Per fold, the left-out row's vectors as queries of their own cells.
+    queries: Vec<Vec<Query>>,
 }
 
 impl InnerFolds {
@@ -390,7 +405,11 @@ impl InnerFolds {
                 .collect();
             folds.push((ids[t].clone(), Fold::new(k, rest, opts)?));
         }
-        Ok(InnerFolds { folds })
+        let queries = folds
+            .iter()
+            .map(|(own, fold)| (0..fold.cells()).map(|c| fold.query(k, own[c], c)).collect())
+            .collect();
+        Ok(InnerFolds { folds, queries })
     }
 
     /// Chooses `ρ` and the per-target `λ` for an observed set of cells by leave-one-row-out
@@ -406,13 +425,11 @@ impl InnerFolds {
         let rhos = ridge_candidates(ridge);
         // acc[ρ][e] = Σ over inner folds of (uu, uv, vv).
         let mut acc = vec![vec![(0.0, 0.0, 0.0); cells]; rhos.len()];
-        for (own, fold) in &self.folds {
-            let queries: Vec<Query> = (0..cells).map(|c| fold.query(k, own[c], c)).collect();
+        for ((_, fold), queries) in self.folds.iter().zip(&self.queries) {
             let obs: Vec<&Query> = observed.iter().filter_map(|&c| queries.get(c)).collect();
-            for (ri, &rho) in rhos.iter().enumerate() {
-                let sol = fold.solve(&obs, rho);
+            for (ri, sol) in fold.solve_many(&obs, &rhos).iter().enumerate() {
                 for e in (0..cells).filter(|e| !observed.contains(e)) {
-                    let (uu, uv, vv) = fold.error_terms(k, &obs, &sol, e, &queries[e]);
+                    let (uu, uv, vv) = fold.error_terms(k, &obs, sol, e, &queries[e]);
                     let a = &mut acc[ri][e];
                     a.0 += uu;
                     a.1 += uv;
