@@ -260,18 +260,29 @@ impl<'a> LeaveOneOut<'a> {
         self.id(roles, row, cell) + if repeats == Repeats::Mean { self.n } else { 0 }
     }
 
-    /// Builds the explicit vectors of several coefficient vectors at once: the columns of their
-    /// union support gathered, then one matrix product (`G × k`, one column per vector).
+    /// Builds the explicit vectors of several coefficient vectors at once (`G × k`, one column
+    /// each), in feature chunks that stay in cache while every coefficient vector is applied.
     fn explicit_many(&self, coefs: &[&[f64]]) -> DMatrix<f64> {
-        let support: Vec<usize> = (0..2 * self.n)
-            .filter(|&j| coefs.iter().any(|c| c[j] != 0.0))
+        let g = self.data.feature_len;
+        let mut out = DMatrix::zeros(g, coefs.len());
+        let terms: Vec<Vec<(usize, f64)>> = coefs
+            .iter()
+            .map(|c| c.iter().copied().enumerate().filter(|(_, w)| *w != 0.0).collect())
             .collect();
-        if support.is_empty() {
-            return DMatrix::zeros(self.data.feature_len, coefs.len());
+        let x = self.x.as_slice();
+        let o = out.as_mut_slice();
+        const CHUNK: usize = 512;
+        for g0 in (0..g).step_by(CHUNK) {
+            let g1 = (g0 + CHUNK).min(g);
+            for (p, t) in terms.iter().enumerate() {
+                let dst = &mut o[p * g + g0..p * g + g1];
+                for &(j, w) in t {
+                    let src = &x[j * g + g0..j * g + g1];
+                    dst.iter_mut().zip(src).for_each(|(d, s)| *d += w * s);
+                }
+            }
         }
-        let xs = self.x.select_columns(&support);
-        let c = DMatrix::from_fn(support.len(), coefs.len(), |i, p| coefs[p][support[i]]);
-        xs * c
+        out
     }
 
     /// Scores a synthesized motion (coefficients and explicit vector) against real vector `target`.

@@ -61,6 +61,8 @@ pub struct Fold {
     pub p: DMatrix<f64>,
     /// Cell projection `Π = A_q A_qᵀ` (`C × C`).
     pub pi: DMatrix<f64>,
+    /// Whether `Π` is a proper projection (a truncated cell rank), not the identity.
+    projected: bool,
     /// `bb[c * C + c'] = ⟨B_c, B_c'⟩` as an `r × r` matrix (rows of `B_c` are basis motions).
     bb: Vec<DMatrix<f64>>,
 }
@@ -168,6 +170,7 @@ impl Fold {
             mm,
             p: DMatrix::zeros(0, 0),
             pi: DMatrix::identity(cells, cells),
+            projected: false,
             bb: Vec::new(),
         };
         // Centred Gram of the model cells, as blocks kc[c][c'] (rows × rows).
@@ -191,9 +194,10 @@ impl Fold {
             let (_, av) = sorted_eigen(gram_cells);
             let aq = av.columns(0, q);
             fold.pi = &aq * aq.transpose();
+            fold.projected = true;
         }
         // W_{c,c'} = Σ_{a,b} Π[c,a] Π[c',b] kc[a][b];  bb = Pᵀ W P.
-        let project = cells > 0 && fold.pi != DMatrix::identity(cells, cells);
+        let project = fold.projected;
         let pt = fold.p.transpose();
         fold.bb = (0..cells * cells)
             .map(|cc| {
@@ -242,7 +246,7 @@ impl Fold {
         let (rows, cells) = (self.rows(), self.cells());
         // q[(t, a)] = ⟨x̄_{t,a}, ȳ⟩, then by[c] = Pᵀ Σ_a Π[c,a] q[:, a].
         let q = DMatrix::from_fn(rows, cells, |t, a| self.cip(k, self.ids[t][a], a, j, cell));
-        let qp = &q * self.pi.transpose();
+        let qp = if self.projected { &q * self.pi.transpose() } else { q };
         let by = (0..cells)
             .map(|c| self.p.transpose() * qp.column(c))
             .collect();
