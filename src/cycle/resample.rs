@@ -1,0 +1,109 @@
+//! Phase resampling of one cycle to a fixed number of samples.
+
+use super::vec3::{catmull_rom, dist, V3};
+use super::CyclePose;
+use crate::skeleton::{Canonical, JOINT_COUNT};
+
+/// Interpolates a per-frame signal of `width` values at fractional frame `t` (Catmull-Rom).
+/// Frames outside the clip clamp to its ends.
+fn interpolate(data: &[f64], width: usize, t: f64, out: &mut [f64]) {
+    let frames = (data.len() / width.max(1)) as isize;
+    let i = t.floor();
+    let u = t - i;
+    let i = i as isize;
+    let at = |k: isize| (i + k).clamp(0, frames - 1) as usize * width;
+    let (a, b, c, d) = (at(-1), at(0), at(1), at(2));
+    for (w, o) in out.iter_mut().enumerate().take(width) {
+        *o = catmull_rom(data[a + w], data[b + w], data[c + w], data[d + w], u);
+    }
+}
+
+/// Returns how far the pose at `t1` is from the pose at `t0`: the mean over the paper's 19 markers of
+/// the distance in the heading frame, cm. Small for a span that is one period of a repeating motion.
+pub(crate) fn pose_gap(poses: &[V3], t0: f64, t1: f64) -> f64 {
+    let flat: &[f64] = poses.as_flattened();
+    let pw = JOINT_COUNT * 3;
+    let (mut a, mut b) = (vec![0.0; pw], vec![0.0; pw]);
+    interpolate(flat, pw, t0, &mut a);
+    interpolate(flat, pw, t1, &mut b);
+    Canonical::MARKERS_19
+        .iter()
+        .map(|j| {
+            let i = j.index() * 3;
+            dist([a[i], a[i + 1], a[i + 2]], [b[i], b[i + 1], b[i + 2]])
+        })
+        .sum::<f64>()
+        / Canonical::MARKERS_19.len() as f64
+}
+
+/// Resamples the span `t0..t1` (fractional frames) of per-frame local poses and root velocities to
+/// `n` samples at phases `k / n`, `k = 0..n` (the end itself is the next cycle's first sample).
+///
+/// The residual between the signal at `t1` and at `t0` (a real cycle never closes exactly) is spread
+/// linearly over the samples, so the cycle repeats without a jump.
+pub(crate) fn resample(
+    poses: &[V3],
+    velocity: &[[f64; 4]],
+    t0: f64,
+    t1: f64,
+    n: usize,
+    frame_time: f64,
+) -> CyclePose {
+    let flat_pose: &[f64] = poses.as_flattened();
+    let flat_vel: &[f64] = velocity.as_flattened();
+    let pw = JOINT_COUNT * 3;
+    let mut pose_start = vec![0.0; pw];
+    let mut pose_end = vec![0.0; pw];
+    interpolate(flat_pose, pw, t0, &mut pose_start);
+    interpolate(flat_pose, pw, t1, &mut pose_end);
+    let mut vel_start = [0.0; 4];
+    let mut vel_end = [0.0; 4];
+    interpolate(flat_vel, 4, t0, &mut vel_start);
+    interpolate(flat_vel, 4, t1, &mut vel_end);
+
+    let mut out_poses = Vec::with_capacity(n * JOINT_COUNT);
+    let mut out_vel = Vec::with_capacity(n);
+    let mut buf = vec![0.0; pw];
+    for k in 0..n {
+        let phase = k as f64 / n as f64;
+        let t = t0 + phase * (t1 - t0);
+        interpolate(flat_pose, pw, t, &mut buf);
+        for j in 0..JOINT_COUNT {
+            let mut p = [0.0; 3];
+            for (c, v) in p.iter_mut().enumerate() {
+                let w = j * 3 + c;
+                *v = buf[w] - phase * (pose_end[w] - pose_start[w]);
+            }
+            out_poses.push(p);
+        }
+        let mut v = [0.0; 4];
+        interpolate(flat_vel, 4, t, &mut v);
+        for c in 0..4 {
+            v[c] -= phase * (vel_end[c] - vel_start[c]);
+        }
+        out_vel.push(v);
+    }
+    CyclePose {
+        frames: n,
+        poses: out_poses,
+        root_velocity: out_vel,
+        duration: (t1 - t0) * frame_time,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn catmull_rom_reproduces_samples_and_lines() {
+        let data: Vec<f64> = (0..6).map(|i| 2.0 * i as f64 + 1.0).collect();
+        let mut out = [0.0];
+        for t in [0.0, 1.0, 2.5, 3.25] {
+            interpolate(&data, 1, t, &mut out);
+            assert!((out[0] - (2.0 * t + 1.0)).abs() < 1e-12, "t = {t}");
+        }
+        interpolate(&data, 1, 5.0, &mut out);
+        assert!((out[0] - 11.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,78 @@
+//! Errors of feature building, decoding, playback and export.
+
+use crate::cycle::CycleError;
+use std::fmt;
+
+/// What went wrong turning a clip into features or features back into motion.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MotionError {
+    /// No usable cycle could be cut from the clip.
+    Cycle(CycleError),
+    /// A vector or array has the wrong size.
+    Shape {
+        /// What was measured.
+        what: &'static str,
+        /// The size the layout needs.
+        expected: usize,
+        /// The size given.
+        found: usize,
+    },
+    /// A feature value is NaN or infinite.
+    NonFinite {
+        /// Index of the first such value.
+        index: usize,
+    },
+    /// The decoded cycle duration is not positive.
+    BadDuration {
+        /// The decoded duration, seconds.
+        seconds: f64,
+    },
+    /// A given bone length is not a positive finite number.
+    BadBoneLength {
+        /// The bone's child joint name (the bone runs from its parent to it).
+        bone: &'static str,
+        /// The value given.
+        value: f64,
+    },
+}
+
+impl fmt::Display for MotionError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            MotionError::Cycle(e) => write!(f, "{e}"),
+            MotionError::Shape {
+                what,
+                expected,
+                found,
+            } => write!(
+                f,
+                "{what} holds {found} values; the layout needs {expected}"
+            ),
+            MotionError::NonFinite { index } => {
+                write!(f, "feature value {index} is not a finite number")
+            }
+            MotionError::BadDuration { seconds } => {
+                write!(f, "decoded cycle duration {seconds} s is not positive")
+            }
+            MotionError::BadBoneLength { bone, value } => write!(
+                f,
+                "bone length to {bone} is {value}; it must be a positive number of cm"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for MotionError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            MotionError::Cycle(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+impl From<CycleError> for MotionError {
+    fn from(e: CycleError) -> Self {
+        MotionError::Cycle(e)
+    }
+}

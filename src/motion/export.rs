@@ -1,0 +1,343 @@
+//! BVH export of a playback on the canonical skeleton, rotations solved from positions.
+
+use super::playback::median_lengths;
+use super::{bones, Playback};
+use crate::bvh::{self, Bvh, Channel, Joint, Positions};
+use crate::cycle::vec3::{cross, dist, dot, normalize, scale, sub, V3};
+use crate::skeleton::{Canonical, JOINT_COUNT};
+
+type Mat3 = [[f64; 3]; 3];
+
+/// A playback written as BVH on the canonical skeleton.
+///
+/// Skeleton: the 21 canonical joints in canonical order, named by [`Canonical::name`]; the pelvis
+/// carries `Xposition Yposition Zposition Zrotation Xrotation Yrotation`, every other joint
+/// `Zrotation Xrotation Yrotation` (intrinsic, as the parser reads them). Rest pose (all rotations
+/// zero): a T-pose facing +Z with Y up, bones as long as the playback's (median) bones — spine, neck
+/// and head along +Y, collars and arms along ±X (left +X), legs along −Y, feet along +Z. The pelvis
+/// and chest each carry three bones, so their rest offsets are the mean shape of that branch in the
+/// joint's own frame (Y along the spine/neck, X across the hips/collars).
+///
+/// Rotations: the pelvis and chest take the frame of their branch; every other joint takes the
+/// shortest rotation (swing, no twist) that turns its child's rest offset onto the child's direction
+/// from the parent's orientation — so FK reproduces every position exactly up to how far the
+/// playback's branches deviate from rigid. Angles are unwrapped frame to frame. The file holds one
+/// loop (`frames` frames at the playback's frame time); played in a loop it repeats seamlessly,
+/// with the root jumping back to where the loop started.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BvhExport {
+    /// The BVH document.
+    pub bvh: Bvh,
+    /// Largest distance between a joint of the playback and the same joint by FK of `bvh`, cm.
+    pub max_error: f64,
+}
+
+impl BvhExport {
+    /// Solves the rotations of `playback` and builds the BVH document.
+    pub fn new(playback: &Playback) -> BvhExport {
+        let lengths = median_lengths(&playback.positions);
+        let rest = rest_offsets(playback, &lengths);
+        let joints = skeleton(&rest);
+        let channel_count = joints.iter().map(|j| j.channels.len()).sum();
+        let mut motion = Vec::with_capacity(playback.frames * channel_count);
+        let mut previous: Option<Vec<f64>> = None;
+        for f in 0..playback.frames {
+            let p = &playback.positions[f * JOINT_COUNT..(f + 1) * JOINT_COUNT];
+            let mut row = frame_channels(p, &rest);
+            if let Some(prev) = &previous {
+                for (v, q) in row.iter_mut().zip(prev).skip(3) {
+                    *v -= 360.0 * ((*v - q) / 360.0).round();
+                }
+            }
+            motion.extend_from_slice(&row);
+            previous = Some(row);
+        }
+        let bvh = Bvh {
+            joints,
+            frame_time: playback.frame_time,
+            channel_count,
+            motion,
+        };
+        let fk = bvh.world_positions();
+        let max_error = max_error(playback, &fk);
+        BvhExport { bvh, max_error }
+    }
+
+    /// Returns the world joint positions by forward kinematics of the exported document.
+    pub fn reconstruct(&self) -> Positions {
+        self.bvh.world_positions()
+    }
+
+    /// Returns the BVH text.
+    pub fn text(&self) -> String {
+        bvh::write(&self.bvh)
+    }
+}
+
+/// Writes a playback as BVH text on the canonical skeleton (see [`BvhExport`]).
+pub fn to_bvh(playback: &Playback) -> String {
+    BvhExport::new(playback).text()
+}
+
+fn max_error(playback: &Playback, fk: &Positions) -> f64 {
+    let mut worst: f64 = 0.0;
+    for f in 0..playback.frames.min(fk.frames) {
+        for j in 0..JOINT_COUNT {
+            worst = worst.max(dist(playback.positions[f * JOINT_COUNT + j], fk.at(f, j)));
+        }
+    }
+    worst
+}
+
+/// The two joints with three bones each.
+const BRANCHES: [(Canonical, Canonical, Canonical, Canonical); 2] = [
+    (
+        Canonical::Pelvis,
+        Canonical::Spine,
+        Canonical::LeftHip,
+        Canonical::RightHip,
+    ),
+    (
+        Canonical::Chest,
+        Canonical::Neck,
+        Canonical::LeftCollar,
+        Canonical::RightCollar,
+    ),
+];
+
+/// Returns the orientation of a branch joint: columns X (across, towards the left child), Y (along
+/// the middle child), Z = X × Y (forward).
+fn branch_frame(
+    p: &[V3],
+    (joint, up, left, right): (Canonical, Canonical, Canonical, Canonical),
+) -> Mat3 {
+    let y = normalize(sub(p[up.index()], p[joint.index()])).unwrap_or([0.0, 1.0, 0.0]);
+    let across = sub(p[left.index()], p[right.index()]);
+    let x = normalize(sub(across, scale(y, dot(across, y))))
+        .or_else(|| normalize(cross(y, [0.0, 0.0, 1.0])))
+        .unwrap_or([1.0, 0.0, 0.0]);
+    let z = cross(x, y);
+    columns(x, y, z)
+}
+
+fn columns(x: V3, y: V3, z: V3) -> Mat3 {
+    [[x[0], y[0], z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]]]
+}
+
+fn transpose(m: &Mat3) -> Mat3 {
+    let mut t = [[0.0; 3]; 3];
+    for (r, row) in m.iter().enumerate() {
+        for (c, v) in row.iter().enumerate() {
+            t[c][r] = *v;
+        }
+    }
+    t
+}
+
+fn mul(a: &Mat3, b: &Mat3) -> Mat3 {
+    let mut m = [[0.0; 3]; 3];
+    for (r, row) in m.iter_mut().enumerate() {
+        for (c, cell) in row.iter_mut().enumerate() {
+            *cell = (0..3).map(|k| a[r][k] * b[k][c]).sum();
+        }
+    }
+    m
+}
+
+fn apply(m: &Mat3, v: V3) -> V3 {
+    [dot(m[0], v), dot(m[1], v), dot(m[2], v)]
+}
+
+/// Returns the shortest rotation taking unit vector `a` onto unit vector `b`.
+fn swing(a: V3, b: V3) -> Mat3 {
+    let c = dot(a, b);
+    let axis = cross(a, b);
+    if c < -1.0 + 1e-12 {
+        // Half turn about any axis perpendicular to `a`.
+        let helper = if a[0].abs() < 0.9 {
+            [1.0, 0.0, 0.0]
+        } else {
+            [0.0, 1.0, 0.0]
+        };
+        let u = normalize(cross(a, helper)).unwrap_or([0.0, 0.0, 1.0]);
+        let mut m = [[0.0; 3]; 3];
+        for (r, row) in m.iter_mut().enumerate() {
+            for (col, cell) in row.iter_mut().enumerate() {
+                *cell = 2.0 * u[r] * u[col] - if r == col { 1.0 } else { 0.0 };
+            }
+        }
+        return m;
+    }
+    // Rodrigues with k = a × b, |k| = sin θ: R = I + [k]× + [k]×² / (1 + cos θ).
+    let k = axis;
+    let kx = [[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]];
+    let kx2 = mul(&kx, &kx);
+    let f = 1.0 / (1.0 + c);
+    let mut m = [[0.0; 3]; 3];
+    for r in 0..3 {
+        for col in 0..3 {
+            m[r][col] = if r == col { 1.0 } else { 0.0 } + kx[r][col] + kx2[r][col] * f;
+        }
+    }
+    m
+}
+
+/// Returns the rest offset of every canonical joint from its parent (pelvis: zero).
+fn rest_offsets(playback: &Playback, lengths: &[f64]) -> Vec<V3> {
+    use Canonical::*;
+    let mut rest = vec![[0.0; 3]; JOINT_COUNT];
+    for (&(_, child), &l) in bones().iter().zip(lengths) {
+        let axis = match child {
+            Spine | Chest | Neck | Head => [0.0, 1.0, 0.0],
+            LeftCollar | LeftShoulder | LeftElbow | LeftWrist => [1.0, 0.0, 0.0],
+            RightCollar | RightShoulder | RightElbow | RightWrist => [-1.0, 0.0, 0.0],
+            LeftKnee | LeftAnkle | RightKnee | RightAnkle => [0.0, -1.0, 0.0],
+            LeftToe | RightToe => [0.0, 0.0, 1.0],
+            LeftHip => [1.0, 0.0, 0.0],
+            RightHip => [-1.0, 0.0, 0.0],
+            Pelvis => [0.0, 0.0, 0.0],
+        };
+        rest[child.index()] = scale(axis, l);
+    }
+    // Branch children: mean direction in the branch frame, at the bone's length.
+    for branch in BRANCHES {
+        let (joint, _, left, right) = branch;
+        for child in [left, right] {
+            let mut sum = [0.0; 3];
+            for f in 0..playback.frames {
+                let p = &playback.positions[f * JOINT_COUNT..(f + 1) * JOINT_COUNT];
+                let r = branch_frame(p, branch);
+                let local = apply(&transpose(&r), sub(p[child.index()], p[joint.index()]));
+                sum = [sum[0] + local[0], sum[1] + local[1], sum[2] + local[2]];
+            }
+            let l = crate::cycle::vec3::norm(rest[child.index()]);
+            if let Some(dir) = normalize(sum) {
+                rest[child.index()] = scale(dir, l);
+            }
+        }
+    }
+    rest
+}
+
+/// Returns the canonical hierarchy with the given rest offsets.
+fn skeleton(rest: &[V3]) -> Vec<Joint> {
+    let rot = vec![Channel::Zrotation, Channel::Xrotation, Channel::Yrotation];
+    let mut first = 0;
+    Canonical::ALL
+        .iter()
+        .map(|&j| {
+            let channels = if j == Canonical::Pelvis {
+                let mut c = vec![Channel::Xposition, Channel::Yposition, Channel::Zposition];
+                c.extend_from_slice(&rot);
+                c
+            } else {
+                rot.clone()
+            };
+            let has_child = Canonical::ALL.iter().any(|c| c.parent() == Some(j));
+            let joint = Joint {
+                name: j.name().to_string(),
+                parent: j.parent().map(Canonical::index),
+                offset: rest[j.index()],
+                first_channel: first,
+                end_site: (!has_child).then_some([0.0, 0.0, 0.0]),
+                channels,
+                line: 0,
+            };
+            first += joint.channels.len();
+            joint
+        })
+        .collect()
+}
+
+/// Returns one frame's channel values: pelvis position, then ZXY Euler angles (degrees) per joint.
+fn frame_channels(p: &[V3], rest: &[V3]) -> Vec<f64> {
+    let mut world: Vec<Mat3> =
+        vec![[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]; JOINT_COUNT];
+    let mut row = Vec::with_capacity(3 + 3 * JOINT_COUNT);
+    row.extend_from_slice(&p[Canonical::Pelvis.index()]);
+    for &j in &Canonical::ALL {
+        let parent = j.parent().map(|q| world[q.index()]).unwrap_or(world[0]);
+        let parent = if j == Canonical::Pelvis {
+            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+        } else {
+            parent
+        };
+        let children: Vec<Canonical> = Canonical::ALL
+            .iter()
+            .copied()
+            .filter(|c| c.parent() == Some(j))
+            .collect();
+        let w = if let Some(branch) = BRANCHES.iter().find(|b| b.0 == j) {
+            branch_frame(p, *branch)
+        } else if let [child] = children.as_slice() {
+            let from = normalize(apply(&parent, rest[child.index()]));
+            let to = normalize(sub(p[child.index()], p[j.index()]));
+            match (from, to) {
+                (Some(a), Some(b)) => mul(&swing(a, b), &parent),
+                _ => parent,
+            }
+        } else {
+            parent
+        };
+        world[j.index()] = w;
+        let local = mul(&transpose(&parent), &w);
+        row.extend_from_slice(&euler_zxy(&local));
+    }
+    row
+}
+
+/// Decomposes `R = Rz(z) · Rx(x) · Ry(y)` into `[z, x, y]` degrees.
+fn euler_zxy(r: &Mat3) -> [f64; 3] {
+    let sx = r[2][1].clamp(-1.0, 1.0);
+    let x = sx.asin();
+    let (z, y) = if sx.abs() < 1.0 - 1e-10 {
+        ((-r[0][1]).atan2(r[1][1]), (-r[2][0]).atan2(r[2][2]))
+    } else {
+        // Gimbal lock: only z ± y is defined; put it all in z.
+        (r[1][0].atan2(r[0][0]), 0.0)
+    };
+    [z.to_degrees(), x.to_degrees(), y.to_degrees()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn zxy(z: f64, x: f64, y: f64) -> Mat3 {
+        let (sz, cz) = z.to_radians().sin_cos();
+        let (sx, cx) = x.to_radians().sin_cos();
+        let (sy, cy) = y.to_radians().sin_cos();
+        let rz = [[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]];
+        let rx = [[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]];
+        let ry = [[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]];
+        mul(&mul(&rz, &rx), &ry)
+    }
+
+    #[test]
+    fn euler_round_trip() {
+        for (z, x, y) in [
+            (10.0, 20.0, 30.0),
+            (-170.0, 80.0, 95.0),
+            (45.0, -89.0, -120.0),
+        ] {
+            let m = zxy(z, x, y);
+            let [a, b, c] = euler_zxy(&m);
+            let back = zxy(a, b, c);
+            for r in 0..3 {
+                for col in 0..3 {
+                    assert!((m[r][col] - back[r][col]).abs() < 1e-9);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn swing_maps_a_onto_b() {
+        let a = normalize([1.0, 2.0, -0.5]).unwrap();
+        for b in [[0.0, -1.0, 0.0], [-a[0], -a[1], -a[2]], a] {
+            let m = swing(a, b);
+            let got = apply(&m, a);
+            assert!(dist(got, b) < 1e-9, "{got:?} vs {b:?}");
+        }
+    }
+}

@@ -1,0 +1,311 @@
+//! The feature layout of one cycle, its scales, encode/decode and the metrics on feature vectors.
+
+use super::MotionError;
+use crate::cycle::vec3::dist;
+use crate::cycle::{CycleOptions, CyclePose};
+use crate::skeleton::{Canonical, JOINT_COUNT};
+use serde::Serialize;
+
+/// Multipliers that turn each block's physical unit into feature units (see [`Layout`]).
+///
+/// Feature units are centimetre-like so that no block dominates by its units: a position in cm counts
+/// as itself; a velocity counts as the distance it covers in `velocity` seconds; a yaw rate as the
+/// arc it sweeps at `yaw_rate` cm·s (1 m lever arm over 0.1 s); the duration as the distance covered
+/// at `duration` cm/s. Decoding divides by the same numbers, so the scaling is exactly invertible.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FeatureScales {
+    /// Joint positions, feature units per cm.
+    pub position: f64,
+    /// Root velocity, feature units per cm/s.
+    pub velocity: f64,
+    /// Yaw rate, feature units per rad/s.
+    pub yaw_rate: f64,
+    /// Cycle duration, feature units per second.
+    pub duration: f64,
+}
+
+impl Default for FeatureScales {
+    fn default() -> Self {
+        FeatureScales {
+            position: 1.0,
+            velocity: 0.1,
+            yaw_rate: 10.0,
+            duration: 100.0,
+        }
+    }
+}
+
+impl FeatureScales {
+    /// Checks that every scale is finite and positive.
+    pub fn validate(&self) -> Result<(), String> {
+        for (name, v) in [
+            ("position", self.position),
+            ("velocity", self.velocity),
+            ("yaw_rate", self.yaw_rate),
+            ("duration", self.duration),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("scale `{name}` = {v} must be finite and positive"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One contiguous block of a feature vector.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Block {
+    /// Block name: `positions`, `root_velocity` or `duration`.
+    pub name: &'static str,
+    /// Index of the block's first value.
+    pub offset: usize,
+    /// Number of values.
+    pub len: usize,
+    /// Physical unit of the values before scaling.
+    pub unit: &'static str,
+    /// Multipliers applied to the physical values, in block order of components.
+    pub scale: Vec<f64>,
+}
+
+/// The feature layout of one cycle of `N = frames` samples.
+///
+/// A feature vector is, in this order:
+/// 1. **positions** — `N × J × 3` values, sample-major then joint then `x, y, z`: value
+///    `(k · J + j) · 3 + c` is coordinate `c` of `joints[j]` at sample `k`, in the heading frame of
+///    [`crate::cycle`] (x left, y up above the ground, z forward; the pelvis horizontally at the
+///    origin, its height kept), times [`FeatureScales::position`]. `J = 21`: all canonical joints in
+///    canonical order (the collars keep the exported skeleton complete; metrics use the paper's 19).
+/// 2. **root_velocity** — `N × 4` values at `P + k · 4 + c` (`P = 3 N J`): the pelvis velocity in
+///    sample `k`'s heading frame, forward, left and up (cm/s, × [`FeatureScales::velocity`]), then the
+///    yaw rate (rad/s, positive towards the left, × [`FeatureScales::yaw_rate`]).
+/// 3. **duration** — 1 value at `P + 4 N`: the cycle's duration in seconds × [`FeatureScales::duration`].
+///
+/// With the defaults (`N = 96`) the vector holds 6048 + 384 + 1 = 6433 values.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Layout {
+    /// Samples per cycle, `N`.
+    pub frames: usize,
+    /// Joints of the position block, in block order.
+    pub joints: Vec<Canonical>,
+    /// Joints the position metrics average over (the paper's 19 markers).
+    pub metric_joints: Vec<Canonical>,
+    /// Block scales.
+    pub scales: FeatureScales,
+    /// The blocks in vector order.
+    pub blocks: Vec<Block>,
+}
+
+impl Layout {
+    /// Builds the layout for `frames` samples with the given block scales.
+    pub fn new(frames: usize, scales: FeatureScales) -> Layout {
+        let joints = Canonical::ALL.to_vec();
+        let p = frames * joints.len() * 3;
+        let s = scales;
+        let blocks = vec![
+            Block {
+                name: "positions",
+                offset: 0,
+                len: p,
+                unit: "cm",
+                scale: vec![s.position; 3],
+            },
+            Block {
+                name: "root_velocity",
+                offset: p,
+                len: frames * 4,
+                unit: "cm/s (forward, left, up), rad/s (yaw rate)",
+                scale: vec![s.velocity, s.velocity, s.velocity, s.yaw_rate],
+            },
+            Block {
+                name: "duration",
+                offset: p + frames * 4,
+                len: 1,
+                unit: "s",
+                scale: vec![s.duration],
+            },
+        ];
+        Layout {
+            frames,
+            joints,
+            metric_joints: Canonical::MARKERS_19.to_vec(),
+            scales,
+            blocks,
+        }
+    }
+
+    /// Builds the layout that [`crate::motion::ClipFeatures`] uses for these options.
+    pub fn from_options(opts: &CycleOptions) -> Layout {
+        Layout::new(opts.frames, opts.scales)
+    }
+
+    /// Returns the number of values in one feature vector.
+    pub fn len(&self) -> usize {
+        self.velocity_offset() + self.frames * 4 + 1
+    }
+
+    /// Tells whether the layout holds no values (never true for a built layout).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    fn velocity_offset(&self) -> usize {
+        self.frames * self.joints.len() * 3
+    }
+
+    /// Returns the index of coordinate `c` of joint slot `j` at sample `k`.
+    pub fn position_index(&self, k: usize, j: usize, c: usize) -> usize {
+        (k * self.joints.len() + j) * 3 + c
+    }
+
+    /// Returns the index of root-velocity component `c` (forward, left, up, yaw rate) at sample `k`.
+    pub fn velocity_index(&self, k: usize, c: usize) -> usize {
+        self.velocity_offset() + k * 4 + c
+    }
+
+    /// Returns the index of the duration value.
+    pub fn duration_index(&self) -> usize {
+        self.velocity_offset() + self.frames * 4
+    }
+
+    fn velocity_scale(&self, c: usize) -> f64 {
+        if c == 3 {
+            self.scales.yaw_rate
+        } else {
+            self.scales.velocity
+        }
+    }
+
+    /// Encodes a resampled cycle as a feature vector.
+    pub fn encode(&self, pose: &CyclePose) -> Result<Vec<f64>, MotionError> {
+        if pose.frames != self.frames {
+            return Err(MotionError::Shape {
+                what: "cycle samples",
+                expected: self.frames,
+                found: pose.frames,
+            });
+        }
+        let mut out = vec![0.0; self.len()];
+        for k in 0..self.frames {
+            for (slot, &j) in self.joints.iter().enumerate() {
+                let p = pose.at(k, j);
+                for (c, v) in p.iter().enumerate() {
+                    out[self.position_index(k, slot, c)] = v * self.scales.position;
+                }
+            }
+            for c in 0..4 {
+                out[self.velocity_index(k, c)] = pose.root_velocity[k][c] * self.velocity_scale(c);
+            }
+        }
+        out[self.duration_index()] = pose.duration * self.scales.duration;
+        Ok(out)
+    }
+
+    /// Decodes a feature vector (real or synthesized) into a resampled cycle in physical units.
+    pub fn decode(&self, f: &[f64]) -> Result<CyclePose, MotionError> {
+        self.check(f)?;
+        let duration = f[self.duration_index()] / self.scales.duration;
+        if duration <= 0.0 {
+            return Err(MotionError::BadDuration { seconds: duration });
+        }
+        let mut poses = vec![[0.0; 3]; self.frames * JOINT_COUNT];
+        let mut root_velocity = vec![[0.0; 4]; self.frames];
+        for k in 0..self.frames {
+            for (slot, &j) in self.joints.iter().enumerate() {
+                let p = &mut poses[k * JOINT_COUNT + j.index()];
+                for (c, v) in p.iter_mut().enumerate() {
+                    *v = f[self.position_index(k, slot, c)] / self.scales.position;
+                }
+            }
+            for (c, v) in root_velocity[k].iter_mut().enumerate() {
+                *v = f[self.velocity_index(k, c)] / self.velocity_scale(c);
+            }
+        }
+        Ok(CyclePose {
+            frames: self.frames,
+            poses,
+            root_velocity,
+            duration,
+        })
+    }
+
+    /// Checks a vector's length and that every value is finite.
+    pub fn check(&self, f: &[f64]) -> Result<(), MotionError> {
+        if f.len() != self.len() {
+            return Err(MotionError::Shape {
+                what: "feature vector",
+                expected: self.len(),
+                found: f.len(),
+            });
+        }
+        if let Some(i) = f.iter().position(|v| !v.is_finite()) {
+            return Err(MotionError::NonFinite { index: i });
+        }
+        Ok(())
+    }
+
+    /// Computes the MPJPE between two feature vectors, cm: the mean over samples and
+    /// [`Layout::metric_joints`] of the Euclidean joint distance, both in the heading frame (the
+    /// alignment the features carry). Returns NaN when a vector is not [`Layout::len`] long.
+    pub fn mpjpe(&self, a: &[f64], b: &[f64]) -> f64 {
+        if a.len() != self.len() || b.len() != self.len() {
+            return f64::NAN;
+        }
+        let slots: Vec<usize> = self
+            .metric_joints
+            .iter()
+            .filter_map(|m| self.joints.iter().position(|j| j == m))
+            .collect();
+        let mut sum = 0.0;
+        for k in 0..self.frames {
+            for &slot in &slots {
+                let i = self.position_index(k, slot, 0);
+                sum += dist([a[i], a[i + 1], a[i + 2]], [b[i], b[i + 1], b[i + 2]]);
+            }
+        }
+        sum / (self.frames * slots.len()).max(1) as f64 / self.scales.position
+    }
+
+    /// Computes the root velocity error, cm/s: the mean over samples of the Euclidean distance of the
+    /// (forward, left, up) root velocities. Returns NaN on a length mismatch.
+    pub fn root_velocity_error(&self, a: &[f64], b: &[f64]) -> f64 {
+        if a.len() != self.len() || b.len() != self.len() {
+            return f64::NAN;
+        }
+        let mut sum = 0.0;
+        for k in 0..self.frames {
+            let i = self.velocity_index(k, 0);
+            sum += dist([a[i], a[i + 1], a[i + 2]], [b[i], b[i + 1], b[i + 2]]);
+        }
+        sum / self.frames as f64 / self.scales.velocity
+    }
+
+    /// Computes the yaw-rate error, rad/s: the mean absolute difference over samples. NaN on a
+    /// length mismatch.
+    pub fn yaw_rate_error(&self, a: &[f64], b: &[f64]) -> f64 {
+        if a.len() != self.len() || b.len() != self.len() {
+            return f64::NAN;
+        }
+        let sum: f64 = (0..self.frames)
+            .map(|k| {
+                let i = self.velocity_index(k, 3);
+                (a[i] - b[i]).abs()
+            })
+            .sum();
+        sum / self.frames as f64 / self.scales.yaw_rate
+    }
+
+    /// Computes the duration error, seconds (absolute difference). NaN on a length mismatch.
+    pub fn duration_error(&self, a: &[f64], b: &[f64]) -> f64 {
+        if a.len() != self.len() || b.len() != self.len() {
+            return f64::NAN;
+        }
+        let i = self.duration_index();
+        (a[i] - b[i]).abs() / self.scales.duration
+    }
+
+    /// Computes the foot skating of a feature vector's motion, cm/s (see
+    /// [`crate::motion::Playback::foot_skating`]).
+    pub fn foot_skating(&self, f: &[f64]) -> Result<f64, MotionError> {
+        Ok(super::Playback::from_features(self, f, None)?.foot_skating())
+    }
+}
