@@ -1,6 +1,6 @@
 //! Phase resampling of one cycle to a fixed number of samples.
 
-use super::vec3::{catmull_rom, dist, V3};
+use super::vec3::{add, catmull_rom, dist, norm, normalize, scale, sub, V3};
 use super::CyclePose;
 use crate::skeleton::{Canonical, JOINT_COUNT};
 
@@ -36,11 +36,37 @@ pub(crate) fn pose_gap(poses: &[V3], t0: f64, t1: f64) -> f64 {
         / Canonical::MARKERS_19.len() as f64
 }
 
+/// Removes the fraction `phase` of the end-to-start mismatch from one pose without stretching bones:
+/// the pelvis moves by `phase × (start − end)` and every bone direction turns by the same fraction of
+/// its own mismatch, keeping the bone's length in this pose.
+fn close_loop(pose: &[V3], start: &[V3], end: &[V3], phase: f64) -> Vec<V3> {
+    let pelvis = Canonical::Pelvis.index();
+    let mut out = pose.to_vec();
+    out[pelvis] = sub(pose[pelvis], scale(sub(end[pelvis], start[pelvis]), phase));
+    for child in Canonical::ALL.iter().skip(1) {
+        let Some(parent) = child.parent() else {
+            continue;
+        };
+        let (c, p) = (child.index(), parent.index());
+        let bone = sub(pose[c], pose[p]);
+        let unit = |a: V3, b: V3| normalize(sub(a, b)).unwrap_or([0.0; 3]);
+        let mismatch = sub(unit(end[c], end[p]), unit(start[c], start[p]));
+        let dir = normalize(sub(unit(pose[c], pose[p]), scale(mismatch, phase)));
+        out[c] = match dir {
+            Some(d) => add(out[p], scale(d, norm(bone))),
+            None => add(out[p], bone),
+        };
+    }
+    out
+}
+
 /// Resamples the span `t0..t1` (fractional frames) of per-frame local poses and root velocities to
 /// `n` samples at phases `k / n`, `k = 0..n` (the end itself is the next cycle's first sample).
 ///
 /// The residual between the signal at `t1` and at `t0` (a real cycle never closes exactly) is spread
-/// linearly over the samples, so the cycle repeats without a jump.
+/// linearly over the samples, so the cycle repeats without a jump: for poses on the pelvis height and
+/// on each bone's direction (see [`close_loop`]), so bones keep their lengths; for velocities on the
+/// values.
 pub(crate) fn resample(
     poses: &[V3],
     velocity: &[[f64; 4]],
@@ -64,18 +90,14 @@ pub(crate) fn resample(
     let mut out_poses = Vec::with_capacity(n * JOINT_COUNT);
     let mut out_vel = Vec::with_capacity(n);
     let mut buf = vec![0.0; pw];
+    let as_joints =
+        |flat: &[f64]| -> Vec<V3> { flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect() };
+    let (start, end) = (as_joints(&pose_start), as_joints(&pose_end));
     for k in 0..n {
         let phase = k as f64 / n as f64;
         let t = t0 + phase * (t1 - t0);
         interpolate(flat_pose, pw, t, &mut buf);
-        for j in 0..JOINT_COUNT {
-            let mut p = [0.0; 3];
-            for (c, v) in p.iter_mut().enumerate() {
-                let w = j * 3 + c;
-                *v = buf[w] - phase * (pose_end[w] - pose_start[w]);
-            }
-            out_poses.push(p);
-        }
+        out_poses.extend(close_loop(&as_joints(&buf), &start, &end, phase));
         let mut v = [0.0; 4];
         interpolate(flat_vel, 4, t, &mut v);
         for c in 0..4 {

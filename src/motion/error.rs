@@ -1,11 +1,14 @@
 //! Errors of feature building, decoding, playback and export.
 
 use crate::cycle::CycleError;
+use crate::skeleton::SkeletonError;
 use std::fmt;
 
 /// What went wrong turning a clip into features or features back into motion.
 #[derive(Clone, Debug, PartialEq)]
 pub enum MotionError {
+    /// The file could not be mapped onto the canonical skeleton.
+    Skeleton(SkeletonError),
     /// No usable cycle could be cut from the clip.
     Cycle(CycleError),
     /// A vector or array has the wrong size.
@@ -39,6 +42,7 @@ pub enum MotionError {
 impl fmt::Display for MotionError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
+            MotionError::Skeleton(e) => write!(f, "{e}"),
             MotionError::Cycle(e) => write!(f, "{e}"),
             MotionError::Shape {
                 what,
@@ -65,6 +69,7 @@ impl fmt::Display for MotionError {
 impl std::error::Error for MotionError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
+            MotionError::Skeleton(e) => Some(e),
             MotionError::Cycle(e) => Some(e),
             _ => None,
         }
@@ -74,5 +79,11 @@ impl std::error::Error for MotionError {
 impl From<CycleError> for MotionError {
     fn from(e: CycleError) -> Self {
         MotionError::Cycle(e)
+    }
+}
+
+impl From<SkeletonError> for MotionError {
+    fn from(e: SkeletonError) -> Self {
+        MotionError::Skeleton(e)
     }
 }

@@ -21,9 +21,10 @@ pub use playback::Playback;
 
 pub use crate::cycle::CyclePose;
 
+use crate::bvh::Bvh;
 use crate::cycle::vec3::{dist, quantile};
 use crate::cycle::{CycleOptions, Cycles};
-use crate::skeleton::{Canonical, Motion};
+use crate::skeleton::{Canonical, Mapping, Motion};
 use serde::Serialize;
 
 /// Number of canonical bones.
@@ -62,6 +63,9 @@ pub struct ClipFeatures {
     pub cycles: Vec<Vec<f64>>,
     /// Index of the representative cycle in `cycles` (the medoid by MPJPE).
     pub representative: usize,
+    /// How the file's joints were mapped onto the canonical skeleton (`None` when built from a
+    /// canonical [`Motion`] directly).
+    pub mapping: Option<Mapping>,
     /// The person's bone lengths in cm, median over the clip, in [`bones`] order.
     pub bone_lengths: Vec<f64>,
     /// The cycle analysis the vectors came from (strikes, contacts, timing).
@@ -69,6 +73,14 @@ pub struct ClipFeatures {
 }
 
 impl ClipFeatures {
+    /// Maps a BVH clip onto the canonical skeleton, extracts its cycles and encodes each.
+    pub fn from_bvh(bvh: &Bvh, opts: &CycleOptions) -> Result<ClipFeatures, MotionError> {
+        let (motion, mapping) = Motion::from_bvh(bvh)?;
+        let mut features = ClipFeatures::from_motion(&motion, opts)?;
+        features.mapping = Some(mapping);
+        Ok(features)
+    }
+
     /// Extracts the cycles of a canonical motion and encodes each as a feature vector.
     pub fn from_motion(motion: &Motion, opts: &CycleOptions) -> Result<ClipFeatures, MotionError> {
         let extraction = Cycles::extract(motion, opts)?;
@@ -82,6 +94,7 @@ impl ClipFeatures {
             layout,
             cycles,
             representative: extraction.representative,
+            mapping: None,
             bone_lengths: bone_lengths(motion),
             extraction,
         })

@@ -1,5 +1,238 @@
-//! `mosig cycles` (being built).
+//! `mosig cycles FILE.bvh [--frames N] [--json] [--export OUT.bvh]`: the gait cycles of one clip —
+//! strikes, contacts, every complete cycle, the representative one — and its export as BVH.
 
-pub fn run(_args: &[String]) -> Result<(), String> {
-    Err("not built yet".into())
+use motion_signatures::bvh;
+use motion_signatures::cycle::{Contact, CycleOptions, Skipped, Strike};
+use motion_signatures::motion::{BvhExport, ClipFeatures, Playback};
+use serde::Serialize;
+
+const USAGE: &str = "usage: mosig cycles FILE.bvh [--frames N] [--json] [--export OUT.bvh]";
+
+#[derive(Serialize)]
+struct CycleRow<'a> {
+    index: usize,
+    start_frame: f64,
+    end_frame: f64,
+    start_s: f64,
+    duration_s: f64,
+    right_strike_phase: f64,
+    travel_cm: f64,
+    closure_cm: f64,
+    wrapped: bool,
+    representative: bool,
+    mpjpe_to_representative_cm: f64,
+    contacts: &'a [Contact],
+}
+
+#[derive(Serialize)]
+struct ExportReport {
+    file: String,
+    frames: usize,
+    frame_time: f64,
+    max_fk_error_cm: f64,
+    bone_error_before_cm: f64,
+    bone_error_after_cm: f64,
+}
+
+#[derive(Serialize)]
+struct Report<'a> {
+    file: &'a str,
+    frames: usize,
+    fps: f64,
+    duration_s: f64,
+    leg_length_cm: f64,
+    samples_per_cycle: usize,
+    feature_length: usize,
+    representative: usize,
+    representative_rule: &'static str,
+    cycles: Vec<CycleRow<'a>>,
+    strikes: &'a [Strike],
+    skipped: &'a [Skipped],
+    export: Option<ExportReport>,
+}
+
+struct Args {
+    file: String,
+    frames: usize,
+    json: bool,
+    export: Option<String>,
+}
+
+fn parse_args(args: &[String]) -> Result<Args, String> {
+    let mut file = None;
+    let mut frames = CycleOptions::default().frames;
+    let mut json = false;
+    let mut export = None;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--json" => json = true,
+            "--frames" => {
+                let v = it
+                    .next()
+                    .ok_or_else(|| format!("--frames needs a number\n{USAGE}"))?;
+                frames = v
+                    .parse()
+                    .map_err(|_| format!("--frames: '{v}' is not a whole number\n{USAGE}"))?;
+            }
+            "--export" => {
+                let v = it
+                    .next()
+                    .ok_or_else(|| format!("--export needs a file name\n{USAGE}"))?;
+                export = Some(v.clone());
+            }
+            s if s.starts_with("--") => return Err(format!("unknown option '{s}'\n{USAGE}")),
+            s if file.is_none() => file = Some(s.to_owned()),
+            s => return Err(format!("unexpected argument '{s}'\n{USAGE}")),
+        }
+    }
+    Ok(Args {
+        file: file.ok_or_else(|| USAGE.to_owned())?,
+        frames,
+        json,
+        export,
+    })
+}
+
+pub fn run(args: &[String]) -> Result<(), String> {
+    let args = parse_args(args)?;
+    let file = &args.file;
+    let text = std::fs::read_to_string(file).map_err(|e| format!("{file}: {e}"))?;
+    let bvh = bvh::parse(&text).map_err(|e| e.in_file(file).to_string())?;
+    let opts = CycleOptions {
+        frames: args.frames,
+        ..CycleOptions::default()
+    };
+    let features = ClipFeatures::from_bvh(&bvh, &opts).map_err(|e| format!("{file}: {e}"))?;
+    let ex = &features.extraction;
+    let layout = &features.layout;
+    let rep = features.representative_features();
+    let cycles = ex
+        .cycles
+        .iter()
+        .enumerate()
+        .map(|(i, c)| CycleRow {
+            index: i,
+            start_frame: c.start,
+            end_frame: c.end,
+            start_s: c.start * ex.frame_time,
+            duration_s: c.duration,
+            right_strike_phase: c.right_strike,
+            travel_cm: c.travel,
+            closure_cm: c.closure,
+            wrapped: c.wrapped,
+            representative: i == ex.representative,
+            mpjpe_to_representative_cm: layout.mpjpe(rep, &features.cycles[i]),
+            contacts: &c.contacts,
+        })
+        .collect();
+    let export = match &args.export {
+        Some(out) => Some(export(&features, out)?),
+        None => None,
+    };
+    let report = Report {
+        file,
+        frames: ex.frames,
+        fps: 1.0 / ex.frame_time,
+        duration_s: ex.frames as f64 * ex.frame_time,
+        leg_length_cm: ex.leg_length,
+        samples_per_cycle: layout.frames,
+        feature_length: layout.len(),
+        representative: ex.representative,
+        representative_rule: "medoid: least summed MPJPE to the clip's other cycles",
+        cycles,
+        strikes: &ex.strikes,
+        skipped: &ex.skipped,
+        export,
+    };
+    if args.json {
+        let text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+        println!("{text}");
+    } else {
+        print_text(&report);
+    }
+    Ok(())
+}
+
+fn export(features: &ClipFeatures, out: &str) -> Result<ExportReport, String> {
+    let playback = Playback::from_features(
+        &features.layout,
+        features.representative_features(),
+        Some(&features.bone_lengths),
+    )
+    .map_err(|e| e.to_string())?;
+    let export = BvhExport::new(&playback);
+    std::fs::write(out, export.text()).map_err(|e| format!("{out}: {e}"))?;
+    Ok(ExportReport {
+        file: out.to_owned(),
+        frames: playback.frames,
+        frame_time: playback.frame_time,
+        max_fk_error_cm: export.max_error,
+        bone_error_before_cm: playback.bone_error_before,
+        bone_error_after_cm: playback.bone_error_after,
+    })
+}
+
+fn print_text(r: &Report) {
+    println!(
+        "{}: {} frames at {:.0} fps ({:.2} s), leg {:.1} cm, {} strike(s)",
+        r.file,
+        r.frames,
+        r.fps,
+        r.duration_s,
+        r.leg_length_cm,
+        r.strikes.len()
+    );
+    println!(
+        "{} cycle(s), resampled to {} samples ({} features); representative #{} ({})",
+        r.cycles.len(),
+        r.samples_per_cycle,
+        r.feature_length,
+        r.representative,
+        r.representative_rule
+    );
+    println!("   #   start      end  duration  R strike   travel  closure  MPJPE to rep  contacts");
+    for c in &r.cycles {
+        let contacts: Vec<String> = c
+            .contacts
+            .iter()
+            .map(|k| {
+                format!(
+                    "{}{}–{}",
+                    &k.foot.name()[..1].to_uppercase(),
+                    k.start,
+                    k.end
+                )
+            })
+            .collect();
+        println!(
+            "{}{:>3} {:7.1}  {:7.1}  {:6.3} s     {:5.2}  {:5.0} cm  {:4.1} cm  {:9.2} cm  {}{}",
+            if c.representative { "*" } else { " " },
+            c.index,
+            c.start_frame,
+            c.end_frame,
+            c.duration_s,
+            c.right_strike_phase,
+            c.travel_cm,
+            c.closure_cm,
+            c.mpjpe_to_representative_cm,
+            contacts.join(" "),
+            if c.wrapped { "  (read circularly)" } else { "" }
+        );
+    }
+    for s in r.skipped {
+        println!("skipped frames {:.1}–{:.1}: {}", s.start, s.end, s.reason);
+    }
+    if let Some(e) = &r.export {
+        println!(
+            "exported the representative cycle to {}: {} frames at {:.4} s, FK error ≤ {:.3} cm, \
+             bone-length error {:.3} → {:.3} cm",
+            e.file,
+            e.frames,
+            e.frame_time,
+            e.max_fk_error_cm,
+            e.bone_error_before_cm,
+            e.bone_error_after_cm
+        );
+    }
 }
