@@ -174,9 +174,10 @@ mod tests {
     #[test]
     fn segments_close_gaps_and_drop_blips() {
         let on = [
-            true, false, true, true, false, false, false, true, false, true, true, true,
+            true, false, true, true, false, false, false, true, false, false, false, true, true,
+            true,
         ];
-        assert_eq!(segments(&on, 1, 2), vec![(0, 4), (9, 12)]);
+        assert_eq!(segments(&on, 1, 2), vec![(0, 4), (11, 14)]);
     }
 
     #[test]

@@ -31,9 +31,11 @@ mod error;
 mod frame;
 mod resample;
 pub(crate) mod vec3;
+mod walker;
 
 pub use contacts::{Contact, Strike};
 pub use error::CycleError;
+pub use walker::Walker;
 
 use crate::motion::FeatureScales;
 use crate::skeleton::{Canonical, Motion, JOINT_COUNT};
