@@ -97,3 +97,140 @@ fn export_reproduces_positions() {
     let e = BvhExport::new(&p);
     assert!(e.max_error < 0.5, "{}", e.max_error);
 }
+
+#[test]
+fn playback_loops_seamlessly() {
+    for (content, style) in [
+        ("walk", "normal"),
+        ("run", "angry"),
+        ("walk-left", "proud"),
+        ("dash", "normal"),
+    ] {
+        let f = features(&dataset1(content, style, 1));
+        let p = Playback::from_features(
+            &f.layout,
+            f.representative_features(),
+            Some(&f.bone_lengths),
+        )
+        .unwrap();
+        let n = p.frames;
+        let step = |a: &[[f64; 3]], b: &[[f64; 3]]| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| {
+                    ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2) + (x[2] - y[2]).powi(2)).sqrt()
+                })
+                .sum::<f64>()
+                / a.len() as f64
+        };
+        let steps: Vec<f64> = (0..n - 1)
+            .map(|k| step(&p.pose_at(k), &p.pose_at(k + 1)))
+            .collect();
+        let largest = steps.iter().copied().fold(0.0, f64::max);
+        let mean = steps.iter().sum::<f64>() / steps.len() as f64;
+        // First frame of loop 1 vs the wrapped last frame of loop 0.
+        let seam = step(&p.pose_at(n - 1), &p.pose_at(n));
+        assert!(
+            seam <= largest * 1.05 && seam < 2.0 * mean,
+            "{content} {style}: seam {seam:.3}, steps mean {mean:.3} max {largest:.3}"
+        );
+        // Loop 1 is loop 0 carried on: same shape, moved by the loop's travel.
+        let later = p.pose_at(2 * n + 5);
+        let base = p.pose_at(5);
+        let d_pelvis = (later[0][1] - base[0][1]).abs();
+        assert!(d_pelvis < 1e-9, "root height repeats");
+    }
+}
+
+#[test]
+fn bone_lengths_are_restored_on_synthesized_motion() {
+    let a = features(&dataset1("walk", "old", 1));
+    let b = features(&dataset1("run", "giant", 1));
+    // A synthetic vector: the mean of two unrelated cycles, so limbs shrink and stretch.
+    let mix: Vec<f64> = a
+        .representative_features()
+        .iter()
+        .zip(b.representative_features())
+        .map(|(x, y)| 0.5 * (x + y))
+        .collect();
+    // Data-set mean bone lengths, as for a fully synthetic person.
+    let mean: Vec<f64> = a
+        .bone_lengths
+        .iter()
+        .zip(&b.bone_lengths)
+        .map(|(x, y)| 0.5 * (x + y))
+        .collect();
+    let raw = Playback::from_features(&a.layout, &mix, None).unwrap();
+    let fixed = Playback::from_features(&a.layout, &mix, Some(&mean)).unwrap();
+    assert!(
+        fixed.bone_error_before > 0.5,
+        "mixing shortens limbs: {}",
+        fixed.bone_error_before
+    );
+    assert!(fixed.bone_error_after < 1e-9, "{}", fixed.bone_error_after);
+    // Restoration moves joints, but only by about the bone error.
+    let moved = raw
+        .positions
+        .iter()
+        .zip(&fixed.positions)
+        .map(|(x, y)| {
+            ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2) + (x[2] - y[2]).powi(2)).sqrt()
+        })
+        .fold(0.0, f64::max);
+    assert!(moved < 4.0 * fixed.bone_error_before + 1.0, "moved {moved}");
+    for (i, (p, c)) in bones().iter().enumerate() {
+        let l = ((fixed.at(7, *p)[0] - fixed.at(7, *c)[0]).powi(2)
+            + (fixed.at(7, *p)[1] - fixed.at(7, *c)[1]).powi(2)
+            + (fixed.at(7, *p)[2] - fixed.at(7, *c)[2]).powi(2))
+        .sqrt();
+        assert!((l - mean[i]).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn export_parse_fk_round_trip() {
+    let out_dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("bvh-export");
+    std::fs::create_dir_all(&out_dir).unwrap();
+    for (content, style) in [
+        ("walk", "normal"),
+        ("walk-back", "sad"),
+        ("dash", "childish"),
+    ] {
+        let f = features(&dataset1(content, style, 1));
+        let p = Playback::from_features(
+            &f.layout,
+            f.representative_features(),
+            Some(&f.bone_lengths),
+        )
+        .unwrap();
+        let export = BvhExport::new(&p);
+        let text = export.text();
+        let parsed = bvh::parse(&text).unwrap();
+        assert_eq!(parsed.joints.len(), JOINT_COUNT);
+        assert_eq!(parsed.frame_count(), p.frames);
+        assert!((parsed.frame_time - p.frame_time).abs() < 1e-12);
+        for (j, c) in parsed.joints.iter().zip(Canonical::ALL) {
+            assert_eq!(j.name, c.name());
+        }
+        let fk = parsed.world_positions();
+        let mut worst: f64 = 0.0;
+        for k in 0..p.frames {
+            for j in 0..JOINT_COUNT {
+                let (a, b) = (fk.at(k, j), p.positions[k * JOINT_COUNT + j]);
+                worst = worst.max(
+                    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt(),
+                );
+            }
+        }
+        assert!(
+            worst <= 0.5,
+            "{content} {style}: FK of the export is {worst:.3} cm off"
+        );
+        assert!((worst - export.max_error).abs() < 1e-6);
+        // Leave the file and its positions for tests/node/bvhloader_accepts.mjs.
+        let stem = out_dir.join(format!("{content}_{style}"));
+        std::fs::write(stem.with_extension("bvh"), &text).unwrap();
+        let json = serde_json::to_string(&p.positions).unwrap();
+        std::fs::write(stem.with_extension("positions.json"), json).unwrap();
+    }
+}
