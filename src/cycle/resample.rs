@@ -1,0 +1,131 @@
+//! Phase resampling of one cycle to a fixed number of samples.
+
+use super::vec3::{add, catmull_rom, dist, norm, normalize, scale, sub, V3};
+use super::CyclePose;
+use crate::skeleton::{Canonical, JOINT_COUNT};
+
+/// Interpolates a per-frame signal of `width` values at fractional frame `t` (Catmull-Rom).
+/// Frames outside the clip clamp to its ends.
+fn interpolate(data: &[f64], width: usize, t: f64, out: &mut [f64]) {
+    let frames = (data.len() / width.max(1)) as isize;
+    let i = t.floor();
+    let u = t - i;
+    let i = i as isize;
+    let at = |k: isize| (i + k).clamp(0, frames - 1) as usize * width;
+    let (a, b, c, d) = (at(-1), at(0), at(1), at(2));
+    for (w, o) in out.iter_mut().enumerate().take(width) {
+        *o = catmull_rom(data[a + w], data[b + w], data[c + w], data[d + w], u);
+    }
+}
+
+/// Returns how far the pose at `t1` is from the pose at `t0`: the mean over the paper's 19 markers of
+/// the distance in the heading frame, cm. Small for a span that is one period of a repeating motion.
+pub(crate) fn pose_gap(poses: &[V3], t0: f64, t1: f64) -> f64 {
+    let flat: &[f64] = poses.as_flattened();
+    let pw = JOINT_COUNT * 3;
+    let (mut a, mut b) = (vec![0.0; pw], vec![0.0; pw]);
+    interpolate(flat, pw, t0, &mut a);
+    interpolate(flat, pw, t1, &mut b);
+    Canonical::MARKERS_19
+        .iter()
+        .map(|j| {
+            let i = j.index() * 3;
+            dist([a[i], a[i + 1], a[i + 2]], [b[i], b[i + 1], b[i + 2]])
+        })
+        .sum::<f64>()
+        / Canonical::MARKERS_19.len() as f64
+}
+
+/// Removes the fraction `phase` of the end-to-start mismatch from one pose without stretching bones:
+/// the pelvis moves by `phase × (start − end)` and every bone direction turns by the same fraction of
+/// its own mismatch, keeping the bone's length in this pose.
+fn close_loop(pose: &[V3], start: &[V3], end: &[V3], phase: f64) -> Vec<V3> {
+    let pelvis = Canonical::Pelvis.index();
+    let mut out = pose.to_vec();
+    out[pelvis] = sub(pose[pelvis], scale(sub(end[pelvis], start[pelvis]), phase));
+    for child in Canonical::ALL.iter().skip(1) {
+        let Some(parent) = child.parent() else {
+            continue;
+        };
+        let (c, p) = (child.index(), parent.index());
+        let bone = sub(pose[c], pose[p]);
+        let unit = |a: V3, b: V3| normalize(sub(a, b)).unwrap_or([0.0; 3]);
+        let mismatch = sub(unit(end[c], end[p]), unit(start[c], start[p]));
+        let dir = normalize(sub(unit(pose[c], pose[p]), scale(mismatch, phase)));
+        out[c] = match dir {
+            Some(d) => add(out[p], scale(d, norm(bone))),
+            None => add(out[p], bone),
+        };
+    }
+    out
+}
+
+/// Resamples the span `t0..t1` (fractional frames) of per-frame local poses and root velocities to
+/// `n` samples at phases `k / n`, `k = 0..n` (the end itself is the next cycle's first sample).
+///
+/// The residual between the signal at `t1` and at `t0` (a real cycle never closes exactly) is spread
+/// linearly over the samples, so the cycle repeats without a jump: for poses on the pelvis height and
+/// on each bone's direction (see [`close_loop`]), so bones keep their lengths; for velocities on the
+/// values.
+pub(crate) fn resample(
+    poses: &[V3],
+    velocity: &[[f64; 4]],
+    t0: f64,
+    t1: f64,
+    n: usize,
+    frame_time: f64,
+) -> CyclePose {
+    let flat_pose: &[f64] = poses.as_flattened();
+    let flat_vel: &[f64] = velocity.as_flattened();
+    let pw = JOINT_COUNT * 3;
+    let mut pose_start = vec![0.0; pw];
+    let mut pose_end = vec![0.0; pw];
+    interpolate(flat_pose, pw, t0, &mut pose_start);
+    interpolate(flat_pose, pw, t1, &mut pose_end);
+    let mut vel_start = [0.0; 4];
+    let mut vel_end = [0.0; 4];
+    interpolate(flat_vel, 4, t0, &mut vel_start);
+    interpolate(flat_vel, 4, t1, &mut vel_end);
+
+    let mut out_poses = Vec::with_capacity(n * JOINT_COUNT);
+    let mut out_vel = Vec::with_capacity(n);
+    let mut buf = vec![0.0; pw];
+    let as_joints =
+        |flat: &[f64]| -> Vec<V3> { flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect() };
+    let (start, end) = (as_joints(&pose_start), as_joints(&pose_end));
+    for k in 0..n {
+        let phase = k as f64 / n as f64;
+        let t = t0 + phase * (t1 - t0);
+        interpolate(flat_pose, pw, t, &mut buf);
+        out_poses.extend(close_loop(&as_joints(&buf), &start, &end, phase));
+        let mut v = [0.0; 4];
+        interpolate(flat_vel, 4, t, &mut v);
+        for c in 0..4 {
+            v[c] -= phase * (vel_end[c] - vel_start[c]);
+        }
+        out_vel.push(v);
+    }
+    CyclePose {
+        frames: n,
+        poses: out_poses,
+        root_velocity: out_vel,
+        duration: (t1 - t0) * frame_time,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn catmull_rom_reproduces_samples_and_lines() {
+        let data: Vec<f64> = (0..6).map(|i| 2.0 * i as f64 + 1.0).collect();
+        let mut out = [0.0];
+        for t in [0.0, 1.0, 2.5, 3.25] {
+            interpolate(&data, 1, t, &mut out);
+            assert!((out[0] - (2.0 * t + 1.0)).abs() < 1e-12, "t = {t}");
+        }
+        interpolate(&data, 1, 5.0, &mut out);
+        assert!((out[0] - 11.0).abs() < 1e-12);
+    }
+}
