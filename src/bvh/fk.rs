@@ -61,10 +61,58 @@ pub(crate) fn apply(m: &Mat3, v: [f64; 3]) -> [f64; 3] {
     ]
 }
 
+/// Returns `(sin, cos)` of an angle in degrees, within about one ulp of the exact values and
+/// exact at multiples of 90° (where `to_radians().sin_cos()` leaves e.g. cos 90° = 6e-17).
+///
+/// The angle is reduced in degrees, which is exact: `r = d − 90·q` with `q` the nearest integer
+/// to `d / 90` (`|r| ≤ 45`, no rounding since `90·q` and `d` share their units in the last
+/// place). `r` in radians then goes through fdlibm's `__kernel_sin`/`__kernel_cos` polynomials
+/// (minimax on [−π/4, π/4], Sun Microsystems 1993, freely distributable), and `q mod 4` picks
+/// the quadrant. Several times faster than libm's general `sin_cos`, natively and in wasm.
+#[inline]
+pub(crate) fn sin_cos_degrees(d: f64) -> (f64, f64) {
+    // Adding and subtracting 1.5·2^52 rounds to the nearest integer (for |x| < 2^51).
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    // Huge angles first lose whole turns (`%` is exact); NaN and infinities stay NaN.
+    let d = if d.abs() >= 1e12 { d % 360.0 } else { d };
+    let q = (d * (1.0 / 90.0) + ROUND) - ROUND;
+    let x = (d - q * 90.0).to_radians();
+    let z = x * x;
+    let sin = {
+        // fdlibm's coefficients (bit patterns 0xBFC5555555555549 ... in k_sin.c / k_cos.c).
+        const S1: f64 = -1.666_666_666_666_663_2e-1;
+        const S2: f64 = 8.333_333_333_322_49e-3;
+        const S3: f64 = -1.984_126_982_985_795e-4;
+        const S4: f64 = 2.755_731_370_707_006_8e-6;
+        const S5: f64 = -2.505_076_025_340_686_3e-8;
+        const S6: f64 = 1.589_690_995_211_55e-10;
+        let r = S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)));
+        x + z * x * (S1 + z * r)
+    };
+    let cos = {
+        const C1: f64 = 4.166_666_666_666_66e-2;
+        const C2: f64 = -1.388_888_888_887_411e-3;
+        const C3: f64 = 2.480_158_728_947_673e-5;
+        const C4: f64 = -2.755_731_435_139_066_3e-7;
+        const C5: f64 = 2.087_572_321_298_175e-9;
+        const C6: f64 = -1.135_964_755_778_819_5e-11;
+        let r = z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
+        let hz = 0.5 * z;
+        let w = 1.0 - hz;
+        w + (((1.0 - w) - hz) + z * r)
+    };
+    match (q as i64) & 3 {
+        0 => (sin, cos),
+        1 => (cos, -sin),
+        2 => (-sin, -cos),
+        _ => (-cos, sin),
+    }
+}
+
 /// Returns the rotation by `degrees` about axis 0 (X), 1 (Y) or 2 (Z).
 #[allow(dead_code)]
 pub(crate) fn axis_rotation(axis: usize, degrees: f64) -> Mat3 {
-    let (s, c) = degrees.to_radians().sin_cos();
+    let (s, c) = sin_cos_degrees(degrees);
     match axis {
         0 => [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]],
         1 => [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]],
@@ -77,7 +125,7 @@ pub(crate) fn axis_rotation(axis: usize, degrees: f64) -> Mat3 {
 /// Equal to `mul(m, &axis_rotation(axis, degrees))`, but only the two affected columns change.
 #[inline]
 fn rotate_right(m: &mut Mat3, axis: usize, degrees: f64) {
-    let (s, c) = degrees.to_radians().sin_cos();
+    let (s, c) = sin_cos_degrees(degrees);
     // Columns (a, b) become (c·a + s·b, c·b − s·a): X turns (Y, Z), Y turns (Z, X), Z turns (X, Y).
     let (a, b) = match axis {
         0 => (1, 2),
@@ -239,6 +287,52 @@ pub(crate) fn world_positions(bvh: &Bvh) -> Positions {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Compares with libm: on [−45°, 45°] both start from the same radians, so they agree to
+    /// about one ulp; wider angles are compared after libm gets the exactly reduced angle
+    /// (`d % 360` is exact), whose radians it rounds once more.
+    #[test]
+    fn sin_cos_degrees_matches_libm() {
+        let worst = |ds: &mut dyn Iterator<Item = f64>, reduce: bool| {
+            let mut worst: f64 = 0.0;
+            for d in ds {
+                let (s, c) = sin_cos_degrees(d);
+                let r = if reduce { d % 360.0 } else { d };
+                let (rs, rc) = r.to_radians().sin_cos();
+                worst = worst.max((s - rs).abs()).max((c - rc).abs());
+                assert!((s * s + c * c - 1.0).abs() < 4e-16, "{d}");
+            }
+            worst
+        };
+        let near = worst(
+            &mut (-450_000..=450_000).map(|i| f64::from(i) * 1e-4),
+            false,
+        );
+        assert!(near < 2.3e-16, "worst difference {near:e} within ±45°");
+        let mut wide = (-400_000..=400_000)
+            .map(|i| f64::from(i) * 0.001_7)
+            .chain((0..600).map(|k| 10f64.powi(k - 300)))
+            .chain((0..600).map(|k| -(10f64.powi(k - 300))))
+            .chain([
+                0.0,
+                -0.0,
+                44.999_999,
+                45.0,
+                45.000_001,
+                1e6 + 0.123,
+                -7.5e9,
+                1e300,
+            ]);
+        let far = worst(&mut wide, true);
+        assert!(far < 1e-15, "worst difference {far:e}");
+        for q in -12i32..=12 {
+            let (s, c) = sin_cos_degrees(f64::from(q) * 90.0);
+            let want = [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0)][q.rem_euclid(4) as usize];
+            assert_eq!((s + 0.0, c + 0.0), (want.0 + 0.0, want.1 + 0.0), "{q}");
+        }
+        assert!(sin_cos_degrees(f64::NAN).0.is_nan());
+        assert!(sin_cos_degrees(f64::INFINITY).1.is_nan());
+    }
 
     #[test]
     fn rotate_right_equals_full_product() {

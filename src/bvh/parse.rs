@@ -235,32 +235,13 @@ fn fast_number(b: &[u8], mut i: usize) -> Option<(f64, usize)> {
         _ => false,
     };
     let mut mantissa = 0u64;
-    let int_start = i;
-    while let Some(&c) = b.get(i) {
-        let d = c.wrapping_sub(b'0');
-        if d > 9 {
-            break;
-        }
-        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
-        i += 1;
-    }
-    let mut digits = i - int_start;
+    let mut digits = eat_digits(b, &mut i, &mut mantissa);
     let mut exponent = 0i32;
     if b.get(i) == Some(&b'.') {
         i += 1;
-        let frac_start = i;
-        while let Some(&c) = b.get(i) {
-            let d = c.wrapping_sub(b'0');
-            if d > 9 {
-                break;
-            }
-            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
-            i += 1;
-        }
-        let frac = i - frac_start;
+        let frac = eat_digits(b, &mut i, &mut mantissa);
         digits += frac;
-        // More than 19 digits may have wrapped the mantissa; the slow path takes those.
-        exponent = -(frac.min(64) as i32);
+        exponent = -(frac as i32);
     }
     if digits == 0 || digits > 19 {
         return None;
@@ -311,6 +292,72 @@ fn fast_number(b: &[u8], mut i: usize) -> Option<(f64, usize)> {
         _ => return None,
     };
     Some((if negative { -value } else { value }, i))
+}
+
+/// Multiplier shifting a mantissa left by `n` decimal digits.
+const POW10_U64: [u64; 9] = [
+    1,
+    10,
+    100,
+    1_000,
+    10_000,
+    100_000,
+    1_000_000,
+    10_000_000,
+    100_000_000,
+];
+
+/// Appends the run of ASCII digits at `*i` to `mantissa` and moves `*i` past them; returns how
+/// many digits there were. Stops early once more than 19 digits are read (the caller then takes
+/// the slow path, so a wrapped mantissa never matters).
+///
+/// Eight bytes at a time where the text has them: the bytes become digit values by XOR with
+/// `'0'`; a byte is a digit exactly when its value is below 10, which adding 0x76 shows in its
+/// top bit (a carry out of a non-digit byte can only spoil bytes after it, which are not used).
+/// The leading digits are shifted to the top of the word, so the bytes below read as leading
+/// zeros, and folded pairwise into one number (Lemire's eight-digit trick). This avoids a
+/// mispredicted branch per digit-run length.
+#[inline(always)]
+fn eat_digits(b: &[u8], i: &mut usize, mantissa: &mut u64) -> usize {
+    let start = *i;
+    while *i - start <= 19 {
+        let Some(chunk) = b.get(*i..*i + 8) else {
+            while let Some(&c) = b.get(*i) {
+                let d = c.wrapping_sub(b'0');
+                if d > 9 || *i - start > 19 {
+                    break;
+                }
+                *mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+                *i += 1;
+            }
+            break;
+        };
+        let mut word = [0u8; 8];
+        word.copy_from_slice(chunk);
+        let x = u64::from_le_bytes(word) ^ 0x3030_3030_3030_3030;
+        let non_digit = (x.wrapping_add(0x7676_7676_7676_7676) | x) & 0x8080_8080_8080_8080;
+        let n = (non_digit.trailing_zeros() / 8) as usize;
+        if n == 0 {
+            break;
+        }
+        let v = eight_digits(x << (8 * (8 - n)));
+        *mantissa = mantissa.wrapping_mul(POW10_U64[n]).wrapping_add(v);
+        *i += n;
+        if n < 8 {
+            break;
+        }
+    }
+    *i - start
+}
+
+/// Returns the value of eight digit values packed in a word, the first (most significant) in the
+/// lowest byte.
+#[inline(always)]
+fn eight_digits(x: u64) -> u64 {
+    let x = x.wrapping_mul(10).wrapping_add(x >> 8);
+    let lo = (x & 0x0000_00FF_0000_00FF).wrapping_mul(100 + (1_000_000 << 32));
+    let hi = ((x >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(1 + (10_000 << 32));
+    lo.wrapping_add(hi) >> 32
 }
 
 /// Parses one number token, rejecting text that is not a number and NaN/infinite values.
@@ -909,7 +956,13 @@ mod tests {
             let s: String = (0..len)
                 .map(|_| alphabet[rng.below(alphabet.len())] as char)
                 .collect();
-            if let Some((v, end)) = fast_number(s.as_bytes(), 0) {
+            // Alone (digits read byte by byte near the end) and followed by more text (eight
+            // bytes at a time).
+            let padded = format!("{s} 12345678\n");
+            let alone = fast_number(s.as_bytes(), 0);
+            let inside = fast_number(padded.as_bytes(), 0);
+            assert_eq!(alone, inside, "{s}");
+            if let Some((v, end)) = alone {
                 assert_eq!(end, s.len(), "{s}");
                 let std: f64 = s.parse().unwrap_or_else(|_| panic!("std rejects {s}"));
                 assert_eq!(v.to_bits(), std.to_bits(), "{s}");
