@@ -565,3 +565,48 @@ fn rest_pose_is_used_without_frames() {
         Some("Character1_LeftLeg")
     );
 }
+
+/// Joint names replaced by meaningless ones: only topology and geometry remain.
+fn anonymised(bvh: &bvh::Bvh) -> bvh::Bvh {
+    let mut out = bvh.clone();
+    for (i, j) in out.joints.iter_mut().enumerate() {
+        j.name = format!("q{}", 7919 * (i + 3) % 10007);
+    }
+    out
+}
+
+/// Mapping by topology alone finds the same joints (and sides) as mapping by names, on every rig
+/// of the shared data.
+#[test]
+fn topology_alone_agrees_with_names_on_real_rigs() {
+    let mut files = vec![
+        common::bvh_files("bandai-namco/dataset-1")[0].clone(),
+        common::bvh_files("bandai-namco/dataset-2")[0].clone(),
+    ];
+    files.extend(common::bvh_files("skeletons"));
+    for path in files {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let bvh = load(&path);
+        let named = skeleton::map(&bvh).unwrap();
+        let anon = skeleton::map(&anonymised(&bvh)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(anon.sides.legs, SideBasis::Geometry, "{name}");
+        let index = |s: &Source| match s {
+            Source::Joint { index, .. } | Source::EndSite { index, .. } => Some(*index),
+            Source::Derived(_) => None,
+        };
+        let mut differ = Vec::new();
+        for c in Canonical::ALL {
+            if index(named.source(c)) != index(anon.source(c)) {
+                differ.push(format!(
+                    "{}: {:?} vs {:?}",
+                    c.name(),
+                    named.source_name(c),
+                    anon.source(c)
+                ));
+            }
+        }
+        assert!(differ.is_empty(), "{name}: {}", differ.join("; "));
+        assert_eq!(named.units, anon.units, "{name}");
+        assert_eq!(named.up, anon.up, "{name}");
+    }
+}

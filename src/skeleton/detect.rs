@@ -11,7 +11,10 @@
 //!    apart from each other and from the branch carrying arms and head, at the pelvis — then by the
 //!    names along each path (leg / arm / head words) and proportions (the head chain is shorter
 //!    than either arm; pairs have similar lengths).
-//! 4. Each chain gets its roles by [`super::chain::assign`] (names plus proportions).
+//! 4. Each chain gets its roles by [`super::chain::assign`] (names plus proportions): the legs
+//!    first, with a rough height from the leg path length; then arms and spine with the stature
+//!    from the legs (step 6). The chest must be at or below where the arms branch and scores for
+//!    being there, the head above it; a wrist scores for being where the fingers fan out.
 //! 5. Up is the file axis closest to the mean feet→head direction. Facing is the mean ankle→toe
 //!    direction (knee bend direction without toes); left is `up × facing`. Sides come from the
 //!    names when both members of a pair carry opposite side markers, else from geometry. When
@@ -39,6 +42,8 @@ pub const DEFAULT_STATURE_CM: f64 = 170.0;
 const LEG_SHARE: f64 = 0.491;
 /// Leg path from the pelvis to the limb end as a rough share of stature (for proportions only).
 const LEG_PATH_SHARE: f64 = 0.62;
+/// Score for a wrist at the joint where the fingers fan out.
+const HAND_FAN: f64 = 1.5;
 /// Unit candidates: kind and centimetres per file unit.
 const UNITS: [(UnitKind, f64); 5] = [
     (UnitKind::Centimetre, 1.0),
@@ -520,7 +525,30 @@ fn solve_arm(
         roles: &roles,
         needs: "a shoulder, elbow and wrist",
     };
-    let points = solve(rig, &spec, height, |_, _| Some(0.0))?;
+    // The wrist is where the fingers fan out (or a joint on top of it), when they do.
+    let fan = path
+        .iter()
+        .skip(1)
+        .copied()
+        .find(|&j| rig.children[j].len() >= 2);
+    let near_fan: Vec<bool> = path
+        .iter()
+        .enumerate()
+        .map(|(i, &j)| {
+            fan.is_some_and(|f| {
+                path.iter().position(|&k| k == f).is_some_and(|fi| i <= fi)
+                    && median_distance(&rig.track(Pt::Joint(j)), &rig.track(Pt::Joint(f)))
+                        < COINCIDENT_SHARE * height
+            })
+        })
+        .collect();
+    let points = solve(rig, &spec, height, |r, p| match p {
+        Pt::Joint(j) if r == 3 => {
+            let i = path.iter().position(|&k| k == j)?;
+            Some(if near_fan[i] { HAND_FAN } else { 0.0 })
+        }
+        _ => Some(0.0),
+    })?;
     Ok(Limb { points, path })
 }
 
@@ -657,24 +685,6 @@ pub(crate) fn map_positions(bvh: &Bvh, positions: &Positions) -> Result<Mapping,
         solve_leg(&rig, ends.legs_base, ends.feet[0], height0, "first leg")?,
         solve_leg(&rig, ends.legs_base, ends.feet[1], height0, "second leg")?,
     ];
-    let arm_base = |h: usize| rig.lca(h, ends.head);
-    let arms = [
-        solve_arm(
-            &rig,
-            arm_base(ends.hands[0]),
-            ends.hands[0],
-            height0,
-            "first arm",
-        )?,
-        solve_arm(
-            &rig,
-            arm_base(ends.hands[1]),
-            ends.hands[1],
-            height0,
-            "second arm",
-        )?,
-    ];
-    let spine = solve_spine(&rig, &ends, height0)?;
     let n = rig.samples.len();
     let at = |p: Pt, k: usize| -> [f64; 3] {
         match p {
@@ -688,6 +698,42 @@ pub(crate) fn map_positions(bvh: &Bvh, positions: &Positions) -> Result<Mapping,
         }
     };
     let req = |l: &Limb, r: usize| l.points[r].unwrap_or(Pt::Joint(ends.pelvis));
+    // Stature from thigh + shank.
+    let seg = |a: Pt, b: Pt| {
+        let ta: Vec<[f64; 3]> = (0..n).map(|k| at(a, k)).collect();
+        let tb: Vec<[f64; 3]> = (0..n).map(|k| at(b, k)).collect();
+        median_distance(&ta, &tb)
+    };
+    let leg_len: f64 = legs
+        .iter()
+        .map(|l| seg(req(l, 0), req(l, 1)) + seg(req(l, 1), req(l, 2)))
+        .sum::<f64>()
+        / 2.0;
+    let stature = leg_len / LEG_SHARE;
+    if stature <= COINCIDENT_SHARE * height0 {
+        return Err(SkeletonError::Degenerate {
+            root: rig.name(rig.root).to_owned(),
+        });
+    }
+    // Arms and spine are solved with the proportions of the stature found from the legs.
+    let arm_base = |h: usize| rig.lca(h, ends.head);
+    let arms = [
+        solve_arm(
+            &rig,
+            arm_base(ends.hands[0]),
+            ends.hands[0],
+            stature,
+            "first arm",
+        )?,
+        solve_arm(
+            &rig,
+            arm_base(ends.hands[1]),
+            ends.hands[1],
+            stature,
+            "second arm",
+        )?,
+    ];
+    let spine = solve_spine(&rig, &ends, stature)?;
     // Up: mean feet → head direction.
     let head = req(&spine, 3);
     let up_vec = mean_vec(n, |k| {
@@ -779,23 +825,6 @@ pub(crate) fn map_positions(bvh: &Bvh, positions: &Positions) -> Result<Mapping,
     } else {
         (&arms[1], &arms[0])
     };
-    // Stature from thigh + shank.
-    let seg = |a: Pt, b: Pt| {
-        let ta: Vec<[f64; 3]> = (0..n).map(|k| at(a, k)).collect();
-        let tb: Vec<[f64; 3]> = (0..n).map(|k| at(b, k)).collect();
-        median_distance(&ta, &tb)
-    };
-    let leg_len: f64 = legs
-        .iter()
-        .map(|l| seg(req(l, 0), req(l, 1)) + seg(req(l, 1), req(l, 2)))
-        .sum::<f64>()
-        / 2.0;
-    let stature = leg_len / LEG_SHARE;
-    if stature <= COINCIDENT_SHARE * height0 {
-        return Err(SkeletonError::Degenerate {
-            root: rig.name(rig.root).to_owned(),
-        });
-    }
     let units = units_for(stature);
     let stature_cm = stature * units.scale_to_cm;
     let mut sources: Vec<Option<Source>> = vec![None; JOINT_COUNT];
