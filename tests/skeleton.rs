@@ -610,3 +610,207 @@ fn topology_alone_agrees_with_names_on_real_rigs() {
         assert_eq!(named.up, anon.up, "{name}");
     }
 }
+
+/// A small deterministic generator (64-bit LCG) for the robustness test.
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0 >> 33
+    }
+
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+
+    fn real(&mut self, scale: f64) -> f64 {
+        (self.next() as f64 / (1u64 << 31) as f64 - 0.5) * 2.0 * scale
+    }
+}
+
+/// Random hierarchies (random trees, offsets, channels, motion, degenerate sizes) and real rigs
+/// with joints cut away: mapping returns Ok or a typed error, never panics, and an Ok mapping
+/// fills every canonical joint with finite positions.
+#[test]
+fn random_and_damaged_rigs_never_panic() {
+    use bvh::{Bvh, Channel, Joint};
+    let channels = [
+        Channel::Xposition,
+        Channel::Yposition,
+        Channel::Zposition,
+        Channel::Zrotation,
+        Channel::Xrotation,
+        Channel::Yrotation,
+    ];
+    let mut rng = Lcg(0x5eed);
+    let mut oks = 0;
+    for case in 0..300 {
+        let n = 1 + rng.below(40);
+        let scale = [0.0, 1e-9, 1.0, 50.0, 1e6][rng.below(5)];
+        let mut joints = Vec::new();
+        let mut first = 0;
+        for j in 0..n {
+            let ch: Vec<Channel> = (0..rng.below(7)).map(|_| channels[rng.below(6)]).collect();
+            joints.push(Joint {
+                name: format!("j{j}"),
+                parent: (j > 0).then(|| rng.below(j)),
+                offset: [rng.real(scale), rng.real(scale), rng.real(scale)],
+                channels: ch.clone(),
+                first_channel: first,
+                end_site: (rng.below(2) == 0).then(|| [rng.real(scale), 0.0, rng.real(scale)]),
+                line: 0,
+            });
+            first += ch.len();
+        }
+        let frames = rng.below(5);
+        let motion = (0..frames * first).map(|_| rng.real(90.0)).collect();
+        let bvh = Bvh {
+            joints,
+            frame_time: 0.04,
+            channel_count: first,
+            motion,
+        };
+        if let Ok((m, _)) = Motion::from_bvh(&bvh) {
+            oks += 1;
+            assert!(
+                m.positions.iter().all(|p| p.iter().all(|v| v.is_finite())),
+                "case {case}"
+            );
+        }
+    }
+    // Real rigs with a random joint (and its subtree) cut away.
+    for path in common::bvh_files("skeletons") {
+        let full = load(&path);
+        for _ in 0..20 {
+            let cut = rng.below(full.joints.len());
+            let mut keep = vec![true; full.joints.len()];
+            for (j, joint) in full.joints.iter().enumerate() {
+                keep[j] = j != cut && joint.parent.map_or(true, |p| keep[p]);
+            }
+            match skeleton::map(&prune(&full, &keep)) {
+                Ok(m) => assert_eq!(m.joints.len(), skeleton::JOINT_COUNT),
+                Err(e) => assert!(!e.to_string().is_empty()),
+            }
+        }
+    }
+    assert!(oks < 300, "random trees should mostly fail to be bodies");
+    // A hierarchy built in code with a parent after its child, or channels beyond the row.
+    let mut bad = fixture("skel_metre.bvh");
+    bad.joints[1].parent = Some(5);
+    let err = skeleton::map(&bad).unwrap_err();
+    assert!(err.to_string().contains("Character1_Spine"), "{err}");
+    let mut bad = fixture("skel_metre.bvh");
+    bad.joints[3].first_channel = bad.channel_count;
+    assert!(matches!(
+        skeleton::map(&bad),
+        Err(skeleton::SkeletonError::Malformed { .. })
+    ));
+}
+
+/// Returns `bvh` with only the kept joints (a kept joint's parent is kept).
+fn prune(bvh: &bvh::Bvh, keep: &[bool]) -> bvh::Bvh {
+    let mut map = vec![usize::MAX; bvh.joints.len()];
+    let mut joints = Vec::new();
+    let mut first = 0;
+    for (j, joint) in bvh.joints.iter().enumerate() {
+        if !keep[j] {
+            continue;
+        }
+        map[j] = joints.len();
+        let mut nj = joint.clone();
+        nj.parent = joint.parent.map(|p| map[p]);
+        nj.first_channel = first;
+        first += joint.channels.len();
+        joints.push(nj);
+    }
+    let frames = bvh.frame_count();
+    let mut motion = Vec::with_capacity(frames * first);
+    for f in 0..frames {
+        let row = bvh.frame(f);
+        for (j, joint) in bvh.joints.iter().enumerate() {
+            if keep[j] {
+                motion.extend_from_slice(
+                    &row[joint.first_channel..joint.first_channel + joint.channels.len()],
+                );
+            }
+        }
+    }
+    bvh::Bvh {
+        joints,
+        frame_time: bvh.frame_time,
+        channel_count: first,
+        motion,
+    }
+}
+
+fn mosig(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_mosig"))
+        .args(args)
+        .output()
+        .expect("mosig runs")
+}
+
+#[test]
+fn inspect_prints_mapping_as_text_and_json() {
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/skel_zup_inch.bvh"
+    );
+    let out = mosig(&["inspect", file]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    for needle in [
+        "frames: 8",
+        "fps: 30.000",
+        "units: inch",
+        "up axis: Z",
+        "Bip01 L Thigh",
+        "left_hip        'Bip01 L Thigh'",
+        "missing: none",
+    ] {
+        assert!(text.contains(needle), "'{needle}' not in:\n{text}");
+    }
+    let out = mosig(&["inspect", file, "--json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["frames"], 8);
+    assert_eq!(v["joints"].as_array().unwrap().len(), 22);
+    assert_eq!(v["mapping"]["up"], "Z");
+    assert_eq!(v["mapping"]["units"]["kind"], "inch");
+    let joints = v["mapping"]["joints"].as_array().unwrap();
+    assert_eq!(joints.len(), skeleton::JOINT_COUNT);
+    assert_eq!(joints[13]["joint"], "LeftHip");
+    assert_eq!(joints[13]["source"]["name"], "Bip01 L Thigh");
+    assert_eq!(v["found"].as_array().unwrap().len(), skeleton::JOINT_COUNT);
+}
+
+#[test]
+fn inspect_errors_name_the_file() {
+    let dir = std::env::temp_dir().join(format!("mosig-inspect-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let broken = dir.join("broken.bvh");
+    std::fs::write(&broken, "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 zero\n").unwrap();
+    let legless = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/skel_nolegs.bvh"
+    );
+    for (file, needle) in [
+        (broken.to_str().unwrap(), "zero"),
+        (legless, "no pair of leg chains"),
+        ("/nonexistent/walk.bvh", "walk.bvh"),
+    ] {
+        let out = mosig(&["inspect", file]);
+        assert!(!out.status.success(), "{file}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(file) && err.contains(needle), "{file}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

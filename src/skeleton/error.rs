@@ -32,6 +32,13 @@ pub enum SkeletonError {
         /// The roles needed.
         needs: String,
     },
+    /// A hierarchy built in code that no parser would produce.
+    Malformed {
+        /// The offending joint.
+        joint: String,
+        /// What is wrong with it.
+        problem: String,
+    },
     /// The joints found for the body have no size (every bone of zero length).
     Degenerate {
         /// Root joint of the hierarchy.
@@ -65,6 +72,9 @@ impl fmt::Display for SkeletonError {
                 "the {chain} chain below '{base}' ({}) cannot hold {needs}",
                 list(joints)
             ),
+            SkeletonError::Malformed { joint, problem } => {
+                write!(f, "malformed hierarchy: joint '{joint}' {problem}")
+            }
             SkeletonError::Degenerate { root } => {
                 write!(f, "the body below '{root}' has no size: every bone has zero length")
             }

@@ -212,6 +212,30 @@ impl Motion {
     }
 }
 
+/// Checks what the parser guarantees but a [`Bvh`] built in code may break: parents come before
+/// their children and channels lie inside the frame row.
+fn check(bvh: &Bvh) -> Result<(), SkeletonError> {
+    for (j, joint) in bvh.joints.iter().enumerate() {
+        let problem = match joint.parent {
+            Some(p) if p >= j => Some(format!("has parent index {p}, not an earlier joint")),
+            _ if joint.first_channel.saturating_add(joint.channels.len()) > bvh.channel_count => {
+                Some(format!(
+                    "has channels from {} on, beyond the {} of a frame row",
+                    joint.first_channel, bvh.channel_count
+                ))
+            }
+            _ => None,
+        };
+        if let Some(problem) = problem {
+            return Err(SkeletonError::Malformed {
+                joint: joint.name.clone(),
+                problem,
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Returns `bvh` itself, or a one-frame copy in its rest pose (OFFSETs, no rotation) when it has
 /// no frames, so that geometry is always available.
 fn with_frames(bvh: &Bvh) -> std::borrow::Cow<'_, Bvh> {
@@ -236,6 +260,7 @@ fn with_frames(bvh: &Bvh) -> std::borrow::Cow<'_, Bvh> {
 /// Maps a rig onto the canonical skeleton: which joint plays each canonical role, units, up axis,
 /// sides (see [`detect`]).
 pub fn map(bvh: &Bvh) -> Result<Mapping, SkeletonError> {
+    check(bvh)?;
     let geo = with_frames(bvh);
     let positions = geo.world_positions();
     detect::map_positions(&geo, &positions)
@@ -245,6 +270,7 @@ impl Motion {
     /// Maps `bvh` (see [`map`]) and returns its canonical world positions for every frame, with
     /// the mapping used.
     pub fn from_bvh(bvh: &Bvh) -> Result<(Motion, Mapping), SkeletonError> {
+        check(bvh)?;
         let geo = with_frames(bvh);
         let positions = geo.world_positions();
         let mapping = detect::map_positions(&geo, &positions)?;
