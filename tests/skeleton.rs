@@ -814,3 +814,110 @@ fn inspect_errors_name_the_file() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Removes joint `j`, hanging its children from its parent (offsets composed; its channels are
+/// dropped, which is exact here as the fixtures never rotate the removed joints).
+fn collapse(bvh: &bvh::Bvh, j: usize) -> bvh::Bvh {
+    let mut out = bvh.clone();
+    let removed = out.joints[j].clone();
+    for joint in &mut out.joints {
+        if joint.parent == Some(j) {
+            joint.parent = removed.parent;
+            for k in 0..3 {
+                joint.offset[k] += removed.offset[k];
+            }
+        }
+    }
+    let keep: Vec<bool> = (0..bvh.joints.len()).map(|k| k != j).collect();
+    let mut map = vec![0; bvh.joints.len()];
+    let mut next = 0;
+    for (k, kept) in keep.iter().enumerate() {
+        map[k] = next;
+        next += usize::from(*kept);
+    }
+    for joint in &mut out.joints {
+        joint.parent = joint.parent.map(|p| map[p]);
+    }
+    let mut pruned = out.clone();
+    pruned.joints = out
+        .joints
+        .iter()
+        .zip(&keep)
+        .filter(|(_, k)| **k)
+        .map(|(jt, _)| jt.clone())
+        .collect();
+    pruned.channel_count = bvh.channel_count - removed.channels.len();
+    let mut first = 0;
+    for jt in &mut pruned.joints {
+        jt.first_channel = first;
+        first += jt.channels.len();
+    }
+    pruned.motion = (0..bvh.frame_count())
+        .flat_map(|f| {
+            let row = bvh.frame(f);
+            bvh.joints
+                .iter()
+                .zip(&keep)
+                .filter(|(_, k)| **k)
+                .flat_map(move |(jt, _)| {
+                    row[jt.first_channel..jt.first_channel + jt.channels.len()].to_vec()
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    pruned
+}
+
+#[test]
+fn missing_joints_are_derived_and_reported() {
+    use skeleton::Derivation;
+    use Canonical::*;
+    // No spine joint between pelvis and chest: placed at 0.25/0.55 of the way pelvis → chest.
+    let full = fixture("skel_metre.bvh");
+    let spine = full.joint_index("Character1_Spine").unwrap();
+    let (motion, m) = Motion::from_bvh(&collapse(&full, spine)).unwrap();
+    match m.source(Spine) {
+        Source::Derived(Derivation::Between { from, to, t }) => {
+            assert_eq!((*from, *to), (Pelvis, Chest));
+            assert!((t - 0.25 / 0.55).abs() < 1e-12);
+        }
+        other => panic!("spine from {other:?}"),
+    }
+    assert_eq!(m.derived(), vec![Spine]);
+    let f = 3;
+    let (p, c, s) = (
+        motion.at(f, Pelvis),
+        motion.at(f, Chest),
+        motion.at(f, Spine),
+    );
+    let t = 0.25 / 0.55;
+    for k in 0..3 {
+        assert!((s[k] - (p[k] + t * (c[k] - p[k]))).abs() < 1e-9);
+    }
+    // No toe joint and no End Site: the toe is put in front of the ankle along the hip line's
+    // facing, and facing comes from the knees' bend.
+    let mut bare = fixture("skel_fingers_twist.bvh");
+    for j in &mut bare.joints {
+        if j.name.ends_with("Ankle") {
+            j.end_site = None;
+        }
+    }
+    let (motion, m) = Motion::from_bvh(&bare).unwrap();
+    assert!(matches!(
+        m.source(LeftToe),
+        Source::Derived(Derivation::ForwardOfAnkle {
+            ankle: LeftAnkle,
+            ..
+        })
+    ));
+    assert_eq!(m.sides.legs, SideBasis::Names);
+    assert!(!m.mirrored, "knee-bend facing disagrees with the names");
+    for f in 0..motion.frames {
+        let d = sub(motion.at(f, RightToe), motion.at(f, RightAnkle));
+        // The body walks along +Z.
+        assert!(
+            d[2] > 10.0 && d[0].abs() < 1e-6 && d[1] < 0.0,
+            "frame {f}: {d:?}"
+        );
+    }
+}

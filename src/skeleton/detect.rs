@@ -35,7 +35,7 @@ use super::{Canonical, JOINT_COUNT};
 use crate::bvh::{end_site_world, Bvh, Positions};
 
 /// Most frames used for the rig analysis (evenly spread over the clip).
-pub const MAX_SAMPLES: usize = 240;
+pub const MAX_SAMPLES: usize = 120;
 /// Body height the body is scaled to when no unit fits.
 pub const DEFAULT_STATURE_CM: f64 = 170.0;
 /// Thigh + shank as a share of stature (Winter, Biomechanics and Motor Control of Human Movement).
@@ -968,4 +968,45 @@ pub(crate) fn canonical_frame(
     }
     mapping.fill_derived(&mut out);
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn units_follow_the_stature() {
+        let kind = |stature: f64| units_for(stature).kind;
+        assert_eq!(kind(165.0), UnitKind::Centimetre);
+        assert_eq!(kind(1.65), UnitKind::Metre);
+        assert_eq!(kind(1650.0), UnitKind::Millimetre);
+        assert_eq!(kind(65.0), UnitKind::Inch);
+        assert_eq!(kind(29.0), UnitKind::CmuUnit);
+        let odd = units_for(8.5);
+        assert_eq!(odd.kind, UnitKind::ScaledToHeight);
+        assert!((8.5 * odd.scale_to_cm - DEFAULT_STATURE_CM).abs() < 1e-9);
+    }
+
+    #[test]
+    fn up_axis_is_the_dominant_signed_axis() {
+        assert_eq!(up_axis([0.1, 0.9, 0.3]), UpAxis::Y);
+        assert_eq!(up_axis([0.1, 0.3, -0.9]), UpAxis::NegZ);
+        assert_eq!(up_axis([-0.2, 0.3, 0.9]), UpAxis::Z);
+        for up in [
+            UpAxis::X,
+            UpAxis::Y,
+            UpAxis::Z,
+            UpAxis::NegX,
+            UpAxis::NegY,
+            UpAxis::NegZ,
+        ] {
+            let r = up.to_y_up();
+            assert_eq!(rotate(&r, up.vector()), [0.0, 1.0, 0.0], "{up:?}");
+            // A proper rotation: determinant +1.
+            let det = r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1])
+                - r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0])
+                + r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]);
+            assert_eq!(det, 1.0, "{up:?}");
+        }
+    }
 }

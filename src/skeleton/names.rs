@@ -231,54 +231,59 @@ pub(crate) struct Name {
     pub side: Option<Side>,
     /// The name marks a finger, twist bone, end effector or face joint.
     pub skip: bool,
+    /// Vocabulary score per part (`Part as usize`).
+    scores: [f64; PART_COUNT],
+    /// The part scored highest, if any (the first of equals).
+    best: Option<(Part, f64)>,
 }
 
 impl Name {
     /// Returns how surely this name denotes `part` (0 when it does not).
     pub(crate) fn score(&self, part: Part) -> f64 {
-        if self.skip {
-            return 0.0;
-        }
-        if self.glued == "hip" {
-            // "LeftHip" is a thigh root, a lone "Hip" the pelvis.
-            return match (self.side, part) {
-                (Some(_), Part::Thigh) | (None, Part::Pelvis) => STRONG,
-                _ => 0.0,
-            };
-        }
-        VOCABULARY
-            .iter()
-            .filter(|(w, p, _)| *w == self.glued && *p == part)
-            .map(|(_, _, s)| *s)
-            .fold(0.0, f64::max)
+        self.scores[part as usize]
     }
 
     /// Returns the part this name denotes most surely, if any.
     pub(crate) fn best_part(&self) -> Option<(Part, f64)> {
-        const PARTS: [Part; 13] = [
-            Part::Pelvis,
-            Part::Spine,
-            Part::Chest,
-            Part::Neck,
-            Part::Head,
-            Part::Collar,
-            Part::UpperArm,
-            Part::ForeArm,
-            Part::Hand,
-            Part::Thigh,
-            Part::Shin,
-            Part::Foot,
-            Part::Toe,
-        ];
-        PARTS
-            .into_iter()
-            .map(|p| (p, self.score(p)))
-            .filter(|(_, s)| *s > 0.0)
-            .fold(None, |best: Option<(Part, f64)>, cur| match best {
-                Some(b) if b.1 >= cur.1 => Some(b),
-                _ => Some(cur),
-            })
+        self.best
     }
+}
+
+/// Every part, in `Part as usize` order.
+const PARTS: [Part; PART_COUNT] = [
+    Part::Pelvis,
+    Part::Spine,
+    Part::Chest,
+    Part::Neck,
+    Part::Head,
+    Part::Collar,
+    Part::UpperArm,
+    Part::ForeArm,
+    Part::Hand,
+    Part::Thigh,
+    Part::Shin,
+    Part::Foot,
+    Part::Toe,
+];
+const PART_COUNT: usize = 13;
+
+/// Returns how surely a name with these glued words and side denotes `part`.
+fn vocabulary_score(glued: &str, side: Option<Side>, skip: bool, part: Part) -> f64 {
+    if skip {
+        return 0.0;
+    }
+    if glued == "hip" {
+        // "LeftHip" is a thigh root, a lone "Hip" the pelvis.
+        return match (side, part) {
+            (Some(_), Part::Thigh) | (None, Part::Pelvis) => STRONG,
+            _ => 0.0,
+        };
+    }
+    VOCABULARY
+        .iter()
+        .filter(|(w, p, _)| *w == glued && *p == part)
+        .map(|(_, _, s)| *s)
+        .fold(0.0, f64::max)
 }
 
 /// Splits a raw name into lowercase pieces at separators, case changes and digit boundaries.
@@ -313,6 +318,9 @@ fn raw_pieces(raw: &str) -> Vec<String> {
     }
     out.into_iter().map(|p| p.to_lowercase()).collect()
 }
+
+/// Longest glued run the segmenter tries to split.
+const MAX_SEGMENTED: usize = 32;
 
 /// Tells whether `w` is a word the segmenter knows.
 fn known(w: &str) -> bool {
@@ -361,8 +369,14 @@ fn segment(run: &str) -> Option<Vec<String>> {
 pub(crate) fn normalize(raw: &str) -> Name {
     let mut pieces = Vec::new();
     for p in raw_pieces(raw) {
-        match segment(&p) {
-            Some(words) if words.len() > 1 && !known(&p) => pieces.extend(words),
+        // Glued lowercase runs (`lhipjoint`) are split only when not a word themselves.
+        let split = if known(&p) || p.len() > MAX_SEGMENTED {
+            None
+        } else {
+            segment(&p)
+        };
+        match split {
+            Some(words) if words.len() > 1 => pieces.extend(words),
             _ => pieces.push(p),
         }
     }
@@ -393,12 +407,22 @@ pub(crate) fn normalize(raw: &str) -> Name {
         }
     }
     let glued = words.concat();
+    let scores = PARTS.map(|p| vocabulary_score(&glued, side, skip, p));
+    let best = PARTS.iter().zip(scores).filter(|(_, s)| *s > 0.0).fold(
+        None,
+        |best: Option<(Part, f64)>, (&p, s)| match best {
+            Some(b) if b.1 >= s => Some(b),
+            _ => Some((p, s)),
+        },
+    );
     Name {
         words,
         glued,
         number,
         side,
         skip,
+        scores,
+        best,
     }
 }
 
