@@ -1,0 +1,236 @@
+//! Cycle features, their inverse, bone-length restoration and BVH export, on the real data and on
+//! a synthetic walker.
+
+mod common;
+
+use motion_signatures::bvh;
+use motion_signatures::cycle::CycleOptions;
+use motion_signatures::motion::{bones, BvhExport, ClipFeatures, Layout, Playback};
+use motion_signatures::skeleton::{Canonical, JOINT_COUNT};
+
+fn features(path: &std::path::Path) -> ClipFeatures {
+    let b = bvh::parse(&common::read(path)).unwrap();
+    ClipFeatures::from_bvh(&b, &CycleOptions::default())
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn dataset1(content: &str, style: &str, take: u32) -> std::path::PathBuf {
+    common::data_root().join(format!(
+        "bandai-namco/dataset-1/dataset-1_{content}_{style}_{take:03}.bvh"
+    ))
+}
+
+#[test]
+fn layout_length_matches_blocks() {
+    let l = Layout::new(96, Default::default());
+    assert_eq!(l.len(), 96 * JOINT_COUNT * 3 + 96 * 4 + 1);
+    let total: usize = l.blocks.iter().map(|b| b.len).sum();
+    assert_eq!(total, l.len());
+    for w in l.blocks.windows(2) {
+        assert_eq!(w[0].offset + w[0].len, w[1].offset);
+    }
+}
+
+#[test]
+fn walk_features_decode_and_play_back() {
+    let f = features(&dataset1("walk", "normal", 1));
+    assert!(f.cycles.len() >= 3, "{} cycles", f.cycles.len());
+    let rep = f.representative_features();
+    assert_eq!(rep.len(), f.layout.len());
+    // Encode ∘ decode is the identity.
+    let pose = f.layout.decode(rep).unwrap();
+    let again = f.layout.encode(&pose).unwrap();
+    let worst = rep
+        .iter()
+        .zip(&again)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "{worst}");
+    assert!((0.6..2.5).contains(&pose.duration), "{}", pose.duration);
+    assert_eq!(f.layout.mpjpe(rep, rep), 0.0);
+
+    let p = Playback::from_features(&f.layout, rep, Some(&f.bone_lengths)).unwrap();
+    assert_eq!(p.frames, 96);
+    assert!((p.frame_time * 96.0 - pose.duration).abs() < 1e-12);
+    // A forward walk moves forward: about one stride (1–2 m) per cycle.
+    let stride = p.loop_shift[0].hypot(p.loop_shift[2]);
+    assert!((80.0..220.0).contains(&stride), "stride {stride} cm");
+    assert!(
+        p.loop_shift[2] > 0.9 * stride,
+        "walks forward: {:?}",
+        p.loop_shift
+    );
+    assert!(p.bone_error_after < 1e-9);
+}
+
+#[test]
+fn bad_vectors_are_errors_not_panics() {
+    let l = Layout::new(8, Default::default());
+    assert!(l.decode(&[0.0; 3]).is_err());
+    let mut v = vec![0.0; l.len()];
+    assert!(l.decode(&v).is_err(), "zero duration");
+    v[l.duration_index()] = 100.0;
+    assert!(l.decode(&v).is_ok());
+    v[5] = f64::NAN;
+    let e = l.decode(&v).unwrap_err().to_string();
+    assert!(e.contains("value 5"), "{e}");
+    assert!(l.mpjpe(&v, &[1.0]).is_nan());
+    v[5] = 0.0;
+    assert!(Playback::from_features(&l, &v, Some(&[1.0; 3])).is_err());
+    let mut lengths = vec![10.0; bones().len()];
+    lengths[3] = -1.0;
+    let e = Playback::from_features(&l, &v, Some(&lengths))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains(Canonical::ALL[4].name()), "{e}");
+}
+
+#[test]
+fn export_reproduces_positions() {
+    let f = features(&dataset1("walk", "happy", 1));
+    let p = Playback::from_features(
+        &f.layout,
+        f.representative_features(),
+        Some(&f.bone_lengths),
+    )
+    .unwrap();
+    let e = BvhExport::new(&p);
+    assert!(e.max_error < 0.5, "{}", e.max_error);
+}
+
+#[test]
+fn playback_loops_seamlessly() {
+    for (content, style) in [
+        ("walk", "normal"),
+        ("run", "angry"),
+        ("walk-left", "proud"),
+        ("dash", "normal"),
+    ] {
+        let f = features(&dataset1(content, style, 1));
+        let p = Playback::from_features(
+            &f.layout,
+            f.representative_features(),
+            Some(&f.bone_lengths),
+        )
+        .unwrap();
+        let n = p.frames;
+        let step = |a: &[[f64; 3]], b: &[[f64; 3]]| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| {
+                    ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2) + (x[2] - y[2]).powi(2)).sqrt()
+                })
+                .sum::<f64>()
+                / a.len() as f64
+        };
+        let steps: Vec<f64> = (0..n - 1)
+            .map(|k| step(&p.pose_at(k), &p.pose_at(k + 1)))
+            .collect();
+        let largest = steps.iter().copied().fold(0.0, f64::max);
+        let mean = steps.iter().sum::<f64>() / steps.len() as f64;
+        // First frame of loop 1 vs the wrapped last frame of loop 0.
+        let seam = step(&p.pose_at(n - 1), &p.pose_at(n));
+        assert!(
+            seam <= largest * 1.05 && seam < 2.0 * mean,
+            "{content} {style}: seam {seam:.3}, steps mean {mean:.3} max {largest:.3}"
+        );
+        // Loop 1 is loop 0 carried on: same shape, moved by the loop's travel.
+        let later = p.pose_at(2 * n + 5);
+        let base = p.pose_at(5);
+        let d_pelvis = (later[0][1] - base[0][1]).abs();
+        assert!(d_pelvis < 1e-9, "root height repeats");
+    }
+}
+
+#[test]
+fn bone_lengths_are_restored_on_synthesized_motion() {
+    let a = features(&dataset1("walk", "old", 1));
+    let b = features(&dataset1("run", "giant", 1));
+    // A synthetic vector: the mean of two unrelated cycles, so limbs shrink and stretch.
+    let mix: Vec<f64> = a
+        .representative_features()
+        .iter()
+        .zip(b.representative_features())
+        .map(|(x, y)| 0.5 * (x + y))
+        .collect();
+    // Data-set mean bone lengths, as for a fully synthetic person.
+    let mean: Vec<f64> = a
+        .bone_lengths
+        .iter()
+        .zip(&b.bone_lengths)
+        .map(|(x, y)| 0.5 * (x + y))
+        .collect();
+    let raw = Playback::from_features(&a.layout, &mix, None).unwrap();
+    let fixed = Playback::from_features(&a.layout, &mix, Some(&mean)).unwrap();
+    assert!(
+        fixed.bone_error_before > 0.5,
+        "mixing shortens limbs: {}",
+        fixed.bone_error_before
+    );
+    assert!(fixed.bone_error_after < 1e-9, "{}", fixed.bone_error_after);
+    // Restoration moves joints, but only by about the bone error.
+    let moved = raw
+        .positions
+        .iter()
+        .zip(&fixed.positions)
+        .map(|(x, y)| {
+            ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2) + (x[2] - y[2]).powi(2)).sqrt()
+        })
+        .fold(0.0, f64::max);
+    assert!(moved < 4.0 * fixed.bone_error_before + 1.0, "moved {moved}");
+    for (i, (p, c)) in bones().iter().enumerate() {
+        let l = ((fixed.at(7, *p)[0] - fixed.at(7, *c)[0]).powi(2)
+            + (fixed.at(7, *p)[1] - fixed.at(7, *c)[1]).powi(2)
+            + (fixed.at(7, *p)[2] - fixed.at(7, *c)[2]).powi(2))
+        .sqrt();
+        assert!((l - mean[i]).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn export_parse_fk_round_trip() {
+    let out_dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("bvh-export");
+    std::fs::create_dir_all(&out_dir).unwrap();
+    for (content, style) in [
+        ("walk", "normal"),
+        ("walk-back", "sad"),
+        ("dash", "childish"),
+    ] {
+        let f = features(&dataset1(content, style, 1));
+        let p = Playback::from_features(
+            &f.layout,
+            f.representative_features(),
+            Some(&f.bone_lengths),
+        )
+        .unwrap();
+        let export = BvhExport::new(&p);
+        let text = export.text();
+        let parsed = bvh::parse(&text).unwrap();
+        assert_eq!(parsed.joints.len(), JOINT_COUNT);
+        assert_eq!(parsed.frame_count(), p.frames);
+        assert!((parsed.frame_time - p.frame_time).abs() < 1e-12);
+        for (j, c) in parsed.joints.iter().zip(Canonical::ALL) {
+            assert_eq!(j.name, c.name());
+        }
+        let fk = parsed.world_positions();
+        let mut worst: f64 = 0.0;
+        for k in 0..p.frames {
+            for j in 0..JOINT_COUNT {
+                let (a, b) = (fk.at(k, j), p.positions[k * JOINT_COUNT + j]);
+                worst = worst.max(
+                    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt(),
+                );
+            }
+        }
+        assert!(
+            worst <= 0.5,
+            "{content} {style}: FK of the export is {worst:.3} cm off"
+        );
+        assert!((worst - export.max_error).abs() < 1e-6);
+        // Leave the file and its positions for tests/node/bvhloader_accepts.mjs.
+        let stem = out_dir.join(format!("{content}_{style}"));
+        std::fs::write(stem.with_extension("bvh"), &text).unwrap();
+        let json = serde_json::to_string(&p.positions).unwrap();
+        std::fs::write(stem.with_extension("positions.json"), json).unwrap();
+    }
+}
