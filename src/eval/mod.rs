@@ -12,11 +12,13 @@
 //! leave-one-out inside the training rows ([`crate::model::gram::InnerFolds`]).
 
 mod data;
+mod load;
 mod loo;
 mod paper;
 mod table;
 
 pub use data::{Clip, EvalData};
+pub use load::{load_clips, Loaded};
 pub use loo::{Estimator, LeaveOneOut, Variant};
 pub use paper::{paper_experiment, PaperCase, PaperExperiment, PaperSetup};
 pub use table::{Row, Table};
@@ -24,6 +26,7 @@ pub use table::{Row, Table};
 use std::fmt;
 
 use crate::model::ModelError;
+use crate::motion::Layout;
 
 /// The error measures of two feature vectors of the same layout.
 pub trait Metrics {
@@ -33,6 +36,20 @@ pub trait Metrics {
     fn root_velocity_error(&self, a: &[f64], b: &[f64]) -> f64;
     /// Returns the absolute cycle-duration difference (s).
     fn duration_error(&self, a: &[f64], b: &[f64]) -> f64;
+}
+
+impl Metrics for Layout {
+    fn mpjpe(&self, a: &[f64], b: &[f64]) -> f64 {
+        Layout::mpjpe(self, a, b)
+    }
+
+    fn root_velocity_error(&self, a: &[f64], b: &[f64]) -> f64 {
+        Layout::root_velocity_error(self, a, b)
+    }
+
+    fn duration_error(&self, a: &[f64], b: &[f64]) -> f64 {
+        Layout::duration_error(self, a, b)
+    }
 }
 
 /// What can go wrong while evaluating.

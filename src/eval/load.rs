@@ -1,0 +1,95 @@
+//! From BVH texts to the evaluation's labelled corpus (pure: the caller reads the files).
+
+use crate::bvh;
+use crate::cycle::CycleOptions;
+use crate::model::{Corpus, LabelPattern};
+use crate::motion::{ClipFeatures, Layout};
+
+use super::EvalError;
+
+/// The labelled cycle features of a set of BVH files.
+#[derive(Clone, Debug)]
+pub struct Loaded {
+    /// Every usable clip, labelled.
+    pub corpus: Corpus,
+    /// The feature layout shared by every clip.
+    pub layout: Layout,
+    /// Per corpus sample (same order), the clip's bone lengths (cm, `motion::bones` order).
+    pub bone_lengths: Vec<Vec<f64>>,
+    /// Files left out, with the reason.
+    pub skipped: Vec<(String, String)>,
+}
+
+/// Labels, parses and encodes BVH files given as `(file name, text)`.
+///
+/// Files whose `action` label is not in `actions` (when non-empty) are ignored silently. A clip of
+/// another take than `main_take` is kept only when it holds a complete cycle (a take read
+/// circularly from less than one cycle is no fair noise floor); every other problem skips the file
+/// with its reason.
+pub fn load_clips(
+    files: &[(String, String)],
+    pattern: &LabelPattern,
+    actions: &[&str],
+    main_take: &str,
+    opts: &CycleOptions,
+) -> Result<Loaded, EvalError> {
+    let mut corpus = Corpus::new();
+    let mut layout = None;
+    let mut bone_lengths = Vec::new();
+    let mut skipped = Vec::new();
+    for (name, text) in files {
+        let labels = match pattern.apply(name) {
+            Ok(l) => l,
+            Err(e) => {
+                skipped.push((name.clone(), e.to_string()));
+                continue;
+            }
+        };
+        if !actions.is_empty()
+            && !labels
+                .get("action")
+                .is_some_and(|a| actions.contains(&a.as_str()))
+        {
+            continue;
+        }
+        let features = bvh::parse(text)
+            .map_err(|e| e.to_string())
+            .and_then(|b| ClipFeatures::from_bvh(&b, opts).map_err(|e| e.to_string()));
+        let features = match features {
+            Ok(f) => f,
+            Err(e) => {
+                skipped.push((name.clone(), e));
+                continue;
+            }
+        };
+        let other_take = labels.get("take").is_some_and(|t| t != main_take);
+        if other_take && features.extraction.cycles.iter().all(|c| c.wrapped) {
+            skipped.push((
+                name.clone(),
+                "a second take with no complete cycle (read circularly)".into(),
+            ));
+            continue;
+        }
+        if let Err(e) = corpus.push(name, labels, features.cycles.clone(), features.representative) {
+            skipped.push((name.clone(), e.to_string()));
+            continue;
+        }
+        bone_lengths.push(features.bone_lengths.clone());
+        layout.get_or_insert(features.layout);
+    }
+    let layout = layout.ok_or_else(|| {
+        EvalError::Data(format!(
+            "no usable clip among {} file(s){}",
+            files.len(),
+            skipped
+                .first()
+                .map_or(String::new(), |(f, r)| format!(" (first problem: {f}: {r})"))
+        ))
+    })?;
+    Ok(Loaded {
+        corpus,
+        layout,
+        bone_lengths,
+        skipped,
+    })
+}
