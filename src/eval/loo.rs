@@ -274,11 +274,20 @@ impl<'a> LeaveOneOut<'a> {
         const CHUNK: usize = 512;
         for g0 in (0..g).step_by(CHUNK) {
             let g1 = (g0 + CHUNK).min(g);
+            let col = |j: usize| &x[j * g + g0..j * g + g1];
             for (p, t) in terms.iter().enumerate() {
                 let dst = &mut o[p * g + g0..p * g + g1];
-                for &(j, w) in t {
-                    let src = &x[j * g + g0..j * g + g1];
-                    dst.iter_mut().zip(src).for_each(|(d, s)| *d += w * s);
+                // Four terms per pass: the destination is loaded and stored a quarter as often.
+                let mut quads = t.chunks_exact(4);
+                for q in quads.by_ref() {
+                    let (s0, s1, s2, s3) = (col(q[0].0), col(q[1].0), col(q[2].0), col(q[3].0));
+                    let (w0, w1, w2, w3) = (q[0].1, q[1].1, q[2].1, q[3].1);
+                    for (i, d) in dst.iter_mut().enumerate() {
+                        *d += w0 * s0[i] + w1 * s1[i] + w2 * s2[i] + w3 * s3[i];
+                    }
+                }
+                for &(j, w) in quads.remainder() {
+                    dst.iter_mut().zip(col(j)).for_each(|(d, s)| *d += w * s);
                 }
             }
         }
@@ -490,33 +499,43 @@ impl<'a> LeaveOneOut<'a> {
     pub fn noise_rows(&self) -> Vec<Row> {
         let section = SECTIONS[4];
         let e = self.actions();
-        let mut rows = Vec::new();
-        let explicit_nn = |v: &[f64], target: usize| {
-            let dist = |q: usize| {
-                self.vectors[q]
-                    .iter()
-                    .zip(v)
-                    .map(|(a, b)| (a - b) * (a - b))
-                    .sum::<f64>()
-            };
-            self.nearest(dist, target)
-        };
-        let mut by_action: Vec<Acc> = vec![Acc::default(); e];
+        let g = self.data.feature_len;
+        // Every real repeat: (target clip, vector, second take's action or None for a cycle).
+        let mut repeats: Vec<(usize, &[f64], Option<usize>)> = Vec::new();
         for (p, a, clip) in &self.data.second_takes {
-            let target = p * e + a;
-            let v = clip.features();
-            if v.len() != self.data.feature_len {
-                continue;
+            if clip.features().len() == g {
+                repeats.push((p * e + a, clip.features(), Some(*a)));
             }
-            let acc = &mut by_action[*a];
+        }
+        for (target, clip) in self.data.clips.iter().enumerate() {
+            for (k, v) in clip.cycles.iter().enumerate() {
+                if k != clip.representative && v.len() == g {
+                    repeats.push((target, v, None));
+                }
+            }
+        }
+        // Distances to every representative cycle from one product: ‖v‖² − 2 Xᵀv + ‖x_q‖².
+        let v = DMatrix::from_fn(g, repeats.len(), |i, c| repeats[c].1[i]);
+        let xv = self.x.columns(0, self.n).transpose() * &v;
+        let mut by_action: Vec<Acc> = vec![Acc::default(); e];
+        let mut cycles = Acc::default();
+        for (c, (target, vec, take)) in repeats.iter().enumerate() {
+            let vv: f64 = vec.iter().map(|x| x * x).sum();
+            let dist = |q: usize| vv - 2.0 * xv[(q, c)] + self.k[(q, q)];
+            let acc = match take {
+                Some(a) => &mut by_action[*a],
+                None => &mut cycles,
+            };
+            let truth = &self.vectors[*target];
             acc.cases += 1;
-            acc.mpjpe += self.metrics.mpjpe(v, &self.vectors[target]);
-            acc.velocity += self.metrics.root_velocity_error(v, &self.vectors[target]);
-            acc.duration += self.metrics.duration_error(v, &self.vectors[target]);
-            let (all, same) = explicit_nn(v, target);
+            acc.mpjpe += self.metrics.mpjpe(vec, truth);
+            acc.velocity += self.metrics.root_velocity_error(vec, truth);
+            acc.duration += self.metrics.duration_error(vec, truth);
+            let (all, same) = self.nearest(dist, *target);
             acc.nn_all += usize::from(all);
             acc.nn_action += usize::from(same);
         }
+        let mut rows = Vec::new();
         for (a, acc) in by_action.iter().enumerate().filter(|(_, acc)| acc.cases > 0) {
             rows.push(acc.row(
                 section,
@@ -524,23 +543,8 @@ impl<'a> LeaveOneOut<'a> {
                 "another real take of the same person and action",
             ));
         }
-        let mut repeats = Acc::default();
-        for (target, clip) in self.data.clips.iter().enumerate() {
-            for (k, v) in clip.cycles.iter().enumerate() {
-                if k == clip.representative {
-                    continue;
-                }
-                repeats.cases += 1;
-                repeats.mpjpe += self.metrics.mpjpe(v, &self.vectors[target]);
-                repeats.velocity += self.metrics.root_velocity_error(v, &self.vectors[target]);
-                repeats.duration += self.metrics.duration_error(v, &self.vectors[target]);
-                let (all, same) = explicit_nn(v, target);
-                repeats.nn_all += usize::from(all);
-                repeats.nn_action += usize::from(same);
-            }
-        }
-        if repeats.cases > 0 {
-            rows.push(repeats.row(
+        if cycles.cases > 0 {
+            rows.push(cycles.row(
                 section,
                 "another cycle of the same clip",
                 "every non-representative cycle vs the representative",
@@ -565,8 +569,8 @@ impl<'a> LeaveOneOut<'a> {
         rows
     }
 
-    /// Computes the whole table for the given variants (baselines and models).
-    pub fn table(&self, variants: &[Variant]) -> Result<Table, EvalError> {
+    /// Computes the model and baseline rows of the four leave-one-out sections for `variants`.
+    pub fn rows(&self, variants: &[Variant]) -> Result<Vec<Row>, EvalError> {
         let mut sections: Vec<Vec<Row>> = vec![Vec::new(); 4];
         for v in variants {
             for (k, roles) in [Roles::People, Roles::Actions].into_iter().enumerate() {
@@ -575,7 +579,12 @@ impl<'a> LeaveOneOut<'a> {
                 sections[2 * k + 1].push(rest.row(SECTIONS[2 * k + 1], &v.name, &v.description));
             }
         }
-        let mut rows: Vec<Row> = sections.into_iter().flatten().collect();
+        Ok(sections.into_iter().flatten().collect())
+    }
+
+    /// Computes the whole table: the rows of `variants` in every section, then the noise floors.
+    pub fn table(&self, variants: &[Variant]) -> Result<Table, EvalError> {
+        let mut rows = self.rows(variants)?;
         rows.extend(self.noise_rows());
         Ok(Table {
             people: self.data.people.clone(),

@@ -288,21 +288,8 @@ impl Fold {
         e: usize,
         z: &Query,
     ) -> (f64, f64, f64) {
-        let p = &sol.p;
-        let quad = |c: usize, d: usize| (self.bb(c, d) * p).dot(p);
-        let uu = quad(e, e) - 2.0 * p.dot(&z.by[e]) + self.cip(k, z.j, e, z.j, e);
-        let n = observed.len().max(1) as f64;
-        let mut uv = 0.0;
-        let mut vv = 0.0;
-        for a in observed {
-            let c = a.cell;
-            uv += p.dot(&a.by[e]) - quad(e, c) - self.cip(k, z.j, e, a.j, c) + p.dot(&z.by[c]);
-            for b in observed {
-                let d = b.cell;
-                vv += self.cip(k, a.j, c, b.j, d) - p.dot(&b.by[c]) - p.dot(&a.by[d]) + quad(c, d);
-            }
-        }
-        (uu, uv / n, vv / (n * n))
+        let terms = CaseTerms::new(self, k, observed, &[(e, z)]);
+        terms.eval(&sol.p, 0)
     }
 
     /// Returns the synthesized motion for cell `e` as coefficients over the `m` vectors:
@@ -364,6 +351,86 @@ impl Fold {
                 coef[r[e]] += g;
             }
         }
+    }
+}
+
+/// `p^T M p` without allocating.
+fn quad(m: &DMatrix<f64>, p: &DVector<f64>) -> f64 {
+    let r = p.len();
+    let mut sum = 0.0;
+    for j in 0..r {
+        let col = m.column(j);
+        let mut inner = 0.0;
+        for i in 0..r {
+            inner += col[i] * p[i];
+        }
+        sum += inner * p[j];
+    }
+    sum
+}
+
+/// The parts of the error terms of one observed set that do not depend on the signature, summed
+/// once so that every ridge strength and target costs a few `r × r` forms (see
+/// [`Fold::error_terms`]): with `v` the mean residual over the observed set,
+/// `‖v‖² = vv0 − p·vv1 + pᵀ vv2 p`, and per target `‖u‖²` and `⟨u, v⟩` likewise.
+struct CaseTerms {
+    vv: (f64, DVector<f64>, DMatrix<f64>),
+    /// Per target: (uu0, uu1, uu2 = BB[e][e], uv0, uv1, uv2).
+    targets: Vec<(f64, DVector<f64>, DMatrix<f64>, f64, DVector<f64>, DMatrix<f64>)>,
+}
+
+impl CaseTerms {
+    fn new(fold: &Fold, k: &DMatrix<f64>, observed: &[&Query], targets: &[(usize, &Query)]) -> CaseTerms {
+        let r = fold.p.ncols();
+        let n = observed.len().max(1) as f64;
+        let mut vv0 = 0.0;
+        let mut vv1 = DVector::zeros(r);
+        let mut vv2 = DMatrix::zeros(r, r);
+        for a in observed {
+            for b in observed {
+                vv0 += fold.cip(k, a.j, a.cell, b.j, b.cell);
+                vv1 += &b.by[a.cell];
+                vv1 += &a.by[b.cell];
+                vv2 += fold.bb(a.cell, b.cell);
+            }
+        }
+        let f = 1.0 / (n * n);
+        let targets = targets
+            .iter()
+            .map(|&(e, z)| {
+                let mut uv0 = 0.0;
+                let mut uv1 = DVector::zeros(r);
+                let mut uv2 = DMatrix::zeros(r, r);
+                for a in observed {
+                    uv0 -= fold.cip(k, z.j, e, a.j, a.cell);
+                    uv1 += &a.by[e];
+                    uv1 += &z.by[a.cell];
+                    uv2 -= fold.bb(e, a.cell);
+                }
+                (
+                    fold.cip(k, z.j, e, z.j, e),
+                    z.by[e].clone(),
+                    fold.bb(e, e).clone(),
+                    uv0 / n,
+                    uv1 / n,
+                    uv2 / n,
+                )
+            })
+            .collect();
+        CaseTerms {
+            vv: (vv0 * f, vv1 * f, vv2 * f),
+            targets,
+        }
+    }
+
+    /// Returns `(‖u‖², ⟨u, v⟩, ‖v‖²)` of target `t` for signature `p`.
+    fn eval(&self, p: &DVector<f64>, t: usize) -> (f64, f64, f64) {
+        let (vv0, vv1, vv2) = &self.vv;
+        let vv = vv0 - p.dot(vv1) + quad(vv2, p);
+        let (uu0, uu1, uu2, uv0, uv1, uv2) = &self.targets[t];
+        let uu = quad(uu2, p) - 2.0 * p.dot(uu1) + uu0;
+        let uv = p.dot(uv1) + quad(uv2, p) + uv0;
+        (uu, uv, vv)
     }
 }
 
@@ -429,11 +496,14 @@ impl InnerFolds {
         let rhos = ridge_candidates(ridge);
         // acc[ρ][e] = Σ over inner folds of (uu, uv, vv).
         let mut acc = vec![vec![(0.0, 0.0, 0.0); cells]; rhos.len()];
+        let targets: Vec<usize> = (0..cells).filter(|e| !observed.contains(e)).collect();
         for ((_, fold), queries) in self.folds.iter().zip(&self.queries) {
             let obs: Vec<&Query> = observed.iter().filter_map(|&c| queries.get(c)).collect();
+            let pairs: Vec<(usize, &Query)> = targets.iter().map(|&e| (e, &queries[e])).collect();
+            let terms = CaseTerms::new(fold, k, &obs, &pairs);
             for (ri, sol) in fold.solve_many(&obs, &rhos).iter().enumerate() {
-                for e in (0..cells).filter(|e| !observed.contains(e)) {
-                    let (uu, uv, vv) = fold.error_terms(k, &obs, sol, e, &queries[e]);
+                for (t, &e) in targets.iter().enumerate() {
+                    let (uu, uv, vv) = terms.eval(&sol.p, t);
                     let a = &mut acc[ri][e];
                     a.0 += uu;
                     a.1 += uv;

@@ -132,6 +132,7 @@ impl Direction {
         options: &ModelOptions,
         person_mode: usize,
         gram: Option<&DMatrix<f64>>,
+        shared: Option<&Hosvd>,
     ) -> Result<Direction, ModelError> {
         let t = &data.tensor;
         let (ncells, g) = cell_count(t);
@@ -164,39 +165,10 @@ impl Direction {
                 mean.iter_mut().for_each(|m| *m /= rows as f64);
             }
         }
-        let mut centred_data = t.data.clone();
-        if centred {
-            for row in &ids {
-                for (c, &flat) in row.iter().enumerate() {
-                    for k in 0..g {
-                        centred_data[flat + ncells * k] -= means[c][k];
-                    }
-                }
-            }
-        }
-        let d = Tensor::new(t.shape.clone(), centred_data).map_err(tensor_err)?;
-        let order = t.shape.len();
-        let ranks: Vec<usize> = (0..order)
-            .map(|n| {
-                let full = t.shape[n].min(t.data.len() / t.shape[n]);
-                let wanted = if n == order - 1 {
-                    options.ranks.features
-                } else if n == person_mode {
-                    options.ranks.person
-                } else {
-                    options.ranks.action
-                };
-                wanted.map_or(full, |r| r.min(full))
-            })
-            .collect();
-        let hosvd = Hosvd::new(
-            &d,
-            &HosvdOptions {
-                ranks: Some(ranks),
-                ..HosvdOptions::default()
-            },
-        )
-        .map_err(tensor_err)?;
+        let hosvd = match shared {
+            Some(h) if !centred => h.clone(),
+            _ => Self::decompose(t, &ids, &means, centred, options, person_mode)?,
+        };
         let mut basis = hosvd.core.clone();
         for (n, u) in hosvd.factors.iter().enumerate() {
             if n != mode {
@@ -224,6 +196,51 @@ impl Direction {
             blocks,
             inner,
         })
+    }
+
+    /// Returns the HOSVD of the data, centred by `means` (per cell, over the solved mode) if asked.
+    fn decompose(
+        t: &Tensor,
+        ids: &[Vec<usize>],
+        means: &[Vec<f64>],
+        centred: bool,
+        options: &ModelOptions,
+        person_mode: usize,
+    ) -> Result<Hosvd, ModelError> {
+        let (ncells, g) = cell_count(t);
+        let mut centred_data = t.data.clone();
+        if centred {
+            for row in ids {
+                for (c, &flat) in row.iter().enumerate() {
+                    for k in 0..g {
+                        centred_data[flat + ncells * k] -= means[c][k];
+                    }
+                }
+            }
+        }
+        let d = Tensor::new(t.shape.clone(), centred_data).map_err(tensor_err)?;
+        let order = t.shape.len();
+        let ranks: Vec<usize> = (0..order)
+            .map(|n| {
+                let full = t.shape[n].min(t.data.len() / t.shape[n]);
+                let wanted = if n == order - 1 {
+                    options.ranks.features
+                } else if n == person_mode {
+                    options.ranks.person
+                } else {
+                    options.ranks.action
+                };
+                wanted.map_or(full, |r| r.min(full))
+            })
+            .collect();
+        Hosvd::new(
+            &d,
+            &HosvdOptions {
+                ranks: Some(ranks),
+                ..HosvdOptions::default()
+            },
+        )
+        .map_err(tensor_err)
     }
 
     /// Returns the number of cells (other label modes flattened).
@@ -390,8 +407,16 @@ impl SignatureModel {
             )));
         }
         let gram = needs_selection(options).then(|| cell_gram(&data.tensor));
-        let people = Direction::new(data, person_mode, options, person_mode, gram.as_ref())?;
-        let actions = Direction::new(data, action_mode, options, person_mode, gram.as_ref())?;
+        let people = Direction::new(data, person_mode, options, person_mode, gram.as_ref(), None)?;
+        // Uncentred, both directions decompose the same tensor.
+        let actions = Direction::new(
+            data,
+            action_mode,
+            options,
+            person_mode,
+            gram.as_ref(),
+            Some(&people.hosvd),
+        )?;
         Ok(SignatureModel {
             data: data.clone(),
             options: options.clone(),
