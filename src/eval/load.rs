@@ -70,7 +70,12 @@ pub fn load_clips(
             ));
             continue;
         }
-        if let Err(e) = corpus.push(name, labels, features.cycles.clone(), features.representative) {
+        if let Err(e) = corpus.push(
+            name,
+            labels,
+            features.cycles.clone(),
+            features.representative,
+        ) {
             skipped.push((name.clone(), e.to_string()));
             continue;
         }
@@ -81,9 +86,9 @@ pub fn load_clips(
         EvalError::Data(format!(
             "no usable clip among {} file(s){}",
             files.len(),
-            skipped
-                .first()
-                .map_or(String::new(), |(f, r)| format!(" (first problem: {f}: {r})"))
+            skipped.first().map_or(String::new(), |(f, r)| format!(
+                " (first problem: {f}: {r})"
+            ))
         ))
     })?;
     Ok(Loaded {

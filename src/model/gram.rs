@@ -111,7 +111,11 @@ pub(crate) fn sorted_eigen(m: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
 /// (`μ = ρ·trace(M)/r`) with one eigen-decomposition, dropping directions with eigenvalue
 /// `≤ PINV_RCOND² · max` (the pseudo-inverse's rule, squared because `M`'s eigenvalues are squared
 /// singular values).
-pub(crate) fn ridge_solve_many(m: &DMatrix<f64>, b: &DVector<f64>, rhos: &[f64]) -> Vec<DVector<f64>> {
+pub(crate) fn ridge_solve_many(
+    m: &DMatrix<f64>,
+    b: &DVector<f64>,
+    rhos: &[f64],
+) -> Vec<DVector<f64>> {
     let r = m.nrows();
     let (values, vectors) = sorted_eigen(m.clone());
     let max = values.first().copied().unwrap_or(0.0).max(0.0);
@@ -136,15 +140,23 @@ pub(crate) fn ridge_solve_many(m: &DMatrix<f64>, b: &DVector<f64>, rhos: &[f64])
 
 impl Fold {
     /// Fits the model on training rows: `ids[t][c]` is the vector of row `t`, cell `c` in `k`.
-    pub fn new(k: &DMatrix<f64>, ids: Vec<Vec<usize>>, opts: FoldOptions) -> Result<Fold, ModelError> {
+    pub fn new(
+        k: &DMatrix<f64>,
+        ids: Vec<Vec<usize>>,
+        opts: FoldOptions,
+    ) -> Result<Fold, ModelError> {
         let rows = ids.len();
         let cells = ids.first().map_or(0, Vec::len);
         let m = k.nrows();
         if rows == 0 || cells == 0 {
-            return Err(ModelError::Corpus("a fold needs at least one row and one cell".into()));
+            return Err(ModelError::Corpus(
+                "a fold needs at least one row and one cell".into(),
+            ));
         }
         if ids.iter().any(|r| r.len() != cells) || ids.iter().flatten().any(|&j| j >= m) {
-            return Err(ModelError::Corpus("fold cell indices do not fit the Gram matrix".into()));
+            return Err(ModelError::Corpus(
+                "fold cell indices do not fit the Gram matrix".into(),
+            ));
         }
         let inv = 1.0 / rows as f64;
         let (mu, mm) = if opts.centred {
@@ -193,7 +205,7 @@ impl Fold {
         if let Some(q) = opts.cell_rank.filter(|&q| q < cells) {
             let (_, av) = sorted_eigen(gram_cells);
             let aq = av.columns(0, q);
-            fold.pi = &aq * aq.transpose();
+            fold.pi = aq * aq.transpose();
             fold.projected = true;
         }
         // W_{c,c'} = Σ_{a,b} Π[c,a] Π[c',b] kc[a][b];  bb = Pᵀ W P.
@@ -246,7 +258,11 @@ impl Fold {
         let (rows, cells) = (self.rows(), self.cells());
         // q[(t, a)] = ⟨x̄_{t,a}, ȳ⟩, then by[c] = Pᵀ Σ_a Π[c,a] q[:, a].
         let q = DMatrix::from_fn(rows, cells, |t, a| self.cip(k, self.ids[t][a], a, j, cell));
-        let qp = if self.projected { &q * self.pi.transpose() } else { q };
+        let qp = if self.projected {
+            &q * self.pi.transpose()
+        } else {
+            q
+        };
         let by = (0..cells)
             .map(|c| self.p.transpose() * qp.column(c))
             .collect();
@@ -294,10 +310,19 @@ impl Fold {
 
     /// Returns the synthesized motion for cell `e` as coefficients over the `m` vectors:
     /// mean + `B_eᵀ p` + `λ` × mean residual of the observed motions.
-    pub fn coefficients(&self, observed: &[&Query], sol: &Solution, e: usize, lambda: f64) -> Vec<f64> {
+    pub fn coefficients(
+        &self,
+        observed: &[&Query],
+        sol: &Solution,
+        e: usize,
+        lambda: f64,
+    ) -> Vec<f64> {
         let mut coef = self.base_coefficients(sol, e);
         if lambda != 0.0 {
-            for (c, r) in coef.iter_mut().zip(self.residual_coefficients(observed, sol)) {
+            for (c, r) in coef
+                .iter_mut()
+                .zip(self.residual_coefficients(observed, sol))
+            {
                 *c += lambda * r;
             }
         }
@@ -369,18 +394,32 @@ fn quad(m: &DMatrix<f64>, p: &DVector<f64>) -> f64 {
     sum
 }
 
+/// Per target of a case: `(uu0, uu1, uu2 = BB[e][e], uv0, uv1, uv2)`.
+type TargetTerms = (
+    f64,
+    DVector<f64>,
+    DMatrix<f64>,
+    f64,
+    DVector<f64>,
+    DMatrix<f64>,
+);
+
 /// The parts of the error terms of one observed set that do not depend on the signature, summed
 /// once so that every ridge strength and target costs a few `r × r` forms (see
 /// [`Fold::error_terms`]): with `v` the mean residual over the observed set,
 /// `‖v‖² = vv0 − p·vv1 + pᵀ vv2 p`, and per target `‖u‖²` and `⟨u, v⟩` likewise.
 struct CaseTerms {
     vv: (f64, DVector<f64>, DMatrix<f64>),
-    /// Per target: (uu0, uu1, uu2 = BB[e][e], uv0, uv1, uv2).
-    targets: Vec<(f64, DVector<f64>, DMatrix<f64>, f64, DVector<f64>, DMatrix<f64>)>,
+    targets: Vec<TargetTerms>,
 }
 
 impl CaseTerms {
-    fn new(fold: &Fold, k: &DMatrix<f64>, observed: &[&Query], targets: &[(usize, &Query)]) -> CaseTerms {
+    fn new(
+        fold: &Fold,
+        k: &DMatrix<f64>,
+        observed: &[&Query],
+        targets: &[(usize, &Query)],
+    ) -> CaseTerms {
         let r = fold.p.ncols();
         let n = observed.len().max(1) as f64;
         let mut vv0 = 0.0;
@@ -459,7 +498,11 @@ pub struct InnerFolds {
 
 impl InnerFolds {
     /// Builds one fold per training row left out.
-    pub fn new(k: &DMatrix<f64>, ids: &[Vec<usize>], opts: FoldOptions) -> Result<InnerFolds, ModelError> {
+    pub fn new(
+        k: &DMatrix<f64>,
+        ids: &[Vec<usize>],
+        opts: FoldOptions,
+    ) -> Result<InnerFolds, ModelError> {
         let mut folds = Vec::with_capacity(ids.len());
         if ids.len() < 2 {
             return Err(ModelError::Options(format!(
@@ -478,7 +521,11 @@ impl InnerFolds {
         }
         let queries = folds
             .iter()
-            .map(|(own, fold)| (0..fold.cells()).map(|c| fold.query(k, own[c], c)).collect())
+            .map(|(own, fold)| {
+                (0..fold.cells())
+                    .map(|c| fold.query(k, own[c], c))
+                    .collect()
+            })
             .collect();
         Ok(InnerFolds { folds, queries })
     }
@@ -526,7 +573,7 @@ impl InnerFolds {
                 lambda[e] = l;
                 total += uu + 2.0 * l * uv + l * l * vv;
             }
-            if best.as_ref().is_none_or(|(t, _)| total < *t) {
+            if best.as_ref().map_or(true, |(t, _)| total < *t) {
                 best = Some((total, Selection { rho, lambda }));
             }
         }

@@ -32,7 +32,9 @@ pub fn run(args: &[String]) -> Result<(), String> {
     while let Some(a) = it.next() {
         match a.as_str() {
             "--runs" => {
-                let v = it.next().ok_or_else(|| format!("--runs needs a number\n{USAGE}"))?;
+                let v = it
+                    .next()
+                    .ok_or_else(|| format!("--runs needs a number\n{USAGE}"))?;
                 runs = v
                     .parse::<usize>()
                     .ok()
@@ -60,23 +62,37 @@ pub fn run(args: &[String]) -> Result<(), String> {
     );
     let fail = |e: &dyn std::fmt::Display| e.to_string();
     let hosvd = median_ms(runs, || {
-        Hosvd::new(&tensor.tensor, &HosvdOptions::default()).map(|_| ()).map_err(|e| fail(&e))
+        Hosvd::new(&tensor.tensor, &HosvdOptions::default())
+            .map(|_| ())
+            .map_err(|e| fail(&e))
     })?;
     println!("  HOSVD full rank {:>31.1} ms", hosvd);
     let truncated = median_ms(runs, || {
         let ranks = Some(vec![3, 3, 10]);
-        Hosvd::new(&tensor.tensor, &HosvdOptions { ranks, ..HosvdOptions::default() })
-            .map(|_| ())
-            .map_err(|e| fail(&e))
+        Hosvd::new(
+            &tensor.tensor,
+            &HosvdOptions {
+                ranks,
+                ..HosvdOptions::default()
+            },
+        )
+        .map(|_| ())
+        .map_err(|e| fail(&e))
     })?;
     println!("  HOSVD ranks 3×3×10 {:>28.1} ms", truncated);
     for method in [Method::Plain, Method::BEST] {
         let ms = median_ms(runs, || {
-            SignatureModel::new(&tensor, &method.options()).map(|_| ()).map_err(|e| fail(&e))
+            SignatureModel::new(&tensor, &method.options())
+                .map(|_| ())
+                .map_err(|e| fail(&e))
         })?;
         println!("  model build ({:<13}) {:>22.1} ms", method.name(), ms);
     }
-    let gram = median_ms(runs, || LeaveOneOut::new(&data, &loaded.layout).map(|_| ()).map_err(|e| fail(&e)))?;
+    let gram = median_ms(runs, || {
+        LeaveOneOut::new(&data, &loaded.layout)
+            .map(|_| ())
+            .map_err(|e| fail(&e))
+    })?;
     println!("  leave-one-out set-up (Gram matrix) {:>12.1} ms", gram);
     let loo = LeaveOneOut::new(&data, &loaded.layout).map_err(|e| fail(&e))?;
     let page = vec![
@@ -93,13 +109,30 @@ pub fn run(args: &[String]) -> Result<(), String> {
     println!("  noise-floor rows {:>30.1} ms", noise);
     let mut total = gram;
     for v in Variant::standard() {
-        let ms = median_ms(runs, || loo.rows(std::slice::from_ref(&v)).map(|_| ()).map_err(|e| fail(&e)))?;
+        let ms = median_ms(runs, || {
+            loo.rows(std::slice::from_ref(&v))
+                .map(|_| ())
+                .map_err(|e| fail(&e))
+        })?;
         println!("  row set {:<28} {:>10.1} ms", v.name, ms);
     }
     let page_ms = median_ms(runs, || loo.table(&page).map(|_| ()).map_err(|e| fail(&e)))?;
     total += page_ms;
-    let all_ms = median_ms(runs.min(3), || loo.table(&Variant::standard()).map(|_| ()).map_err(|e| fail(&e)))?;
-    println!("  page table (3 baselines, plain, {}) {:>6.1} ms (+ set-up: {:.1} ms)", Method::BEST.name(), page_ms, total);
-    println!("  whole standard table ({} row sets) {:>11.1} ms", Variant::standard().len(), all_ms + gram);
+    let all_ms = median_ms(runs.min(3), || {
+        loo.table(&Variant::standard())
+            .map(|_| ())
+            .map_err(|e| fail(&e))
+    })?;
+    println!(
+        "  page table (3 baselines, plain, {}) {:>6.1} ms (+ set-up: {:.1} ms)",
+        Method::BEST.name(),
+        page_ms,
+        total
+    );
+    println!(
+        "  whole standard table ({} row sets) {:>11.1} ms",
+        Variant::standard().len(),
+        all_ms + gram
+    );
     Ok(())
 }
