@@ -195,7 +195,7 @@ pub(crate) const SECTIONS: [&str; 5] = [
     "all other actions observed -> the last (eq. 8)",
     "new action (basis C): 1 person observed -> each other person",
     "new action (basis C): all other people observed -> the last",
-    "noise floor: real recordings",
+    "noise floor and bounds: real recordings (the oracle sees the truth)",
 ];
 
 impl<'a> LeaveOneOut<'a> {
@@ -613,7 +613,40 @@ impl<'a> LeaveOneOut<'a> {
         row.nn_all_pct = None;
         row.nn_action_pct = None;
         rows.push(row);
+        if let Ok(acc) = self.oracle() {
+            rows.push(acc.row(
+                section,
+                "oracle: best signature",
+                "bound, sees the truth: centred signature fitted to all of the person's actions",
+            ));
+        }
         rows
+    }
+
+    /// Scores the best signature the centred full-rank model can give a held-out person: fitted to
+    /// all of their real actions at once (eq. 8 with every action observed, the truth included).
+    /// It bounds what any signature solve can reach; it is not a method.
+    fn oracle(&self) -> Result<Acc, EvalError> {
+        let options = Method::Centred.options();
+        let (rows, cells) = self.shape(Roles::People);
+        let g = self.data.feature_len;
+        let mut acc = Acc::default();
+        for r in 0..rows {
+            let ids: Vec<Vec<usize>> = (0..rows)
+                .filter(|&t| t != r)
+                .map(|t| (0..cells).map(|c| self.id(Roles::People, t, c)).collect())
+                .collect();
+            let fold = Fold::new(&self.k, ids, FoldOptions::from_model(&options, true))?;
+            let all: Vec<usize> = (0..cells).collect();
+            let case = self.model_case(Roles::People, r, &all, &all, &options, &fold, None);
+            let bases: Vec<&[f64]> = case.targets.iter().map(|(_, b, _)| b.as_slice()).collect();
+            let bx = self.explicit_many(&bases);
+            for (k, (e, coef, _)) in case.targets.iter().enumerate() {
+                let target = self.id(Roles::People, r, *e);
+                self.score(coef, &bx.as_slice()[k * g..(k + 1) * g], target, &mut acc);
+            }
+        }
+        Ok(acc)
     }
 
     /// Computes the model and baseline rows of the four leave-one-out sections for `variants`.
