@@ -366,12 +366,12 @@ fn gram_engine_matches_the_explicit_model() {
             let synth = m.synthesize(&sig).unwrap();
             let queries: Vec<_> = observed
                 .iter()
-                .map(|&a| fold.query(&k, held * actions + a, a))
+                .map(|&a| fold.query(&k, held * actions + a, a).unwrap())
                 .collect();
             let qref: Vec<_> = queries.iter().collect();
-            let sol = fold.solve(&qref, sig.ridge);
+            let sol = fold.solve(&qref, sig.ridge).unwrap();
             for e in 0..actions {
-                let coef = fold.coefficients(&qref, &sol, e, sig.transfer[e]);
+                let coef = fold.coefficients(&qref, &sol, e, sig.transfer[e]).unwrap();
                 let fast: Vec<f64> = (0..g)
                     .map(|f| {
                         coef.iter()
@@ -388,6 +388,68 @@ fn gram_engine_matches_the_explicit_model() {
             }
         }
     }
+}
+
+#[test]
+fn gram_engine_rejects_bad_indices_without_panicking() {
+    let k = DMatrix::identity(6, 6);
+    let ids = vec![vec![0, 1], vec![2, 3], vec![4, 5]];
+    let fold = Fold::new(
+        &k,
+        ids.clone(),
+        FoldOptions {
+            centred: true,
+            row_rank: None,
+            cell_rank: None,
+        },
+    )
+    .unwrap();
+    assert!(matches!(
+        fold.query(&k, 6, 0),
+        Err(ModelError::Index {
+            index: 6,
+            len: 6,
+            ..
+        })
+    ));
+    assert!(matches!(
+        fold.query(&k, 0, 2),
+        Err(ModelError::Index {
+            index: 2,
+            len: 2,
+            ..
+        })
+    ));
+    assert!(fold.query(&DMatrix::identity(5, 5), 0, 0).is_err());
+    let q = fold.query(&k, 0, 0).unwrap();
+    let sol = fold.solve(&[&q], 0.0).unwrap();
+    assert!(fold.base_coefficients(&sol, 2).is_err());
+    assert_eq!(fold.base_coefficients(&sol, 1).unwrap().len(), 6);
+    let other = Fold::new(
+        &k,
+        ids[..2].to_vec(),
+        FoldOptions {
+            centred: false,
+            row_rank: Some(1),
+            cell_rank: None,
+        },
+    )
+    .unwrap();
+    let foreign = other.query(&k, 4, 0).unwrap();
+    assert!(
+        fold.solve(&[&foreign], 0.0).is_err(),
+        "a query of another fold is refused"
+    );
+    assert!(Fold::new(
+        &k,
+        vec![vec![0, 9]],
+        FoldOptions {
+            centred: false,
+            row_rank: None,
+            cell_rank: None
+        }
+    )
+    .is_err());
 }
 
 #[test]

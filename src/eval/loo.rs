@@ -381,7 +381,7 @@ impl<'a> LeaveOneOut<'a> {
                 for (obs, targets) in observe.sets(cells) {
                     let case = match &model {
                         Some((o, fold, inner)) => {
-                            self.model_case(roles, r, &obs, &targets, o, fold, inner.as_ref())
+                            self.model_case(roles, r, &obs, &targets, o, fold, inner.as_ref())?
                         }
                         None => self.baseline_case(
                             roles,
@@ -443,14 +443,14 @@ impl<'a> LeaveOneOut<'a> {
         options: &ModelOptions,
         fold: &Fold,
         inner: Option<&InnerFolds>,
-    ) -> Case {
+    ) -> Result<Case, EvalError> {
         let queries: Vec<Query> = obs
             .iter()
             .map(|&c| fold.query(&self.k, self.data_id(roles, r, c, options.repeats), c))
-            .collect();
+            .collect::<Result<_, _>>()?;
         let qrefs: Vec<&Query> = queries.iter().collect();
         let selection = match inner {
-            Some(inner) => inner.select(&self.k, obs, options.ridge, options.transfer),
+            Some(inner) => inner.select(&self.k, obs, options.ridge, options.transfer)?,
             None => Selection {
                 rho: match options.ridge {
                     Ridge::Fixed(v) => v,
@@ -465,15 +465,23 @@ impl<'a> LeaveOneOut<'a> {
                 ],
             },
         };
-        let sol = fold.solve(&qrefs, selection.rho);
-        let transfer = targets.iter().any(|&e| selection.lambda[e] != 0.0);
-        Case {
-            residual: transfer.then(|| fold.residual_coefficients(&qrefs, &sol)),
-            targets: targets
-                .iter()
-                .map(|&e| (e, fold.base_coefficients(&sol, e), selection.lambda[e]))
-                .collect(),
-        }
+        let sol = fold.solve(&qrefs, selection.rho)?;
+        let transfer = targets
+            .iter()
+            .any(|&e| selection.lambda.get(e).is_some_and(|&l| l != 0.0));
+        let residual = if transfer {
+            Some(fold.residual_coefficients(&qrefs, &sol)?)
+        } else {
+            None
+        };
+        let targets = targets
+            .iter()
+            .map(|&e| {
+                let lambda = selection.lambda.get(e).copied().unwrap_or(0.0);
+                Ok((e, fold.base_coefficients(&sol, e)?, lambda))
+            })
+            .collect::<Result<_, EvalError>>()?;
+        Ok(Case { residual, targets })
     }
 
     /// Synthesizes the targets of one case with a baseline.
@@ -638,7 +646,7 @@ impl<'a> LeaveOneOut<'a> {
                 .collect();
             let fold = Fold::new(&self.k, ids, FoldOptions::from_model(&options, true))?;
             let all: Vec<usize> = (0..cells).collect();
-            let case = self.model_case(Roles::People, r, &all, &all, &options, &fold, None);
+            let case = self.model_case(Roles::People, r, &all, &all, &options, &fold, None)?;
             let bases: Vec<&[f64]> = case.targets.iter().map(|(_, b, _)| b.as_slice()).collect();
             let bx = self.explicit_many(&bases);
             for (k, (e, coef, _)) in case.targets.iter().enumerate() {

@@ -254,8 +254,19 @@ impl Fold {
     }
 
     /// Prepares vector `j` as data of cell `cell` (centred by that cell's mean).
-    pub fn query(&self, k: &DMatrix<f64>, j: usize, cell: usize) -> Query {
+    pub fn query(&self, k: &DMatrix<f64>, j: usize, cell: usize) -> Result<Query, ModelError> {
         let (rows, cells) = (self.rows(), self.cells());
+        if k.shape() != (self.m, self.m) {
+            return Err(ModelError::Corpus(format!(
+                "Gram matrix is {}×{}, the fold was built on {}×{}",
+                k.nrows(),
+                k.ncols(),
+                self.m,
+                self.m
+            )));
+        }
+        check_index("vector", j, self.m)?;
+        check_index("cell", cell, cells)?;
         // q[(t, a)] = ⟨x̄_{t,a}, ȳ⟩, then by[c] = Pᵀ Σ_a Π[c,a] q[:, a].
         let q = DMatrix::from_fn(rows, cells, |t, a| self.cip(k, self.ids[t][a], a, j, cell));
         let qp = if self.projected {
@@ -266,7 +277,33 @@ impl Fold {
         let by = (0..cells)
             .map(|c| self.p.transpose() * qp.column(c))
             .collect();
-        Query { j, cell, by }
+        Ok(Query { j, cell, by })
+    }
+
+    /// Checks that queries were prepared by a fold of this shape.
+    fn check_queries(&self, observed: &[&Query]) -> Result<(), ModelError> {
+        let r = self.p.ncols();
+        let cells = self.cells();
+        let bad = |q: &&Query| q.by.len() != cells || q.by.iter().any(|b| b.len() != r);
+        if observed.iter().any(bad) {
+            return Err(ModelError::Corpus(
+                "a query was prepared by a fold of another shape".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Checks a target cell and a solution against this fold.
+    fn check_solution(&self, sol: &Solution, e: usize) -> Result<(), ModelError> {
+        check_index("target cell", e, self.cells())?;
+        if sol.p.len() != self.p.ncols() {
+            return Err(ModelError::Dimension {
+                what: "fold signature".into(),
+                expected: self.p.ncols(),
+                found: sol.p.len(),
+            });
+        }
+        Ok(())
     }
 
     fn bb(&self, c: usize, d: usize) -> &DMatrix<f64> {
@@ -274,12 +311,19 @@ impl Fold {
     }
 
     /// Solves the signature from observed queries (eq. 7 with one, eq. 8 with several).
-    pub fn solve(&self, observed: &[&Query], rho: f64) -> Solution {
-        self.solve_many(observed, &[rho]).remove(0)
+    pub fn solve(&self, observed: &[&Query], rho: f64) -> Result<Solution, ModelError> {
+        self.solve_many(observed, &[rho])?
+            .pop()
+            .ok_or_else(|| ModelError::Numeric("no solution".into()))
     }
 
     /// Solves the signature for several ridge strengths at once (one eigen-decomposition).
-    pub fn solve_many(&self, observed: &[&Query], rhos: &[f64]) -> Vec<Solution> {
+    pub fn solve_many(
+        &self,
+        observed: &[&Query],
+        rhos: &[f64],
+    ) -> Result<Vec<Solution>, ModelError> {
+        self.check_queries(observed)?;
         let r = self.p.ncols();
         let mut m = DMatrix::zeros(r, r);
         let mut b = DVector::zeros(r);
@@ -287,11 +331,11 @@ impl Fold {
             m += self.bb(q.cell, q.cell);
             b += &q.by[q.cell];
         }
-        ridge_solve_many(&m, &b, rhos)
+        Ok(ridge_solve_many(&m, &b, rhos)
             .into_iter()
             .zip(rhos)
             .map(|(p, &rho)| Solution { p, rho })
-            .collect()
+            .collect())
     }
 
     /// Returns `(‖u‖², ⟨u, v⟩, ‖v‖²)` for target cell `e` with truth `z`: `u` is the synthesized
@@ -303,9 +347,12 @@ impl Fold {
         sol: &Solution,
         e: usize,
         z: &Query,
-    ) -> (f64, f64, f64) {
+    ) -> Result<(f64, f64, f64), ModelError> {
+        self.check_solution(sol, e)?;
+        self.check_queries(observed)?;
+        self.check_queries(&[z])?;
         let terms = CaseTerms::new(self, k, observed, &[(e, z)]);
-        terms.eval(&sol.p, 0)
+        Ok(terms.eval(&sol.p, 0))
     }
 
     /// Returns the synthesized motion for cell `e` as coefficients over the `m` vectors:
@@ -316,33 +363,40 @@ impl Fold {
         sol: &Solution,
         e: usize,
         lambda: f64,
-    ) -> Vec<f64> {
-        let mut coef = self.base_coefficients(sol, e);
+    ) -> Result<Vec<f64>, ModelError> {
+        let mut coef = self.base_coefficients(sol, e)?;
         if lambda != 0.0 {
-            for (c, r) in coef
-                .iter_mut()
-                .zip(self.residual_coefficients(observed, sol))
-            {
+            let residual = self.residual_coefficients(observed, sol)?;
+            for (c, r) in coef.iter_mut().zip(residual) {
                 *c += lambda * r;
             }
         }
-        coef
+        Ok(coef)
     }
 
     /// Returns mean + `B_eᵀ p` (the synthesized motion without transfer) as coefficients.
-    pub fn base_coefficients(&self, sol: &Solution, e: usize) -> Vec<f64> {
+    pub fn base_coefficients(&self, sol: &Solution, e: usize) -> Result<Vec<f64>, ModelError> {
+        self.check_solution(sol, e)?;
         let mut coef = vec![0.0; self.m];
         let w = &self.p * &sol.p;
         self.add_basis(&mut coef, &w, e, 1.0);
         self.add_mean(&mut coef, e, 1.0);
-        coef
+        Ok(coef)
     }
 
     /// Returns the mean residual of the observed motions, `mean_O (ȳ_c − B_cᵀ p)`, as coefficients.
-    pub fn residual_coefficients(&self, observed: &[&Query], sol: &Solution) -> Vec<f64> {
+    pub fn residual_coefficients(
+        &self,
+        observed: &[&Query],
+        sol: &Solution,
+    ) -> Result<Vec<f64>, ModelError> {
+        self.check_queries(observed)?;
+        if sol.p.len() != self.p.ncols() {
+            return self.check_solution(sol, 0).map(|_| Vec::new());
+        }
         let mut coef = vec![0.0; self.m];
         if observed.is_empty() {
-            return coef;
+            return Ok(coef);
         }
         let w = &self.p * &sol.p;
         let f = 1.0 / observed.len() as f64;
@@ -351,7 +405,7 @@ impl Fold {
             self.add_mean(&mut coef, q.cell, -f);
             self.add_basis(&mut coef, &w, q.cell, -f);
         }
-        coef
+        Ok(coef)
     }
 
     /// Adds `f · Σ_t w_t c̃_{t,e}` (the basis part `B_eᵀ p` with `w = P p`).
@@ -376,6 +430,19 @@ impl Fold {
                 coef[r[e]] += g;
             }
         }
+    }
+}
+
+/// Returns an index error unless `i < len`.
+fn check_index(what: &str, i: usize, len: usize) -> Result<(), ModelError> {
+    if i < len {
+        Ok(())
+    } else {
+        Err(ModelError::Index {
+            what: what.into(),
+            index: i,
+            len,
+        })
     }
 }
 
@@ -524,9 +591,9 @@ impl InnerFolds {
             .map(|(own, fold)| {
                 (0..fold.cells())
                     .map(|c| fold.query(k, own[c], c))
-                    .collect()
+                    .collect::<Result<Vec<_>, _>>()
             })
-            .collect();
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(InnerFolds { folds, queries })
     }
 
@@ -538,7 +605,7 @@ impl InnerFolds {
         observed: &[usize],
         ridge: Ridge,
         transfer: Transfer,
-    ) -> Selection {
+    ) -> Result<Selection, ModelError> {
         let cells = self.folds.first().map_or(0, |(_, f)| f.cells());
         let rhos = ridge_candidates(ridge);
         // acc[ρ][e] = Σ over inner folds of (uu, uv, vv).
@@ -548,7 +615,7 @@ impl InnerFolds {
             let obs: Vec<&Query> = observed.iter().filter_map(|&c| queries.get(c)).collect();
             let pairs: Vec<(usize, &Query)> = targets.iter().map(|&e| (e, &queries[e])).collect();
             let terms = CaseTerms::new(fold, k, &obs, &pairs);
-            for (ri, sol) in fold.solve_many(&obs, &rhos).iter().enumerate() {
+            for (ri, sol) in fold.solve_many(&obs, &rhos)?.iter().enumerate() {
                 for (t, &e) in targets.iter().enumerate() {
                     let (uu, uv, vv) = terms.eval(&sol.p, t);
                     let a = &mut acc[ri][e];
@@ -577,12 +644,12 @@ impl InnerFolds {
                 best = Some((total, Selection { rho, lambda }));
             }
         }
-        best.map_or(
+        Ok(best.map_or(
             Selection {
                 rho: 0.0,
                 lambda: vec![0.0; cells],
             },
             |(_, s)| s,
-        )
+        ))
     }
 }

@@ -301,7 +301,7 @@ impl Direction {
             cells.push(*c);
         }
         let selection = match (&self.inner, gram) {
-            (Some(inner), Some(k)) => inner.select(k, &cells, options.ridge, options.transfer),
+            (Some(inner), Some(k)) => inner.select(k, &cells, options.ridge, options.transfer)?,
             _ => {
                 let rho = match options.ridge {
                     Ridge::Fixed(r) => r,
