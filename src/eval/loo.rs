@@ -550,7 +550,7 @@ impl<'a> LeaveOneOut<'a> {
         // Every real repeat: (target clip, vector, second take's action or None for a cycle).
         let mut repeats: Vec<(usize, &[f64], Option<usize>)> = Vec::new();
         for (p, a, clip) in &self.data.second_takes {
-            if clip.features().len() == g {
+            if *p < self.people() && *a < e && clip.features().len() == g {
                 repeats.push((p * e + a, clip.features(), Some(*a)));
             }
         }

@@ -96,7 +96,8 @@ pub struct DataTensor {
     pub tensor: Tensor,
     /// The label modes in tensor order.
     pub modes: Vec<Mode>,
-    /// For every cell (label multi-index, first index fastest) the corpus sample it holds.
+    /// For every cell of the corpus's label modes (multi-index, first index fastest; the
+    /// `repeat` mode of [`Repeats::Mode`] not included) the corpus sample it holds.
     pub samples: Vec<usize>,
 }
 

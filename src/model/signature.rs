@@ -400,8 +400,32 @@ impl SignatureModel {
     /// mode (e.g. `repeat`, `take`, a style) is a further factor, so the model is N-order.
     pub fn new(data: &DataTensor, options: &ModelOptions) -> Result<SignatureModel, ModelError> {
         options.validate()?;
+        data.tensor.validate().map_err(tensor_err)?;
+        let shape = &data.tensor.shape;
+        let consistent = shape.len() == data.modes.len() + 1
+            && data
+                .modes
+                .iter()
+                .zip(shape)
+                .all(|(m, &s)| m.levels.len() == s);
+        if !consistent {
+            return Err(ModelError::Corpus(format!(
+                "tensor shape {shape:?} does not fit its modes ({})",
+                data.modes
+                    .iter()
+                    .map(|m| format!("{}: {}", m.name, m.levels.len()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
         let person_mode = data.mode_index(&options.person_mode)?;
         let action_mode = data.mode_index(&options.action_mode)?;
+        if person_mode == action_mode {
+            return Err(ModelError::Options(format!(
+                "person and action modes are both '{}'",
+                options.person_mode
+            )));
+        }
         if let Some(m) = data
             .modes
             .iter()
