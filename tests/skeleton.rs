@@ -576,7 +576,7 @@ fn anonymised(bvh: &bvh::Bvh) -> bvh::Bvh {
 }
 
 /// Mapping by topology alone finds the same joints (and sides) as mapping by names, on every rig
-/// of the shared data.
+/// of the shared data and on fixtures with fingers, twist and IK bones.
 #[test]
 fn topology_alone_agrees_with_names_on_real_rigs() {
     let mut files = vec![
@@ -584,6 +584,11 @@ fn topology_alone_agrees_with_names_on_real_rigs() {
         common::bvh_files("bandai-namco/dataset-2")[0].clone(),
     ];
     files.extend(common::bvh_files("skeletons"));
+    let fixtures = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures"));
+    // (Not the Biped fixture: its pelvis above the thighs' joint is found by name only.)
+    for f in ["skel_unreal_ik.bvh", "skel_fingers_twist.bvh"] {
+        files.push(fixtures.join(f));
+    }
     for path in files {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         let bvh = load(&path);
@@ -920,4 +925,43 @@ fn missing_joints_are_derived_and_reported() {
             "frame {f}: {d:?}"
         );
     }
+}
+
+#[test]
+fn unreal_rig_with_ik_and_twist_bones_maps() {
+    use Canonical::*;
+    let (motion, m) = Motion::from_bvh(&fixture("skel_unreal_ik.bvh")).unwrap();
+    assert_sources(
+        &m,
+        "unreal",
+        &[
+            (Pelvis, "pelvis"),
+            (Spine, "spine_01"),
+            (Chest, "spine_03"),
+            (Neck, "neck_01"),
+            (Head, "head"),
+            (LeftCollar, "clavicle_l"),
+            (LeftShoulder, "upperarm_l"),
+            (LeftElbow, "lowerarm_l"),
+            (LeftWrist, "hand_l"),
+            (RightWrist, "hand_r"),
+            (LeftHip, "thigh_l"),
+            (LeftKnee, "calf_l"),
+            (LeftAnkle, "foot_l"),
+            (LeftToe, "ball_l"),
+            (RightToe, "ball_r"),
+        ],
+    );
+    for unused in [
+        "ik_foot_l",
+        "ik_hand_gun",
+        "upperarm_twist_01_l",
+        "spine_02",
+        "thumb_01_r",
+    ] {
+        assert!(m.unused.contains(&unused.to_owned()), "{unused} used");
+    }
+    let reference = Motion::from_bvh(&fixture("skel_metre.bvh")).unwrap().0;
+    let gap = max_gap(&relative(&reference), &relative(&motion), &Canonical::ALL);
+    assert!(gap < 0.05, "{gap}");
 }

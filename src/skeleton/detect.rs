@@ -2,15 +2,18 @@
 //!
 //! Steps (all on joint positions from forward kinematics at up to [`MAX_SAMPLES`] frames, so a
 //! rest pose that is not a T-pose, or position channels replacing OFFSETs, do not matter):
-//! 1. Bone lengths are medians over the sample frames; limb ends are the joints without children,
-//!    reaching out to their End Site.
-//! 2. Five limb ends are picked by farthest-point sampling in the tree metric (path length along
-//!    bones): feet, hands and head are far apart along the tree, while fingertips, twist bones,
-//!    eyes or heels lie close to one of them.
-//! 3. Those five are labelled (two feet, two hands, head) by topology — the two legs must branch
-//!    apart from each other and from the branch carrying arms and head, at the pelvis — then by the
-//!    names along each path (leg / arm / head words) and proportions (the head chain is shorter
-//!    than either arm; pairs have similar lengths).
+//! 1. Bone lengths are medians over the sample frames; limb ends are the joints without children
+//!    (once subtrees of finger, twist-bone, IK, face or end-effector names are cut off), reaching
+//!    out to their End Site.
+//! 2. Up to [`CANDIDATES`] limb ends are picked by farthest-point sampling in the tree metric
+//!    (path length along bones): feet, hands and head are far apart along the tree, while
+//!    fingertips, twist bones, eyes or heels lie close to one of them.
+//! 3. Five of those are labelled (two feet, two hands, head), trying every labelling: topology
+//!    rules most out — the two legs must branch apart from each other and from the branch carrying
+//!    arms and head, at the pelvis; the arms must branch apart on the way to the head — then the
+//!    names along each path (leg / arm / head words), proportions (the head chain is shorter than
+//!    either arm; pairs have similar lengths) and spread (the closest two of the five ends are
+//!    far apart, which rejects a twist bone or finger for the head) decide.
 //! 4. Each chain gets its roles by [`super::chain::assign`] (names plus proportions): the legs
 //!    first, with a rough height from the leg path length; then arms and spine with the stature
 //!    from the legs (step 6). The chest must be at or below where the arms branch and scores for
@@ -42,6 +45,14 @@ pub const DEFAULT_STATURE_CM: f64 = 170.0;
 const LEG_SHARE: f64 = 0.491;
 /// Leg path from the pelvis to the limb end as a rough share of stature (for proportions only).
 const LEG_PATH_SHARE: f64 = 0.62;
+/// Limb ends considered for feet, hands and head (the farthest apart, picked in turn).
+const CANDIDATES: usize = 8;
+/// Each foot must point away from the head, seen from the pelvis: mean cosine below `−LEGS_AWAY`.
+const LEGS_AWAY: f64 = 0.3;
+/// Labellings tried, best first, until every chain can be solved.
+const LABELLINGS_TRIED: usize = 6;
+/// Weight of the spread (closest / farthest distance among the five labelled ends).
+const SPREAD_WEIGHT: f64 = 4.0;
 /// Score for a wrist at the joint where the fingers fan out.
 const HAND_FAN: f64 = 1.5;
 /// Unit candidates: kind and centimetres per file unit.
@@ -221,6 +232,21 @@ impl<'a> Rig<'a> {
             .collect()
     }
 
+    /// Mean over sample frames of the cosine between `from → a` and `from → b`.
+    fn mean_cosine(&self, from: usize, a: usize, b: usize) -> f64 {
+        let mut sum = 0.0;
+        for &f in &self.samples {
+            let o = self.positions.at(f, from);
+            let u = sub(self.positions.at(f, a), o);
+            let v = sub(self.positions.at(f, b), o);
+            let n = (dot(u, u) * dot(v, v)).sqrt();
+            if n > 0.0 {
+                sum += dot(u, v) / n;
+            }
+        }
+        sum / self.samples.len().max(1) as f64
+    }
+
     /// Returns the side most names along `path` carry (`None` on a tie or without markers).
     fn named_side(&self, path: &[usize]) -> Option<Side> {
         let (mut l, mut r) = (0, 0);
@@ -268,11 +294,35 @@ struct Ends {
     pelvis: usize,
 }
 
-/// Picks five far-apart limb ends (step 2 of the module docs).
+/// Returns the joints without children, once subtrees made only of finger, twist-bone, IK,
+/// face or end-effector names are cut off (unless fewer than five ends would remain).
+fn limb_ends(rig: &Rig<'_>) -> Vec<usize> {
+    let n = rig.bvh.joints.len();
+    let mut cut = vec![false; n];
+    for j in (0..n).rev() {
+        cut[j] = rig.names[j].skip && rig.children[j].iter().all(|&c| cut[c]);
+    }
+    let ends = |cut: &[bool]| -> Vec<usize> {
+        (0..n)
+            .filter(|&j| {
+                rig.in_tree[j]
+                    && j != rig.root
+                    && !cut[j]
+                    && rig.children[j].iter().all(|&c| cut[c])
+            })
+            .collect()
+    };
+    let pruned = ends(&cut);
+    if pruned.len() >= 5 {
+        pruned
+    } else {
+        ends(&vec![false; n])
+    }
+}
+
+/// Picks up to [`CANDIDATES`] far-apart limb ends, farthest-point first (step 2 of the module docs).
 fn pick_ends(rig: &Rig<'_>) -> Result<Vec<usize>, SkeletonError> {
-    let leaves: Vec<usize> = (0..rig.bvh.joints.len())
-        .filter(|&j| rig.in_tree[j] && rig.children[j].is_empty() && j != rig.root)
-        .collect();
+    let leaves = limb_ends(rig);
     if leaves.len() < 5 {
         return Err(SkeletonError::TooFewLimbEnds {
             root: rig.name(rig.root).to_owned(),
@@ -300,7 +350,7 @@ fn pick_ends(rig: &Rig<'_>) -> Result<Vec<usize>, SkeletonError> {
     };
     let (first, _) = farthest(&[leaves[0]]);
     let mut picked = vec![first];
-    while picked.len() < 5 {
+    while picked.len() < CANDIDATES.min(leaves.len()) {
         let (next, d) = farthest(&picked);
         if picked.len() == 1 && d <= 0.0 {
             return Err(SkeletonError::Degenerate {
@@ -312,67 +362,114 @@ fn pick_ends(rig: &Rig<'_>) -> Result<Vec<usize>, SkeletonError> {
     Ok(picked)
 }
 
-/// Labels the five limb ends (step 3 of the module docs).
-fn label_ends(rig: &Rig<'_>, ends: &[usize]) -> Result<Ends, SkeletonError> {
-    let mut best: Option<(f64, Ends)> = None;
-    for h in 0..5 {
-        for a in 0..5 {
-            for b in (a + 1)..5 {
-                if a == h || b == h {
-                    continue;
-                }
-                let rest: Vec<usize> = (0..5).filter(|&k| k != h && k != a && k != b).collect();
-                let (fa, fb, head) = (ends[a], ends[b], ends[h]);
-                let (ha, hb) = (ends[rest[0]], ends[rest[1]]);
-                let pelvis = rig.lca(fa, fb);
-                let apart = [ha, hb, head]
-                    .iter()
-                    .all(|&x| rig.lca(fa, x) == pelvis && rig.lca(fb, x) == pelvis);
-                if !apart {
-                    continue;
-                }
-                let arm_base_a = rig.lca(ha, head);
-                let arm_base_b = rig.lca(hb, head);
-                let head_base = if rig.level[arm_base_a] >= rig.level[arm_base_b] {
-                    arm_base_a
-                } else {
-                    arm_base_b
-                };
-                let len = |end: usize, base: usize| rig.reach(end) - rig.depth[base];
-                let (arm_a, arm_b) = (len(ha, arm_base_a), len(hb, arm_base_b));
-                let head_len = len(head, head_base);
-                let (leg_a, leg_b) = (len(fa, pelvis), len(fb, pelvis));
-                let similar = |x: f64, y: f64| -((x + 1e-9) / (y + 1e-9)).ln().abs();
-                let mut score = if head_len < arm_a.min(arm_b) {
-                    2.0
-                } else {
-                    -2.0
-                };
-                score += similar(arm_a, arm_b) + similar(leg_a, leg_b);
-                score += rig.family_score(&rig.path(pelvis, fa), Part::is_leg)
-                    + rig.family_score(&rig.path(pelvis, fb), Part::is_leg)
-                    + rig.family_score(&rig.path(arm_base_a, ha), Part::is_arm)
-                    + rig.family_score(&rig.path(arm_base_b, hb), Part::is_arm)
-                    + rig.family_score(&rig.path(head_base, head), Part::is_head);
-                if best.as_ref().map_or(true, |(s, _)| score > *s) {
-                    best = Some((
-                        score,
-                        Ends {
-                            feet: [fa, fb],
-                            hands: [ha, hb],
-                            head,
-                            legs_base: pelvis,
-                            pelvis,
-                        },
-                    ));
+/// Scores one labelling of five limb ends (step 3 of the module docs); `None` when the topology
+/// rules it out.
+fn label_score(rig: &Rig<'_>, feet: [usize; 2], hands: [usize; 2], head: usize) -> Option<f64> {
+    let [fa, fb] = feet;
+    let [ha, hb] = hands;
+    let pelvis = rig.lca(fa, fb);
+    let apart = [ha, hb, head]
+        .iter()
+        .all(|&x| rig.lca(fa, x) == pelvis && rig.lca(fb, x) == pelvis);
+    // The arms branch apart on the way to the head, not inside one arm.
+    let hands_meet = rig.lca(ha, hb);
+    if !apart || rig.lca(hands_meet, head) != hands_meet {
+        return None;
+    }
+    // Legs point away from the head, whatever the up axis or pose.
+    if feet
+        .iter()
+        .any(|&f| rig.mean_cosine(pelvis, f, head) > -LEGS_AWAY)
+    {
+        return None;
+    }
+    let arm_base_a = rig.lca(ha, head);
+    let arm_base_b = rig.lca(hb, head);
+    let head_base = if rig.level[arm_base_a] >= rig.level[arm_base_b] {
+        arm_base_a
+    } else {
+        arm_base_b
+    };
+    let len = |end: usize, base: usize| rig.reach(end) - rig.depth[base];
+    let (arm_a, arm_b) = (len(ha, arm_base_a), len(hb, arm_base_b));
+    let head_len = len(head, head_base);
+    let (leg_a, leg_b) = (len(fa, pelvis), len(fb, pelvis));
+    let similar = |x: f64, y: f64| -((x + 1e-9) / (y + 1e-9)).ln().abs();
+    let mut score = if head_len < arm_a.min(arm_b) {
+        2.0
+    } else {
+        -2.0
+    };
+    score += similar(arm_a, arm_b) + similar(leg_a, leg_b);
+    // Feet, hands and head are the body's far ends: the closest two of them are still far apart.
+    let five = [fa, fb, ha, hb, head];
+    let (mut near, mut far) = (f64::INFINITY, 0.0f64);
+    for (i, &x) in five.iter().enumerate() {
+        for &y in &five[i + 1..] {
+            let d = rig.leaf_distance(x, y);
+            near = near.min(d);
+            far = far.max(d);
+        }
+    }
+    if far > 0.0 {
+        score += SPREAD_WEIGHT * near / far;
+    }
+    score += rig.family_score(&rig.path(pelvis, fa), Part::is_leg)
+        + rig.family_score(&rig.path(pelvis, fb), Part::is_leg)
+        + rig.family_score(&rig.path(arm_base_a, ha), Part::is_arm)
+        + rig.family_score(&rig.path(arm_base_b, hb), Part::is_arm)
+        + rig.family_score(&rig.path(head_base, head), Part::is_head);
+    Some(score)
+}
+
+/// Labels five of the candidate limb ends as feet, hands and head (step 3 of the module docs).
+fn label_ends(rig: &Rig<'_>, ends: &[usize]) -> Result<Vec<Ends>, SkeletonError> {
+    let k = ends.len();
+    let mut found: Vec<(f64, Ends)> = Vec::new();
+    for h in 0..k {
+        for a in 0..k {
+            for b in (a + 1)..k {
+                for c in 0..k {
+                    for d in (c + 1)..k {
+                        let distinct = [a, b, c, d].iter().all(|&x| x != h)
+                            && ![c, d].iter().any(|&x| x == a || x == b);
+                        if !distinct {
+                            continue;
+                        }
+                        let feet = [ends[a], ends[b]];
+                        let hands = [ends[c], ends[d]];
+                        let Some(score) = label_score(rig, feet, hands, ends[h]) else {
+                            continue;
+                        };
+                        let pelvis = rig.lca(feet[0], feet[1]);
+                        found.push((
+                            score,
+                            Ends {
+                                feet,
+                                hands,
+                                head: ends[h],
+                                legs_base: pelvis,
+                                pelvis,
+                            },
+                        ));
+                    }
                 }
             }
         }
     }
-    best.map(|(_, e)| e).ok_or_else(|| SkeletonError::NoLegs {
-        root: rig.name(rig.root).to_owned(),
-        ends: ends.iter().map(|&j| rig.name(j).to_owned()).collect(),
-    })
+    if found.is_empty() {
+        return Err(SkeletonError::NoLegs {
+            root: rig.name(rig.root).to_owned(),
+            ends: ends.iter().map(|&j| rig.name(j).to_owned()).collect(),
+        });
+    }
+    // Stable: among equal scores the first enumerated stays first.
+    found.sort_by(|x, y| y.0.total_cmp(&x.0));
+    Ok(found
+        .into_iter()
+        .take(LABELLINGS_TRIED)
+        .map(|(_, e)| e)
+        .collect())
 }
 
 /// Returns a pelvis-named ancestor of `legs_base` within 0.1 of body height, else `legs_base`.
@@ -669,10 +766,26 @@ fn source_of(rig: &Rig<'_>, p: Pt) -> Source {
 
 /// Maps a rig whose forward kinematics are `positions` (at least one frame).
 pub(crate) fn map_positions(bvh: &Bvh, positions: &Positions) -> Result<Mapping, SkeletonError> {
-    use Canonical::*;
     let rig = Rig::new(bvh, positions)?;
     let picked = pick_ends(&rig)?;
-    let mut ends = label_ends(&rig, &picked)?;
+    let mut first_error = None;
+    for ends in label_ends(&rig, &picked)? {
+        match map_labelled(&rig, ends) {
+            Ok(m) => return Ok(m),
+            Err(e) => {
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    Err(first_error.unwrap_or(SkeletonError::Degenerate {
+        root: rig.name(rig.root).to_owned(),
+    }))
+}
+
+/// Maps the rig given a labelling of its limb ends.
+fn map_labelled(rig: &Rig<'_>, mut ends: Ends) -> Result<Mapping, SkeletonError> {
+    use Canonical::*;
+    let (bvh, positions) = (rig.bvh, rig.positions);
     let leg_path = |f: usize| rig.reach(f) - rig.depth[ends.legs_base];
     let height0 = 0.5 * (leg_path(ends.feet[0]) + leg_path(ends.feet[1])) / LEG_PATH_SHARE;
     if height0 <= 0.0 {
@@ -680,10 +793,10 @@ pub(crate) fn map_positions(bvh: &Bvh, positions: &Positions) -> Result<Mapping,
             root: rig.name(rig.root).to_owned(),
         });
     }
-    ends.pelvis = pelvis_above(&rig, ends.legs_base, height0);
+    ends.pelvis = pelvis_above(rig, ends.legs_base, height0);
     let legs = [
-        solve_leg(&rig, ends.legs_base, ends.feet[0], height0, "first leg")?,
-        solve_leg(&rig, ends.legs_base, ends.feet[1], height0, "second leg")?,
+        solve_leg(rig, ends.legs_base, ends.feet[0], height0, "first leg")?,
+        solve_leg(rig, ends.legs_base, ends.feet[1], height0, "second leg")?,
     ];
     let n = rig.samples.len();
     let at = |p: Pt, k: usize| -> [f64; 3] {
@@ -719,21 +832,21 @@ pub(crate) fn map_positions(bvh: &Bvh, positions: &Positions) -> Result<Mapping,
     let arm_base = |h: usize| rig.lca(h, ends.head);
     let arms = [
         solve_arm(
-            &rig,
+            rig,
             arm_base(ends.hands[0]),
             ends.hands[0],
             stature,
             "first arm",
         )?,
         solve_arm(
-            &rig,
+            rig,
             arm_base(ends.hands[1]),
             ends.hands[1],
             stature,
             "second arm",
         )?,
     ];
-    let spine = solve_spine(&rig, &ends, stature)?;
+    let spine = solve_spine(rig, &ends, stature)?;
     // Up: mean feet → head direction.
     let head = req(&spine, 3);
     let up_vec = mean_vec(n, |k| {
@@ -830,7 +943,7 @@ pub(crate) fn map_positions(bvh: &Bvh, positions: &Positions) -> Result<Mapping,
     let mut sources: Vec<Option<Source>> = vec![None; JOINT_COUNT];
     let mut put = |c: Canonical, p: Option<Pt>| {
         if let Some(p) = p {
-            sources[c.index()] = Some(source_of(&rig, p));
+            sources[c.index()] = Some(source_of(rig, p));
         }
     };
     put(Pelvis, Some(Pt::Joint(ends.pelvis)));

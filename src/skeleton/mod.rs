@@ -22,7 +22,6 @@ pub use mapping::{
     Derivation, JointSource, Mapping, SideBasis, Sides, Source, UnitKind, Units, UpAxis,
     TOE_FRACTION,
 };
-pub use names::Side;
 
 use crate::bvh::Bvh;
 use serde::Serialize;

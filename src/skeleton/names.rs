@@ -6,22 +6,12 @@
 //! vocabulary that says which body part the name denotes and how surely.
 
 /// Body side of a joint, from its name or its place.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-pub enum Side {
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Side {
     /// The performer's left.
     Left,
     /// The performer's right.
     Right,
-}
-
-impl Side {
-    /// Returns the other side.
-    pub fn other(self) -> Side {
-        match self {
-            Side::Left => Side::Right,
-            Side::Right => Side::Left,
-        }
-    }
 }
 
 /// The body parts joint names are matched against (chain roles, not canonical joints).
@@ -221,12 +211,9 @@ const PIECES: &[&str] = &["up", "upper", "low", "lower", "lo", "fore", "base", "
 /// A normalised joint name.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Name {
-    /// Lowercase anatomical words in order, without side, noise or numbers.
-    pub words: Vec<String>,
-    /// The words glued together (`upleg`), the vocabulary key.
+    /// The lowercase anatomical words glued together, without side, noise or numbers (`upleg`):
+    /// the vocabulary key.
     pub glued: String,
-    /// The last number in the name (`Spine2` → 2), when one follows an anatomical word.
-    pub number: Option<u32>,
     /// Side marker found in the name.
     pub side: Option<Side>,
     /// The name marks a finger, twist bone, end effector or face joint.
@@ -382,19 +369,9 @@ pub(crate) fn normalize(raw: &str) -> Name {
     }
     let mut words = Vec::new();
     let mut side = None;
-    let mut number = None;
     let mut skip = false;
-    let mut after_noise = false;
     for p in pieces {
-        if p.chars().all(|c| c.is_ascii_digit()) {
-            if !after_noise && !words.is_empty() {
-                number = p.parse().ok();
-            }
-            after_noise = false;
-            continue;
-        }
-        after_noise = NOISE_WORDS.contains(&p.as_str());
-        if after_noise {
+        if p.chars().all(|c| c.is_ascii_digit()) || NOISE_WORDS.contains(&p.as_str()) {
             continue;
         }
         if LEFT_WORDS.contains(&p.as_str()) {
@@ -416,9 +393,7 @@ pub(crate) fn normalize(raw: &str) -> Name {
         },
     );
     Name {
-        words,
         glued,
-        number,
         side,
         skip,
         scores,
@@ -451,7 +426,7 @@ mod tests {
         check("lowerback", "lowerback", None);
         check("joint_Root", "", None);
         check("Spine1", "spine", None);
-        assert_eq!(normalize("Bip01 Spine2").number, Some(2));
+        check("Bip01 Spine2", "spine", None);
         assert!(normalize("mixamorig:LeftHandIndex1").skip);
         assert!(normalize("HeadTop_End").skip);
         assert!(normalize("LeftUpLegRoll").skip);

@@ -115,13 +115,17 @@ fn print_text(r: &Report<'_>) {
         r.frames, r.frame_time, r.fps, r.duration_s, r.channel_count
     );
     let m = r.mapping;
+    let floor = if m.floor_cm == 0.0 {
+        "the file's own y = 0".to_owned()
+    } else {
+        format!("moved from {:.1} cm to y = 0", m.floor_cm)
+    };
     println!(
-        "units: {} (× {} to cm)  up axis: {:?}  stature: {:.1} cm  floor moved from {:.1} cm{}",
+        "units: {} (× {} to cm)  up axis: {:?}  stature: {:.1} cm  floor: {floor}{}",
         m.units.kind.name(),
         m.units.scale_to_cm,
         m.up,
         m.stature_cm,
-        m.floor_cm,
         if m.mirrored {
             "  left-handed file, mirrored"
         } else {
