@@ -109,7 +109,15 @@ case "${1:-serve}" in
   bench)
     setup
     failed=0
-    cargo run --release --quiet --bin mosig -- bench all "$(data_dir)" || { log "native benchmarks failed"; failed=1; }
+    data=$(cd "$(data_dir)" && pwd)
+    log "native benchmarks"
+    cargo run --release --quiet --bin mosig -- bench all "$data" || { log "native benchmarks failed"; failed=1; }
+    log "the same benchmarks in WebAssembly (wasm32-wasip1 in Node's V8)"
+    rustup target list --installed | grep -q '^wasm32-wasip1$' || rustup target add wasm32-wasip1
+    cargo build --release --quiet --target wasm32-wasip1 --bin mosig
+    node --no-warnings bench/wasi.mjs target/wasm32-wasip1/release/mosig.wasm bench all "$data" || { log "wasm benchmarks failed"; failed=1; }
+    log "three.js BVHLoader on the same files"
+    node bench/parse_three.mjs "$data/dataset-1" || failed=1
     build_wasm
     build_data
     node tests/web/bench.mjs "$(data_dir)" || { log "wasm benchmarks failed"; failed=1; }

@@ -17,5 +17,5 @@ pub mod motion;
 pub mod skeleton;
 pub mod tensor;
 
-#[cfg(target_arch = "wasm32")]
+#[cfg(all(target_arch = "wasm32", target_os = "unknown"))]
 pub mod wasm;

@@ -1,5 +1,5 @@
 //! Browser tests of the exported wasm API (`wasm-pack test --headless --chrome -- --test wasm`).
-#![cfg(target_arch = "wasm32")]
+#![cfg(all(target_arch = "wasm32", target_os = "unknown"))]
 
 use motion_signatures::wasm::{version, Clip};
 use wasm_bindgen::JsValue;
