@@ -219,6 +219,40 @@ fn write_then_parse_is_exact() {
     }
 }
 
+#[test]
+fn extreme_numbers_are_written_short_and_exact() {
+    let values = [
+        1e300,
+        -1e-300,
+        5e-324,
+        f64::MAX,
+        f64::MIN_POSITIVE,
+        1e16,
+        9_999_999_999_999_998.0,
+        1e-5,
+        -0.000_012_34,
+        0.1 + 0.2,
+        -0.0,
+    ];
+    let names = vec!["Xrotation"; values.len()].join(" ");
+    let row: Vec<String> = values.iter().map(|v| format!("{v:e}")).collect();
+    let text = format!(
+        "HIERARCHY\nROOT a\n{{\nOFFSET 1e300 -1e-300 5e-324\nCHANNELS {} {names}\n}}\nMOTION\n\
+         Frames: 1\nFrame Time: 1e-20\n{}\n",
+        values.len(),
+        row.join(" ")
+    );
+    let b = parse(&text);
+    let written = bvh::write(&b);
+    assert!(written.len() < 400, "{written}");
+    let again = parse(&written);
+    assert_eq!(again.frame_time.to_bits(), 1e-20f64.to_bits());
+    assert_eq!(again.joints[0].offset, [1e300, -1e-300, 5e-324]);
+    let bits = |m: &[f64]| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&again.motion), bits(&values));
+    assert!(written.contains(" 1e16 ") && written.contains(" 0.00001 "));
+}
+
 /// Builds an awkward hierarchy in code: children out of DFS order, a name ending in `{`, channel
 /// slots not in joint order. The writer must still give a file that reads back to the same motion.
 #[test]

@@ -9,8 +9,9 @@ const MAX_INDENT: usize = 32;
 
 /// Writes a [`Bvh`] as BVH text that [`parse`](super::parse) reads back to the same values.
 ///
-/// Numbers are written in Rust's shortest round-trip form, so a parse → write → parse cycle is
-/// exact. Joints are written depth first from each root, children in index order; for a parsed
+/// Numbers are written in Rust's shortest round-trip form (plain, or with an exponent below 1e-5
+/// and from 1e16 up, so no number takes more than 24 characters), so a parse → write → parse
+/// cycle is exact. Joints are written depth first from each root, children in index order; for a parsed
 /// file that is its own order. A hand-built [`Bvh`] is written the same way: the frame rows
 /// follow the written joint order, a parent index that does not come before its child makes the
 /// joint a root, and channel values outside a frame row are written as 0. Names are written as
@@ -39,8 +40,8 @@ pub fn write(bvh: &Bvh) -> String {
         } else {
             let _ = write!(out, "\n{indent}{{\n");
         }
-        let [x, y, z] = joint.offset;
-        let _ = writeln!(out, "{indent}\tOFFSET {x} {y} {z}");
+        let _ = write!(out, "{indent}\tOFFSET");
+        put_numbers(&mut out, &joint.offset);
         if !joint.channels.is_empty() {
             let _ = write!(out, "{indent}\tCHANNELS {}", joint.channels.len());
             for c in &joint.channels {
@@ -56,7 +57,9 @@ pub fn write(bvh: &Bvh) -> String {
     }
     let frames = bvh.frame_count();
     let _ = writeln!(out, "MOTION\nFrames: {frames}");
-    let _ = writeln!(out, "Frame Time: {}", bvh.frame_time);
+    out.push_str("Frame Time: ");
+    put_number(&mut out, bvh.frame_time);
+    out.push('\n');
     // Value positions within a row, in written order.
     let columns: Vec<usize> = order
         .iter()
@@ -74,7 +77,7 @@ pub fn write(bvh: &Bvh) -> String {
                 out.push(' ');
             }
             first = false;
-            let _ = write!(out, "{v}");
+            put_number(&mut out, v);
         };
         if in_order && columns.len() == row.len() {
             row.iter().for_each(|&v| put(v));
@@ -113,6 +116,25 @@ fn depth_first(bvh: &Bvh) -> Vec<usize> {
     order
 }
 
+/// Appends a number in its shortest round-trip form.
+fn put_number(out: &mut String, v: f64) {
+    let a = v.abs();
+    if a == 0.0 || (1e-5..1e16).contains(&a) || !a.is_finite() {
+        let _ = write!(out, "{v}");
+    } else {
+        let _ = write!(out, "{v:e}");
+    }
+}
+
+/// Appends ` x y z` and a line break.
+fn put_numbers(out: &mut String, v: &[f64; 3]) {
+    for &x in v {
+        out.push(' ');
+        put_number(out, x);
+    }
+    out.push('\n');
+}
+
 fn indent(depth: usize) -> String {
     "\t".repeat(depth.min(MAX_INDENT))
 }
@@ -121,11 +143,10 @@ fn indent(depth: usize) -> String {
 fn close(bvh: &Bvh, out: &mut String, open: &mut Vec<usize>) {
     let Some(j) = open.pop() else { return };
     let indent = indent(open.len());
-    if let Some([x, y, z]) = bvh.joints[j].end_site {
-        let _ = writeln!(
-            out,
-            "{indent}\tEnd Site\n{indent}\t{{\n{indent}\t\tOFFSET {x} {y} {z}\n{indent}\t}}"
-        );
+    if let Some(tip) = bvh.joints[j].end_site {
+        let _ = write!(out, "{indent}\tEnd Site\n{indent}\t{{\n{indent}\t\tOFFSET");
+        put_numbers(out, &tip);
+        let _ = writeln!(out, "{indent}\t}}");
     }
     let _ = writeln!(out, "{indent}}}");
 }
