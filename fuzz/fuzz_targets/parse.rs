@@ -1,5 +1,6 @@
-//! Fuzzes the BVH reader, forward kinematics and the writer: any input must give Ok or Err
-//! without panicking, and whatever parses must survive FK and an exact write → parse round trip.
+//! Fuzzes the BVH reader, forward kinematics, the writer and the canonical-skeleton mapping: any
+//! input must give Ok or Err without panicking, and whatever parses must survive FK, the
+//! mapping, and an exact write → parse round trip.
 //!
 //! Run: `cargo +nightly fuzz run parse -- -dict=fuzz/bvh.dict -max_total_time=60` (from the
 //! crate root; seed corpus: `tests/fixtures/`).
@@ -7,6 +8,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use motion_signatures::bvh::{self, Bvh};
+use motion_signatures::skeleton;
 
 fn without_lines(mut b: Bvh) -> Bvh {
     b.joints.iter_mut().for_each(|j| j.line = 0);
@@ -21,6 +23,10 @@ fuzz_target!(|data: &[u8]| {
     assert_eq!(b.motion.len(), b.frame_count() * b.channel_count);
     let positions = b.world_positions();
     assert_eq!(positions.data.len(), b.frame_count() * b.joints.len());
+    // Ok or a readable error; either way no panic.
+    if let Err(e) = skeleton::map(&b) {
+        assert!(!e.to_string().is_empty());
+    }
     let written = bvh::write(&b);
     let again = match bvh::parse(&written) {
         Ok(again) => again,

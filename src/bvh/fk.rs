@@ -40,9 +40,6 @@ pub(crate) type Mat3 = [[f64; 3]; 3];
 
 pub(crate) const IDENTITY: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
-// `mul`, `apply`, `axis_rotation` and `local_transform` are the crate's shared rotation helpers
-// (see API.md); the fast path below does not need all of them.
-#[allow(dead_code)]
 pub(crate) fn mul(a: &Mat3, b: &Mat3) -> Mat3 {
     let mut m = [[0.0; 3]; 3];
     for (r, row) in m.iter_mut().enumerate() {
@@ -110,6 +107,7 @@ pub(crate) fn sin_cos_degrees(d: f64) -> (f64, f64) {
 }
 
 /// Returns the rotation by `degrees` about axis 0 (X), 1 (Y) or 2 (Z).
+// One of the crate's shared rotation helpers (API.md); no module uses it yet.
 #[allow(dead_code)]
 pub(crate) fn axis_rotation(axis: usize, degrees: f64) -> Mat3 {
     let (s, c) = sin_cos_degrees(degrees);
@@ -142,7 +140,6 @@ fn rotate_right(m: &mut Mat3, axis: usize, degrees: f64) {
 /// Returns joint `j`'s local translation and rotation in one frame row.
 ///
 /// Channels whose index falls outside `row` are ignored.
-#[allow(dead_code)]
 pub(crate) fn local_transform(bvh: &Bvh, j: usize, row: &[f64]) -> ([f64; 3], Mat3) {
     let joint = &bvh.joints[j];
     let mut t = joint.offset;
@@ -291,7 +288,8 @@ pub(crate) fn end_site_world(bvh: &Bvh, j: usize, row: &[f64]) -> Option<[f64; 3
     let tip = bvh.joints.get(j)?.end_site?;
     let mut chain = vec![j];
     let mut at = j;
-    while let Some(p) = bvh.joints[at].parent {
+    // Only earlier joints count as parents, so a hand-built cycle cannot loop forever.
+    while let Some(p) = bvh.joints[at].parent.filter(|&p| p < at) {
         chain.push(p);
         at = p;
     }
