@@ -1,5 +1,5 @@
 // Times three.js's BVHLoader on every Bandai dataset-1 file, printing MB/s (1 MB = 10^6 bytes of
-// BVH text, median of N runs) in the same line format as `mosig bench parse`.
+// BVH text; median of N runs, and the best run) in the same line format as `mosig bench parse`.
 //
 //   node bench/parse_three.mjs DIR [--runs N]
 //
@@ -44,16 +44,18 @@ export function loadTexts(files) {
   return { texts, bytes };
 }
 
-/** Prints one result line, formatted as `mosig bench parse` prints its lines. */
-export function report(label, engine, bytes, seconds) {
-  const ms = (seconds * 1e3).toFixed(1).padStart(9);
-  const mbps = (bytes / 1e6 / seconds).toFixed(1).padStart(9);
-  console.log(`${label.padEnd(10)} ${engine.padEnd(28)} ${ms} ms ${mbps} MB/s`);
+/** Prints one result line as `mosig bench parse` does: median time and MB/s, best run's MB/s. */
+export function report(label, engine, bytes, median, best) {
+  const mbps = (s) => (bytes / 1e6 / s).toFixed(1);
+  const ms = (median * 1e3).toFixed(1).padStart(9);
+  console.log(
+    `${label.padEnd(10)} ${engine.padEnd(28)} ${ms} ms ${mbps(median).padStart(9)} MB/s   (best ${mbps(best)} MB/s)`,
+  );
 }
 
 /**
  * Times `parse(text)` over all texts `runs` times (after one untimed warm-up pass), prints the
- * median as one line and returns it in seconds. The callback's results are summed into a value
+ * median and best as one line and returns them in seconds. The callback's results are summed into a value
  * that is returned alongside so the work cannot be optimised away.
  */
 export function measure(label, engine, texts, parse, runs = 7) {
@@ -71,8 +73,8 @@ export function measure(label, engine, texts, parse, runs = 7) {
   times.sort((a, b) => a - b);
   const median = times[Math.floor(times.length / 2)];
   const bytes = texts.reduce((sum, t) => sum + Buffer.byteLength(t, 'utf8'), 0);
-  report(label, engine, bytes, median);
-  return { seconds: median, keep };
+  report(label, engine, bytes, median, times[0]);
+  return { seconds: median, best: times[0], keep };
 }
 
 /** Parses with three.js's BVHLoader; returns the number of keyframe values made. */

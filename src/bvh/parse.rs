@@ -320,32 +320,35 @@ const POW10_U64: [u64; 9] = [
 #[inline(always)]
 fn eat_digits(b: &[u8], i: &mut usize, mantissa: &mut u64) -> usize {
     let start = *i;
-    while *i - start <= 19 {
-        let Some(chunk) = b.get(*i..*i + 8) else {
-            while let Some(&c) = b.get(*i) {
-                let d = c.wrapping_sub(b'0');
-                if d > 9 || *i - start > 19 {
-                    break;
-                }
-                *mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
-                *i += 1;
-            }
-            break;
-        };
+    while let Some(chunk) = b.get(*i..*i + 8) {
         let mut word = [0u8; 8];
         word.copy_from_slice(chunk);
         let x = u64::from_le_bytes(word) ^ 0x3030_3030_3030_3030;
         let non_digit = (x.wrapping_add(0x7676_7676_7676_7676) | x) & 0x8080_8080_8080_8080;
-        let n = (non_digit.trailing_zeros() / 8) as usize;
-        if n == 0 {
+        if non_digit != 0 {
+            let n = (non_digit.trailing_zeros() / 8) as usize;
+            if n > 0 {
+                let v = eight_digits(x << (8 * (8 - n)));
+                *mantissa = mantissa.wrapping_mul(POW10_U64[n]).wrapping_add(v);
+                *i += n;
+            }
+            return *i - start;
+        }
+        *mantissa = mantissa
+            .wrapping_mul(POW10_U64[8])
+            .wrapping_add(eight_digits(x));
+        *i += 8;
+        if *i - start > 19 {
+            return *i - start;
+        }
+    }
+    while let Some(&c) = b.get(*i) {
+        let d = c.wrapping_sub(b'0');
+        if d > 9 || *i - start > 19 {
             break;
         }
-        let v = eight_digits(x << (8 * (8 - n)));
-        *mantissa = mantissa.wrapping_mul(POW10_U64[n]).wrapping_add(v);
-        *i += n;
-        if n < 8 {
-            break;
-        }
+        *mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+        *i += 1;
     }
     *i - start
 }

@@ -1,5 +1,6 @@
 //! `mosig bench parse DIR [--runs N]`: BVH parse and parse + forward-kinematics throughput over
-//! every Bandai dataset-1 file, printed as MB/s (1 MB = 10^6 bytes of BVH text), median of N runs.
+//! every Bandai dataset-1 file, printed as MB/s (1 MB = 10^6 bytes of BVH text): the median of N
+//! runs (default 7), and the best run, which is what a busy machine distorts least.
 //!
 //! DIR may be the dataset-1 folder itself, a folder holding `dataset-1/` (e.g. `bandai-namco/`), or
 //! a folder holding `bandai-namco/dataset-1/` (e.g. the shared data root). The output lines have
@@ -47,16 +48,16 @@ pub fn run(args: &[String]) -> Result<(), String> {
         bytes as f64 / 1e6
     );
 
-    let parse_only = median_seconds(runs, || {
+    let parse_only = sorted_seconds(runs, || {
         let mut n = 0usize;
         for t in &texts {
             n += bvh::parse(t).map_or(0, |b| b.motion.len());
         }
         n
     });
-    report("parse", "rust native", bytes, parse_only);
+    report("parse", "rust native", bytes, &parse_only);
 
-    let with_fk = median_seconds(runs, || {
+    let with_fk = sorted_seconds(runs, || {
         let mut n = 0usize;
         for t in &texts {
             if let Ok(b) = bvh::parse(t) {
@@ -65,21 +66,27 @@ pub fn run(args: &[String]) -> Result<(), String> {
         }
         n
     });
-    report("parse+FK", "rust native", bytes, with_fk);
+    report("parse+FK", "rust native", bytes, &with_fk);
     Ok(())
 }
 
-/// Prints one result line (the format `bench/parse_three.mjs` shares).
-fn report(what: &str, engine: &str, bytes: usize, seconds: f64) {
+/// Prints one result line (the format `bench/parse_three.mjs` shares): median time and MB/s,
+/// then the best run's MB/s.
+fn report(what: &str, engine: &str, bytes: usize, times: &[f64]) {
+    let median = times[times.len() / 2];
+    let best = times[0];
+    let mbps = |s: f64| bytes as f64 / 1e6 / s;
     println!(
-        "{what:<10} {engine:<28} {:>9.1} ms {:>9.1} MB/s",
-        seconds * 1e3,
-        bytes as f64 / 1e6 / seconds
+        "{what:<10} {engine:<28} {:>9.1} ms {:>9.1} MB/s   (best {:.1} MB/s)",
+        median * 1e3,
+        mbps(median),
+        mbps(best)
     );
 }
 
-/// Times `work` `runs` times and returns the median in seconds; the result is kept observable.
-fn median_seconds(runs: usize, mut work: impl FnMut() -> usize) -> f64 {
+/// Times `work` `runs` times (`runs` > 0) and returns the times in seconds, fastest first; the
+/// work's result is kept observable so it cannot be optimised away.
+fn sorted_seconds(runs: usize, mut work: impl FnMut() -> usize) -> Vec<f64> {
     let mut times: Vec<f64> = (0..runs)
         .map(|_| {
             let start = Instant::now();
@@ -88,7 +95,7 @@ fn median_seconds(runs: usize, mut work: impl FnMut() -> usize) -> f64 {
         })
         .collect();
     times.sort_by(f64::total_cmp);
-    times[times.len() / 2]
+    times
 }
 
 /// Finds the dataset-1 BVH files below `dir` (see the module doc for the accepted layouts).
