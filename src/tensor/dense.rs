@@ -213,10 +213,7 @@ impl Tensor {
                 actual: u.shape(),
             });
         }
-        let data = kernels::mode_product(&self.data, s, u);
-        let mut shape = self.shape.clone();
-        shape[n] = u.nrows();
-        Ok(Tensor { shape, data })
+        Ok(self.product(n, s, kernels::Strided::of(u)))
     }
 
     /// Returns `self ×n uᵀ` for `u` of shape `I_n × J` (projection onto `u`'s columns).
@@ -235,7 +232,15 @@ impl Tensor {
                 actual: u.shape(),
             });
         }
-        self.mode_product(n, &u.transpose())
+        Ok(self.product(n, s, kernels::Strided::of(u).t()))
+    }
+
+    /// Returns `self ×n u` for a checked `J × I_n` strided `u`.
+    fn product(&self, n: usize, s: Split, u: kernels::Strided<'_>) -> Tensor {
+        let data = kernels::mode_product(&self.data, s, u);
+        let mut shape = self.shape.clone();
+        shape[n] = data.len() / (s.left * s.right);
+        Tensor { shape, data }
     }
 }
 

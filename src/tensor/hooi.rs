@@ -4,7 +4,7 @@ use nalgebra::DMatrix;
 
 use super::dense::Tensor;
 use super::error::TensorError;
-use super::hosvd::{check_finite, check_ranks, expand, project, Hosvd, HosvdOptions};
+use super::hosvd::{check_finite, check_ranks, expand, growth, project, Hosvd, HosvdOptions};
 use super::kernels::Split;
 use super::modesvd::ModeSvd;
 
@@ -24,7 +24,7 @@ pub struct HooiOptions {
     /// Maximum number of sweeps over all modes (default 100).
     pub n_iter_max: usize,
     /// Stop when the relative reconstruction error changes by less than this between two sweeps
-    /// (default 1e-8; TensorLy uses 1e-4).
+    /// (default 1e-6; TensorLy's is 1e-4).
     pub tol: f64,
     /// Starting factors (default: truncated HOSVD).
     pub init: HooiInit,
@@ -86,7 +86,7 @@ impl Hooi {
             }
             HooiInit::Factors(f) => {
                 check_factors(&t.shape, &ranks, f)?;
-                (project(t, f, None)?, f.clone())
+                (project(t, f, &[])?, f.clone())
             }
         };
         let norm = t.norm();
@@ -103,15 +103,24 @@ impl Hooi {
         let mut core = start.0.clone();
         let mut iterations = 0;
         let mut converged = false;
+        // The most-shrinking mode goes last in each sweep, so its projection is shared by the
+        // updates of all the other modes.
+        let last = (0..t.order())
+            .min_by(|&a, &b| growth(&factors[a]).total_cmp(&growth(&factors[b])))
+            .unwrap_or(0);
+        let update = |y: &Tensor, n: usize| {
+            let svd = ModeSvd::new(&y.data, Split::new(&y.shape, n));
+            svd.factor(&y.data, ranks[n])
+        };
         while iterations < opts.n_iter_max {
-            for n in 0..t.order() {
-                let others = project(t, &factors, Some(n))?;
-                let svd = ModeSvd::new(&others.data, Split::new(&others.shape, n));
-                factors[n] = svd.factor(&others.data, ranks[n]);
-                if n + 1 == t.order() {
-                    core = others.mode_product_transposed(n, &factors[n])?;
-                }
+            let shrunk = t.mode_product_transposed(last, &factors[last])?;
+            for n in (0..t.order()).filter(|&n| n != last) {
+                let y = project(&shrunk, &factors, &[n, last])?;
+                factors[n] = update(&y, n);
             }
+            let y = project(t, &factors, &[last])?;
+            factors[last] = update(&y, last);
+            core = y.mode_product_transposed(last, &factors[last])?;
             iterations += 1;
             let err = rec_error(&core);
             let previous = errors.last().copied().unwrap_or(err);

@@ -51,9 +51,7 @@ impl Hosvd {
             Some(r) => check_ranks(&t.shape, r)?,
             None => full.clone(),
         };
-        let svds: Vec<ModeSvd> = (0..t.order())
-            .map(|n| ModeSvd::new(&t.data, Split::new(&t.shape, n)))
-            .collect();
+        let svds = ModeSvd::all_modes(&t.shape, &t.data);
         match opts.tol {
             None => build(t, &svds, &caps),
             Some(tol) if tol.is_finite() && tol >= 0.0 => with_tolerance(t, &svds, &caps, tol),
@@ -93,13 +91,13 @@ pub(crate) fn expand(core: &Tensor, factors: &[DMatrix<f64>]) -> Result<Tensor, 
     Ok(out)
 }
 
-/// Returns `t ×1 U_1ᵀ … ×N U_Nᵀ` (leaving out mode `skip`), shrinking the most-reducing modes first.
+/// Returns `t ×1 U_1ᵀ … ×N U_Nᵀ` leaving out the modes in `skip`, most-reducing modes first.
 pub(crate) fn project(
     t: &Tensor,
     factors: &[DMatrix<f64>],
-    skip: Option<usize>,
+    skip: &[usize],
 ) -> Result<Tensor, TensorError> {
-    let mut order: Vec<usize> = (0..factors.len()).filter(|&m| Some(m) != skip).collect();
+    let mut order: Vec<usize> = (0..factors.len()).filter(|m| !skip.contains(m)).collect();
     order.sort_by(|&a, &b| growth(&factors[a]).total_cmp(&growth(&factors[b])));
     let mut out = t.clone();
     for n in order {
@@ -109,7 +107,7 @@ pub(crate) fn project(
 }
 
 /// Ratio `R_n / I_n` of a factor: how much its mode grows on expansion.
-fn growth(u: &DMatrix<f64>) -> f64 {
+pub(crate) fn growth(u: &DMatrix<f64>) -> f64 {
     u.ncols() as f64 / u.nrows().max(1) as f64
 }
 
@@ -165,7 +163,7 @@ fn build(t: &Tensor, svds: &[ModeSvd], ranks: &[usize]) -> Result<Hosvd, TensorE
         .zip(ranks)
         .map(|(s, &k)| s.factor(&t.data, k))
         .collect();
-    let core = project(t, &factors, None)?;
+    let core = project(t, &factors, &[])?;
     let singular_values: Vec<Vec<f64>> = svds.iter().map(|s| s.sigma.clone()).collect();
     let error_bound = bound(&singular_values, ranks, t.norm());
     Ok(Hosvd {

@@ -13,7 +13,7 @@ use nalgebra::DMatrix;
 /// Target size of a gathered chunk, in values (256 KiB: stays in L2 together with its product).
 const CHUNK_VALUES: usize = 32 * 1024;
 /// Row-block size for the symmetric rank-k update.
-const SYRK_BLOCK: usize = 192;
+const SYRK_BLOCK: usize = 64;
 
 /// The `(L, I_n, R)` split of a shape along mode `n`.
 #[derive(Debug, Clone, Copy)]
@@ -328,6 +328,26 @@ pub(crate) fn col_gram(data: &[f64], s: Split) -> DMatrix<f64> {
     g
 }
 
+/// Returns the partial trace `G_n[i, i'] = Σ_{l,r} G[(l,i,r), (l,i',r)]` of a Gram matrix indexed
+/// by the multi-index of a tensor whose split along mode `n` is `s`.
+pub(crate) fn partial_trace(g: &DMatrix<f64>, s: Split) -> DMatrix<f64> {
+    let mut out = DMatrix::zeros(s.size, s.size);
+    for r in 0..s.right {
+        for i2 in 0..s.size {
+            for i1 in 0..s.size {
+                let base1 = s.left * (i1 + s.size * r);
+                let base2 = s.left * (i2 + s.size * r);
+                let mut acc = 0.0;
+                for l in 0..s.left {
+                    acc += g[(base1 + l, base2 + l)];
+                }
+                out[(i1, i2)] += acc;
+            }
+        }
+    }
+    out
+}
+
 /// Returns `X(n) · V` for `V` of shape `rest × k`.
 pub(crate) fn unfolding_times(data: &[f64], s: Split, v: &DMatrix<f64>) -> DMatrix<f64> {
     let mut out = DMatrix::zeros(s.size, v.ncols());
@@ -346,10 +366,9 @@ pub(crate) fn unfolding_times(data: &[f64], s: Split, v: &DMatrix<f64>) -> DMatr
 }
 
 /// Returns the storage of `X ×n U` for `U` of shape `J × I_n` (caller checked the shapes).
-pub(crate) fn mode_product(data: &[f64], s: Split, u: &DMatrix<f64>) -> Vec<f64> {
-    let j = u.nrows();
+pub(crate) fn mode_product(data: &[f64], s: Split, us: Strided<'_>) -> Vec<f64> {
+    let j = us.rows;
     let mut out = vec![0.0; s.left * j * s.right];
-    let us = Strided::of(u);
     if s.left == 1 {
         // Y(n) = U X(n), both contiguous (J × R and I × R).
         let x = Strided::col_major(data, s.size, s.right);

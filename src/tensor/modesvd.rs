@@ -2,6 +2,7 @@
 
 use nalgebra::{DMatrix, SymmetricEigen};
 
+use super::dense::frobenius;
 use super::kernels::{self, Split};
 
 /// Which Gram matrix was decomposed, with its eigenvectors sorted by decreasing eigenvalue.
@@ -27,14 +28,18 @@ const TRUST: f64 = 1.2e-7;
 impl ModeSvd {
     /// Eigen-decomposes the smaller Gram matrix of the mode-n unfolding of `data`.
     pub fn new(data: &[f64], split: Split) -> ModeSvd {
-        let left = split.size <= split.rest();
-        let gram = if left {
+        let gram = if split.size <= split.rest() {
             kernels::row_gram(data, split)
         } else {
             kernels::col_gram(data, split)
         };
+        ModeSvd::from_gram(gram, split)
+    }
+
+    /// Decomposes an already computed Gram matrix: `X Xᵀ` if `I_n ≤ rest`, else `Xᵀ X`.
+    fn from_gram(gram: DMatrix<f64>, split: Split) -> ModeSvd {
         let (sigma, vectors) = sorted_eigen(gram);
-        let basis = if left {
+        let basis = if split.size <= split.rest() {
             Basis::Left(vectors)
         } else {
             Basis::Right(vectors)
@@ -46,10 +51,39 @@ impl ModeSvd {
         }
     }
 
+    /// Returns the per-mode SVDs of a tensor, sharing one pass over the data when a mode is tall.
+    ///
+    /// If mode `b` is larger than the product of the others (at most one can be), its Gram
+    /// `X(b)ᵀ X(b)` is indexed by the other modes' multi-index, and every other mode's Gram is a
+    /// partial trace of it, so the data is read once instead of once per mode.
+    pub fn all_modes(shape: &[usize], data: &[f64]) -> Vec<ModeSvd> {
+        let splits: Vec<Split> = (0..shape.len()).map(|n| Split::new(shape, n)).collect();
+        let Some(b) = splits.iter().position(|s| s.size > s.rest()) else {
+            return splits.iter().map(|&s| ModeSvd::new(data, s)).collect();
+        };
+        let big = kernels::col_gram(data, splits[b]);
+        let reduced: Vec<usize> = shape
+            .iter()
+            .enumerate()
+            .filter(|&(m, _)| m != b)
+            .map(|(_, &d)| d)
+            .collect();
+        let mut out = Vec::with_capacity(shape.len());
+        for (n, &s) in splits.iter().enumerate() {
+            if n == b {
+                out.push(ModeSvd::from_gram(big.clone(), s));
+            } else {
+                let sub = Split::new(&reduced, if n < b { n } else { n - 1 });
+                out.push(ModeSvd::from_gram(kernels::partial_trace(&big, sub), s));
+            }
+        }
+        out
+    }
+
     /// Returns the leading `k` left singular vectors (`I_n × k`, orthonormal, sign rule applied).
     ///
     /// `k ≤ I_n`; columns beyond the unfolding's rank are an orthonormal completion. `data` must be
-    /// the tensor passed to [`ModeSvd::new`].
+    /// the tensor the decomposition was computed from.
     pub fn factor(&self, data: &[f64], k: usize) -> DMatrix<f64> {
         let k = k.min(self.split.size);
         let mut u = match &self.basis {
@@ -83,35 +117,57 @@ fn sorted_eigen(gram: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
     (sigma, vectors)
 }
 
+/// Predicted loss of orthogonality above which a mapped-back column is re-orthonormalised.
+const ORTHO_LOSS: f64 = 1e-13;
+
 /// Turns `Y = X V` into orthonormal columns spanning the same leading subspaces.
 ///
-/// Trusted columns are normalised and then made orthonormal by one Cholesky-QR step (they are
-/// already orthogonal to about `ε·(σ_1/σ_k)²`, so Cholesky is safe and one step reaches `ε`, while
-/// the triangular factor keeps every leading subspace). Untrusted columns (rank deficiency) are
-/// replaced by what is left of them after Gram–Schmidt, or by a unit vector when nothing is left.
+/// Column `j` of `Y` normalised is orthogonal to the others to about `8ε·(σ_1/σ_j)²` (Gram
+/// rounding over the product of the singular values). Columns predicted to be worse than
+/// [`ORTHO_LOSS`] (the tail, as singular values decrease) are Gram–Schmidt-ed twice against the good
+/// head and then orthonormalised by Cholesky-QR (twice when badly conditioned), whose triangular
+/// factor keeps every leading subspace. Untrusted columns (rank deficiency) are replaced by what is
+/// left of them after Gram–Schmidt, or by a unit vector when nothing is left.
 fn orthonormalize(mut y: DMatrix<f64>, sigma_max: f64) -> DMatrix<f64> {
     let (rows, k) = y.shape();
     let floor = sigma_max * TRUST;
-    let mut trusted = 0;
-    for j in 0..k {
-        let norm = y.column(j).norm();
+    let mut norms = Vec::with_capacity(k);
+    for col in y.as_mut_slice().chunks_exact_mut(rows.max(1)).take(k) {
+        let norm = frobenius(col);
         if !(norm > floor && norm > 0.0) {
             break;
         }
-        y.column_mut(j).unscale_mut(norm);
-        trusted += 1;
+        col.iter_mut().for_each(|v| *v /= norm);
+        norms.push(norm);
     }
-    if trusted > 1 {
-        cholesky_qr(&mut y, trusted);
+    let trusted = norms.len();
+    let loss = |n: f64| 8.0 * f64::EPSILON * (sigma_max / n).powi(2);
+    let head = norms.iter().take_while(|&&n| loss(n) <= ORTHO_LOSS).count();
+    if trusted > head {
+        orthogonalize_against_head(&mut y, head, trusted);
+        let passes = if loss(norms[trusted - 1]) > 1e-4 {
+            2
+        } else {
+            1
+        };
+        for _ in 0..passes {
+            if !cholesky_qr(&mut y, head, trusted) {
+                for j in head..trusted {
+                    let c = y.column(j).into_owned();
+                    let norm = c.norm();
+                    if norm == 0.0 || !place_orthogonal(&mut y, j, &c.unscale(norm)) {
+                        y.column_mut(j).fill(0.0);
+                    }
+                }
+                break;
+            }
+        }
     }
     let mut next_unit = 0;
     for j in trusted..k {
         let own = y.column(j).into_owned();
-        let mut accepted = false;
         let own_norm = own.norm();
-        if own_norm > 0.0 {
-            accepted = place_orthogonal(&mut y, j, &own.unscale(own_norm));
-        }
+        let mut accepted = own_norm > 0.0 && place_orthogonal(&mut y, j, &own.unscale(own_norm));
         while !accepted && next_unit < rows {
             let mut e = nalgebra::DVector::zeros(rows);
             e[next_unit] = 1.0;
@@ -120,6 +176,23 @@ fn orthonormalize(mut y: DMatrix<f64>, sigma_max: f64) -> DMatrix<f64> {
         }
     }
     y
+}
+
+/// Removes from columns `head..end` of `y` their components along columns `0..head` (twice).
+fn orthogonalize_against_head(y: &mut DMatrix<f64>, head: usize, end: usize) {
+    if head == 0 {
+        return;
+    }
+    let rows = y.nrows();
+    let (h, rest) = y.as_mut_slice().split_at_mut(rows * head);
+    let h = kernels::Strided::col_major(h, rows, head);
+    let m = end - head;
+    for _ in 0..2 {
+        let tail = kernels::Strided::col_major(rest, rows, m);
+        let coef = kernels::matmul(h.t(), tail);
+        let tail = kernels::StridedMut::col_major(rest, rows, m);
+        kernels::gemm(-1.0, h, kernels::Strided::of(&coef), 1.0, tail);
+    }
 }
 
 /// Orthogonalises the unit vector `c` against columns `0..j` of `y` twice; stores it in column `j`
@@ -139,43 +212,48 @@ fn place_orthogonal(y: &mut DMatrix<f64>, j: usize, c: &nalgebra::DVector<f64>) 
     true
 }
 
-/// Orthonormalises the first `k` columns of `y` in place: `Y ← Y R⁻¹` with `YᵀY = RᵀR`.
-fn cholesky_qr(y: &mut DMatrix<f64>, k: usize) {
+/// Orthonormalises columns `a..b` of `y` in place (`T ← T R⁻¹` with `TᵀT = RᵀR`); false when the
+/// Cholesky factorisation fails (columns too close to dependent).
+fn cholesky_qr(y: &mut DMatrix<f64>, a: usize, b: usize) -> bool {
     let rows = y.nrows();
+    let k = b - a;
+    let block = &mut y.as_mut_slice()[rows * a..rows * b];
     let mut c = DMatrix::zeros(k, k);
-    kernels::syrk(
-        &mut c,
-        kernels::Strided::col_major(head_slice(y, k), rows, k).t(),
-    );
+    kernels::syrk(&mut c, kernels::Strided::col_major(block, rows, k).t());
+    // The tail is often better than predicted: leave it alone when it already is orthonormal.
+    let worst = (0..k)
+        .flat_map(|j| (0..k).map(move |i| (i, j)))
+        .map(|(i, j)| (c[(i, j)] - if i == j { 1.0 } else { 0.0 }).abs())
+        .fold(0.0f64, f64::max);
+    if worst <= ORTHO_LOSS {
+        return true;
+    }
     let Some(chol) = nalgebra::Cholesky::new(c) else {
-        return;
+        return false;
     };
-    // R = Lᵀ; R⁻¹ is upper triangular.
-    let l = chol.l();
-    let identity = DMatrix::<f64>::identity(k, k);
-    let Some(linv) = l.solve_lower_triangular(&identity) else {
-        return;
+    let Some(linv) = chol.l().solve_lower_triangular(&DMatrix::identity(k, k)) else {
+        return false;
     };
+    if linv.iter().any(|v| !v.is_finite()) {
+        return false;
+    }
     let rinv = linv.transpose();
     let fixed = kernels::matmul(
-        kernels::Strided::col_major(head_slice(y, k), rows, k),
+        kernels::Strided::col_major(block, rows, k),
         kernels::Strided::of(&rinv),
     );
-    y.columns_mut(0, k).copy_from(&fixed);
-}
-
-/// Returns the storage of the first `k` columns of a column-major matrix.
-fn head_slice(y: &DMatrix<f64>, k: usize) -> &[f64] {
-    &y.as_slice()[..y.nrows() * k]
+    block.copy_from_slice(fixed.as_slice());
+    true
 }
 
 /// Flips each column so that its entry of largest magnitude is positive (first one on near-ties).
 pub(crate) fn apply_sign_rule(u: &mut DMatrix<f64>) {
-    for mut col in u.column_iter_mut() {
+    let rows = u.nrows().max(1);
+    for col in u.as_mut_slice().chunks_exact_mut(rows) {
         let max = col.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         if let Some(&lead) = col.iter().find(|v| v.abs() >= max * (1.0 - 1e-9)) {
             if lead < 0.0 {
-                col.neg_mut();
+                col.iter_mut().for_each(|v| *v = -*v);
             }
         }
     }
