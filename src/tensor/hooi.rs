@@ -108,27 +108,33 @@ impl Hooi {
         let last = (0..t.order())
             .min_by(|&a, &b| growth(&factors[a]).total_cmp(&growth(&factors[b])))
             .unwrap_or(0);
-        let update = |y: &Tensor, n: usize| {
-            let svd = ModeSvd::new(&y.data, Split::new(&y.shape, n));
-            svd.factor(&y.data, ranks[n])
-        };
+        let svd_of = |y: &Tensor, n: usize| ModeSvd::new(&y.data, Split::new(&y.shape, n));
         while iterations < opts.n_iter_max {
             let shrunk = t.mode_product_transposed(last, &factors[last])?;
             for n in (0..t.order()).filter(|&n| n != last) {
                 let y = project(&shrunk, &factors, &[n, last])?;
-                factors[n] = update(&y, n);
+                factors[n] = svd_of(&y, n).factor(&y.data, ranks[n]);
             }
             let y = project(t, &factors, &[last])?;
-            factors[last] = update(&y, last);
-            core = y.mode_product_transposed(last, &factors[last])?;
+            let svd = svd_of(&y, last);
+            factors[last] = svd.factor(&y.data, ranks[last]);
+            // ‖S‖² is the energy of the kept singular values of Y(last): no core needed per sweep.
+            let kept: f64 = svd.sigma.iter().take(ranks[last]).map(|v| v * v).sum();
             iterations += 1;
-            let err = rec_error(&core);
+            let err = if norm == 0.0 {
+                0.0
+            } else {
+                (norm2 - kept).abs().sqrt() / norm
+            };
             let previous = errors.last().copied().unwrap_or(err);
             errors.push(err);
             if (previous - err).abs() < opts.tol {
                 converged = true;
                 break;
             }
+        }
+        if iterations > 0 {
+            core = project(t, &factors, &[])?;
         }
         let measure = |core: &Tensor, factors: &[DMatrix<f64>]| -> Result<f64, TensorError> {
             t.relative_error(&expand(core, factors)?)

@@ -216,7 +216,7 @@ pub(crate) fn unfolding_view(data: &[f64], s: Split) -> Option<Strided<'_>> {
 /// Copies slabs `r0..r1` of the mode-n unfolding into `buf` as an `I_n × L·(r1−r0)` block.
 fn gather(data: &[f64], s: Split, r0: usize, r1: usize, buf: &mut Vec<f64>) {
     let (l, i_n) = (s.left, s.size);
-    buf.clear();
+    // Every element is overwritten below: only grow the buffer, never re-zero it.
     buf.resize(i_n * l * (r1 - r0), 0.0);
     for (rr, slab) in data[r0 * l * i_n..r1 * l * i_n]
         .chunks_exact(l * i_n)
@@ -395,7 +395,6 @@ pub(crate) fn mode_product(data: &[f64], s: Split, us: Strided<'_>) -> Vec<f64> 
         let r1 = (r0 + step).min(s.right);
         gather(data, s, r0, r1, &mut buf);
         let cols = s.left * (r1 - r0);
-        y.clear();
         y.resize(j * cols, 0.0);
         let x = Strided::col_major(&buf, s.size, cols);
         gemm(1.0, us, x, 0.0, StridedMut::col_major(&mut y, j, cols));

@@ -21,11 +21,28 @@ fn random_tensor(shape: &[usize], seed: u64) -> Result<Tensor, String> {
     .map_err(|e| e.to_string())
 }
 
-/// Runs `f` `repeats` times and returns the median wall time in milliseconds and the last result.
+/// Wall times of repeated runs: the median, and the minimum (least disturbed on a shared machine).
+struct Timing {
+    median: f64,
+    min: f64,
+    repeats: usize,
+}
+
+impl std::fmt::Display for Timing {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{:>10.2} ms median, {:>9.2} ms min of {}",
+            self.median, self.min, self.repeats
+        )
+    }
+}
+
+/// Runs `f` `repeats` times and returns the wall-time statistics and the last result.
 fn median_ms<T>(
     repeats: usize,
     mut f: impl FnMut() -> Result<T, String>,
-) -> Result<(f64, T), String> {
+) -> Result<(Timing, T), String> {
     let mut times = Vec::with_capacity(repeats);
     let mut last = None;
     for _ in 0..repeats.max(1) {
@@ -35,7 +52,12 @@ fn median_ms<T>(
     }
     times.sort_by(f64::total_cmp);
     let value = last.ok_or("no repeat ran")?;
-    Ok((times[times.len() / 2], value))
+    let timing = Timing {
+        median: times[times.len() / 2],
+        min: times[0],
+        repeats: times.len(),
+    };
+    Ok((timing, value))
 }
 
 fn hosvd(t: &Tensor, opts: &HosvdOptions) -> Result<Hosvd, String> {
@@ -64,7 +86,7 @@ fn bench_shape(
     let (ms, h) = median_ms(repeats, || hosvd(&t, &HosvdOptions::default()))?;
     let err = error_of(&t, h.reconstruct())?;
     println!(
-        "tensor  HOSVD full  {label:>12}  ranks {:<14} {ms:>10.2} ms  (median of {repeats}, rel err {err:.1e})",
+        "tensor  HOSVD full  {label:>12}  ranks {:<14} {ms}  (rel err {err:.1e})",
         join(h.ranks())
     );
 
@@ -75,7 +97,7 @@ fn bench_shape(
     let (ms, h) = median_ms(repeats, || hosvd(&t, &opts))?;
     let hosvd_err = error_of(&t, h.reconstruct())?;
     println!(
-        "tensor  HOSVD trunc {label:>12}  ranks {rank_label:<14} {ms:>10.2} ms  (median of {repeats}, rel err {hosvd_err:.4})"
+        "tensor  HOSVD trunc {label:>12}  ranks {rank_label:<14} {ms}  (rel err {hosvd_err:.4})"
     );
 
     let opts = HosvdOptions {
@@ -84,7 +106,7 @@ fn bench_shape(
     };
     let (ms, h) = median_ms(repeats, || hosvd(&t, &opts))?;
     println!(
-        "tensor  HOSVD tol   {label:>12}  tol {tol:<16} {ms:>10.2} ms  (median of {repeats}, ranks {}, rel err {:.4})",
+        "tensor  HOSVD tol   {label:>12}  tol {tol:<16} {ms}  (ranks {}, rel err {:.4})",
         join(h.ranks()),
         h.relative_error.unwrap_or(f64::NAN)
     );
@@ -94,7 +116,7 @@ fn bench_shape(
         Hooi::new(&t, ranks, &hooi_opts).map_err(|e| e.to_string())
     })?;
     println!(
-        "tensor  HOOI        {label:>12}  ranks {rank_label:<14} {ms:>10.2} ms  (median of {repeats}, {} sweeps, rel err {:.4} vs HOSVD {hosvd_err:.4})",
+        "tensor  HOOI        {label:>12}  ranks {rank_label:<14} {ms}  ({} sweeps, rel err {:.4} vs HOSVD {hosvd_err:.4})",
         h.iterations, h.relative_error
     );
     Ok(())
