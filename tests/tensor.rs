@@ -724,3 +724,39 @@ fn option_errors_are_typed() {
     );
     assert!(Hooi::new(&x, &[2, 2, 3], &HooiOptions::default()).is_err());
 }
+
+#[test]
+fn rank_caps_bound_the_tolerance_choice() {
+    let mut rng = Rng(31);
+    let clean = planted(&mut rng, &[8, 7, 30], &[4, 4, 6], 0.2);
+    let t = add_noise(&mut rng, &clean, 1e-4);
+    let free = Hosvd::new(
+        &t,
+        &HosvdOptions {
+            ranks: None,
+            tol: Some(1e-3),
+        },
+    )
+    .unwrap();
+    assert_eq!(free.ranks(), &[4, 4, 6]);
+    let caps = vec![3usize, 7, 5];
+    let capped = Hosvd::new(
+        &t,
+        &HosvdOptions {
+            ranks: Some(caps.clone()),
+            tol: Some(1e-3),
+        },
+    )
+    .unwrap();
+    assert!(
+        capped.ranks().iter().zip(&caps).all(|(r, c)| r <= c),
+        "{:?}",
+        capped.ranks()
+    );
+    let err = t.relative_error(&capped.reconstruct().unwrap()).unwrap();
+    assert_eq!(capped.relative_error, Some(err));
+    assert!(
+        err > 1e-3,
+        "the caps cut planted directions, so the tolerance cannot hold"
+    );
+}

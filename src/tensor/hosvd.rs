@@ -13,8 +13,15 @@ pub struct HosvdOptions {
     /// Per-mode ranks `R_n` (`1 ≤ R_n ≤ min(I_n, Π_{k≠n} I_k)`); `None` keeps every mode at full rank.
     /// With `tol` set they are upper bounds for the ranks the tolerance chooses.
     pub ranks: Option<Vec<usize>>,
-    /// Relative error tolerance: keep (near-)smallest ranks with `‖D − D̂‖/‖D‖ ≤ tol`, verified on
-    /// the actual reconstruction. `None` does not truncate by error.
+    /// Relative error tolerance: keep small ranks with `‖D − D̂‖/‖D‖ ≤ tol`, verified on the actual
+    /// reconstruction. `None` does not truncate by error.
+    ///
+    /// Ranks start from the HOSVD bound (discard the smallest mode singular values while
+    /// `Σ discarded σ² ≤ tol²‖D‖²`), grow if the measured error exceeds `tol` (rounding), then
+    /// shrink greedily while the exact error, read off the core, stays within `tol`: the result is
+    /// locally minimal (lowering any single rank breaks the tolerance). The guarantee holds whenever
+    /// full rank within the caps meets `tol`; below rounding level (e.g. `tol = 0`) the caps are
+    /// returned and [`Hosvd::relative_error`] reports the error reached.
     pub tol: Option<f64>,
 }
 

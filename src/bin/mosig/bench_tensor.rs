@@ -128,8 +128,13 @@ fn join(v: &[usize]) -> String {
 }
 
 /// Runs the tensor benchmarks; `args` may hold a data directory, which is ignored.
+///
+/// `--quick` runs only the motion-shaped tensor, with fewer repeats.
 pub fn run(args: &[String]) -> Result<(), String> {
     let quick = args.iter().any(|a| a == "--quick");
+    println!(
+        "tensor  seeded uniform random tensors; times are wall clock (min is the least disturbed)"
+    );
     bench_shape(
         &[15, 6, 5761],
         &[10, 5, 50],
@@ -138,7 +143,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
         1,
     )?;
     if !quick {
-        bench_shape(&[100, 20, 6000], &[10, 5, 50], 0.9, 3, 2)?;
+        // Dominated by the 2000 × 2000 eigen-decomposition of the feature-mode Gram matrix.
+        bench_shape(&[100, 20, 6000], &[10, 5, 50], 0.9, 1, 2)?;
     }
     Ok(())
 }
