@@ -760,3 +760,24 @@ fn rank_caps_bound_the_tolerance_choice() {
         "the caps cut planted directions, so the tolerance cannot hold"
     );
 }
+
+#[test]
+fn hooi_rank_above_the_other_ranks_product_is_completed() {
+    // Mode 2 asks for 3 directions while the other ranks allow only 1·1 = 1 non-zero one.
+    let t = Rng(41).tensor(&[2, 2, 5]);
+    let hooi = Hooi::new(&t, &[1, 1, 3], &HooiOptions::default()).unwrap();
+    assert_eq!(hooi.ranks(), &[1, 1, 3]);
+    hooi.factors
+        .iter()
+        .for_each(|u| assert_orthonormal(u, "completed factor"));
+    let h = Hosvd::new(
+        &t,
+        &HosvdOptions {
+            ranks: Some(vec![1, 1, 3]),
+            tol: None,
+        },
+    )
+    .unwrap();
+    let hosvd_err = t.relative_error(&h.reconstruct().unwrap()).unwrap();
+    assert!(hooi.relative_error <= hosvd_err);
+}
