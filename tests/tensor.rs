@@ -724,3 +724,60 @@ fn option_errors_are_typed() {
     );
     assert!(Hooi::new(&x, &[2, 2, 3], &HooiOptions::default()).is_err());
 }
+
+#[test]
+fn rank_caps_bound_the_tolerance_choice() {
+    let mut rng = Rng(31);
+    let clean = planted(&mut rng, &[8, 7, 30], &[4, 4, 6], 0.2);
+    let t = add_noise(&mut rng, &clean, 1e-4);
+    let free = Hosvd::new(
+        &t,
+        &HosvdOptions {
+            ranks: None,
+            tol: Some(1e-3),
+        },
+    )
+    .unwrap();
+    assert_eq!(free.ranks(), &[4, 4, 6]);
+    let caps = vec![3usize, 7, 5];
+    let capped = Hosvd::new(
+        &t,
+        &HosvdOptions {
+            ranks: Some(caps.clone()),
+            tol: Some(1e-3),
+        },
+    )
+    .unwrap();
+    assert!(
+        capped.ranks().iter().zip(&caps).all(|(r, c)| r <= c),
+        "{:?}",
+        capped.ranks()
+    );
+    let err = t.relative_error(&capped.reconstruct().unwrap()).unwrap();
+    assert_eq!(capped.relative_error, Some(err));
+    assert!(
+        err > 1e-3,
+        "the caps cut planted directions, so the tolerance cannot hold"
+    );
+}
+
+#[test]
+fn hooi_rank_above_the_other_ranks_product_is_completed() {
+    // Mode 2 asks for 3 directions while the other ranks allow only 1·1 = 1 non-zero one.
+    let t = Rng(41).tensor(&[2, 2, 5]);
+    let hooi = Hooi::new(&t, &[1, 1, 3], &HooiOptions::default()).unwrap();
+    assert_eq!(hooi.ranks(), &[1, 1, 3]);
+    hooi.factors
+        .iter()
+        .for_each(|u| assert_orthonormal(u, "completed factor"));
+    let h = Hosvd::new(
+        &t,
+        &HosvdOptions {
+            ranks: Some(vec![1, 1, 3]),
+            tol: None,
+        },
+    )
+    .unwrap();
+    let hosvd_err = t.relative_error(&h.reconstruct().unwrap()).unwrap();
+    assert!(hooi.relative_error <= hosvd_err);
+}

@@ -13,8 +13,15 @@ pub struct HosvdOptions {
     /// Per-mode ranks `R_n` (`1 ≤ R_n ≤ min(I_n, Π_{k≠n} I_k)`); `None` keeps every mode at full rank.
     /// With `tol` set they are upper bounds for the ranks the tolerance chooses.
     pub ranks: Option<Vec<usize>>,
-    /// Relative error tolerance: keep (near-)smallest ranks with `‖D − D̂‖/‖D‖ ≤ tol`, verified on
-    /// the actual reconstruction. `None` does not truncate by error.
+    /// Relative error tolerance: keep small ranks with `‖D − D̂‖/‖D‖ ≤ tol`, verified on the actual
+    /// reconstruction. `None` does not truncate by error.
+    ///
+    /// Ranks start from the HOSVD bound (discard the smallest mode singular values while
+    /// `Σ discarded σ² ≤ tol²‖D‖²`), grow if the measured error exceeds `tol` (rounding), then
+    /// shrink greedily while the exact error, read off the core, stays within `tol`: the result is
+    /// locally minimal (lowering any single rank breaks the tolerance). The guarantee holds whenever
+    /// full rank within the caps meets `tol`; below rounding level (e.g. `tol = 0`) the caps are
+    /// returned and [`Hosvd::relative_error`] reports the error reached.
     pub tol: Option<f64>,
 }
 
@@ -51,9 +58,7 @@ impl Hosvd {
             Some(r) => check_ranks(&t.shape, r)?,
             None => full.clone(),
         };
-        let svds: Vec<ModeSvd> = (0..t.order())
-            .map(|n| ModeSvd::new(&t.data, Split::new(&t.shape, n)))
-            .collect();
+        let svds = ModeSvd::all_modes(&t.shape, &t.data);
         match opts.tol {
             None => build(t, &svds, &caps),
             Some(tol) if tol.is_finite() && tol >= 0.0 => with_tolerance(t, &svds, &caps, tol),
@@ -93,13 +98,13 @@ pub(crate) fn expand(core: &Tensor, factors: &[DMatrix<f64>]) -> Result<Tensor, 
     Ok(out)
 }
 
-/// Returns `t ×1 U_1ᵀ … ×N U_Nᵀ` (leaving out mode `skip`), shrinking the most-reducing modes first.
+/// Returns `t ×1 U_1ᵀ … ×N U_Nᵀ` leaving out the modes in `skip`, most-reducing modes first.
 pub(crate) fn project(
     t: &Tensor,
     factors: &[DMatrix<f64>],
-    skip: Option<usize>,
+    skip: &[usize],
 ) -> Result<Tensor, TensorError> {
-    let mut order: Vec<usize> = (0..factors.len()).filter(|&m| Some(m) != skip).collect();
+    let mut order: Vec<usize> = (0..factors.len()).filter(|m| !skip.contains(m)).collect();
     order.sort_by(|&a, &b| growth(&factors[a]).total_cmp(&growth(&factors[b])));
     let mut out = t.clone();
     for n in order {
@@ -109,7 +114,7 @@ pub(crate) fn project(
 }
 
 /// Ratio `R_n / I_n` of a factor: how much its mode grows on expansion.
-fn growth(u: &DMatrix<f64>) -> f64 {
+pub(crate) fn growth(u: &DMatrix<f64>) -> f64 {
     u.ncols() as f64 / u.nrows().max(1) as f64
 }
 
@@ -165,7 +170,7 @@ fn build(t: &Tensor, svds: &[ModeSvd], ranks: &[usize]) -> Result<Hosvd, TensorE
         .zip(ranks)
         .map(|(s, &k)| s.factor(&t.data, k))
         .collect();
-    let core = project(t, &factors, None)?;
+    let core = project(t, &factors, &[])?;
     let singular_values: Vec<Vec<f64>> = svds.iter().map(|s| s.sigma.clone()).collect();
     let error_bound = bound(&singular_values, ranks, t.norm());
     Ok(Hosvd {
