@@ -80,14 +80,16 @@ fn smooth(x: &[f64], sigma: f64) -> Vec<f64> {
         return x.to_vec();
     }
     let radius = (3.0 * sigma).ceil() as isize;
+    let weights: Vec<f64> = (-radius..=radius)
+        .map(|k| (-0.5 * (k as f64 / sigma).powi(2)).exp())
+        .collect();
     let n = x.len() as isize;
     (0..n)
         .map(|i| {
             let (mut sum, mut weight) = (0.0, 0.0);
-            for k in -radius..=radius {
+            for (k, w) in (-radius..=radius).zip(&weights) {
                 let j = i + k;
                 if (0..n).contains(&j) {
-                    let w = (-0.5 * (k as f64 / sigma).powi(2)).exp();
                     sum += w * x[j as usize];
                     weight += w;
                 }
@@ -104,12 +106,12 @@ pub(crate) fn local_poses(motion: &Motion, yaw: &[f64], ground: f64) -> Vec<V3> 
     for (f, &yaw) in yaw.iter().enumerate().take(motion.frames) {
         let pelvis = motion.at(f, Canonical::Pelvis);
         let origin = [pelvis[0], ground, pelvis[2]];
-        out.extend(
-            motion
-                .frame(f)
-                .iter()
-                .map(|&p| yaw_unapply(yaw, sub(p, origin))),
-        );
+        // yaw_unapply with the sine and cosine taken once per frame.
+        let (s, c) = yaw.sin_cos();
+        out.extend(motion.frame(f).iter().map(|&p| {
+            let d = sub(p, origin);
+            [d[0] * c - d[2] * s, d[1], d[0] * s + d[2] * c]
+        }));
     }
     out
 }

@@ -701,17 +701,17 @@ fn loop_period(local: &[[f64; 3]], frames: usize) -> Option<(usize, f64)> {
 
 /// Returns the medoid cycle by MPJPE; ties go to the cycle nearest `middle` (frames).
 fn medoid(cycles: &[Cycle], middle: f64) -> usize {
-    let cost: Vec<f64> = cycles
-        .iter()
-        .map(|a| {
-            cycles
-                .iter()
-                .map(|b| a.pose.mpjpe(&b.pose).unwrap_or(0.0))
-                .sum()
-        })
-        .collect();
+    let n = cycles.len();
+    let mut cost = vec![0.0; n];
+    for a in 0..n {
+        for b in a + 1..n {
+            let d = cycles[a].pose.mpjpe(&cycles[b].pose).unwrap_or(0.0);
+            cost[a] += d;
+            cost[b] += d;
+        }
+    }
     let off_middle = |c: &Cycle| (0.5 * (c.start + c.end) - middle).abs();
-    (0..cycles.len())
+    (0..n)
         .min_by(|&a, &b| {
             let d = cost[a] - cost[b];
             if d.abs() > 1e-9 * (1.0 + cost[a].abs()) {

@@ -1,6 +1,6 @@
 //! Phase resampling of one cycle to a fixed number of samples.
 
-use super::vec3::{add, catmull_rom, dist, norm, normalize, scale, sub, V3};
+use super::vec3::{add, dist, norm, normalize, scale, sub, V3};
 use super::CyclePose;
 use crate::skeleton::{Canonical, JOINT_COUNT};
 
@@ -13,8 +13,16 @@ fn interpolate(data: &[f64], width: usize, t: f64, out: &mut [f64]) {
     let i = i as isize;
     let at = |k: isize| (i + k).clamp(0, frames - 1) as usize * width;
     let (a, b, c, d) = (at(-1), at(0), at(1), at(2));
-    for (w, o) in out.iter_mut().enumerate().take(width) {
-        *o = catmull_rom(data[a + w], data[b + w], data[c + w], data[d + w], u);
+    // Catmull-Rom as weights of the four neighbours (they sum to 1).
+    let (u2, u3) = (u * u, u * u * u);
+    let w = [
+        0.5 * (-u + 2.0 * u2 - u3),
+        0.5 * (2.0 - 5.0 * u2 + 3.0 * u3),
+        0.5 * (u + 4.0 * u2 - 3.0 * u3),
+        0.5 * (u3 - u2),
+    ];
+    for (k, o) in out.iter_mut().enumerate().take(width) {
+        *o = w[0] * data[a + k] + w[1] * data[b + k] + w[2] * data[c + k] + w[3] * data[d + k];
     }
 }
 
@@ -36,28 +44,55 @@ pub(crate) fn pose_gap(poses: &[V3], t0: f64, t1: f64) -> f64 {
         / Canonical::MARKERS_19.len() as f64
 }
 
-/// Removes the fraction `phase` of the end-to-start mismatch from one pose without stretching bones:
-/// the pelvis moves by `phase × (start − end)` and every bone direction turns by the same fraction of
-/// its own mismatch, keeping the bone's length in this pose.
-fn close_loop(pose: &[V3], start: &[V3], end: &[V3], phase: f64) -> Vec<V3> {
-    let pelvis = Canonical::Pelvis.index();
-    let mut out = pose.to_vec();
-    out[pelvis] = sub(pose[pelvis], scale(sub(end[pelvis], start[pelvis]), phase));
-    for child in Canonical::ALL.iter().skip(1) {
-        let Some(parent) = child.parent() else {
-            continue;
-        };
-        let (c, p) = (child.index(), parent.index());
-        let bone = sub(pose[c], pose[p]);
-        let unit = |a: V3, b: V3| normalize(sub(a, b)).unwrap_or([0.0; 3]);
-        let mismatch = sub(unit(end[c], end[p]), unit(start[c], start[p]));
-        let dir = normalize(sub(unit(pose[c], pose[p]), scale(mismatch, phase)));
-        out[c] = match dir {
-            Some(d) => add(out[p], scale(d, norm(bone))),
-            None => add(out[p], bone),
-        };
+/// The end-to-start mismatch of a cycle, per joint: for the pelvis its position, for every other
+/// joint the direction (unit vector) of its bone.
+struct Mismatch([V3; JOINT_COUNT]);
+
+impl Mismatch {
+    fn new(start: &[V3], end: &[V3]) -> Mismatch {
+        let mut m = [[0.0; 3]; JOINT_COUNT];
+        let pelvis = Canonical::Pelvis.index();
+        m[pelvis] = sub(end[pelvis], start[pelvis]);
+        for (child, parent) in bones() {
+            let (c, p) = (child.index(), parent.index());
+            m[c] = sub(unit(end[c], end[p]), unit(start[c], start[p]));
+        }
+        Mismatch(m)
     }
-    out
+
+    /// Removes the fraction `phase` of the mismatch from one pose without stretching bones: the
+    /// pelvis moves by `phase × mismatch` and every bone direction turns by the same fraction of its
+    /// own mismatch, keeping the bone's length in this pose.
+    fn remove(&self, pose: &[V3], phase: f64, out: &mut Vec<V3>) {
+        let base = out.len();
+        out.extend_from_slice(pose);
+        let o = &mut out[base..];
+        let pelvis = Canonical::Pelvis.index();
+        o[pelvis] = sub(pose[pelvis], scale(self.0[pelvis], phase));
+        for (child, parent) in bones() {
+            let (c, p) = (child.index(), parent.index());
+            let bone = sub(pose[c], pose[p]);
+            let len = norm(bone);
+            o[c] = match normalize(sub(
+                scale(bone, 1.0 / len.max(1e-12)),
+                scale(self.0[c], phase),
+            )) {
+                Some(d) if len > 1e-12 => add(o[p], scale(d, len)),
+                _ => add(o[p], bone),
+            };
+        }
+    }
+}
+
+/// Returns every canonical `(child, parent)` pair, parents before children.
+fn bones() -> impl Iterator<Item = (Canonical, Canonical)> {
+    Canonical::ALL
+        .iter()
+        .filter_map(|&c| c.parent().map(|p| (c, p)))
+}
+
+fn unit(a: V3, b: V3) -> V3 {
+    normalize(sub(a, b)).unwrap_or([0.0; 3])
 }
 
 /// Resamples the span `t0..t1` (fractional frames) of per-frame local poses and root velocities to
@@ -65,7 +100,7 @@ fn close_loop(pose: &[V3], start: &[V3], end: &[V3], phase: f64) -> Vec<V3> {
 ///
 /// The residual between the signal at `t1` and at `t0` (a real cycle never closes exactly) is spread
 /// linearly over the samples, so the cycle repeats without a jump: for poses on the pelvis height and
-/// on each bone's direction (see [`close_loop`]), so bones keep their lengths; for velocities on the
+/// on each bone's direction (see [`Mismatch::remove`]), so bones keep their lengths; for velocities on the
 /// values.
 pub(crate) fn resample(
     poses: &[V3],
@@ -92,12 +127,16 @@ pub(crate) fn resample(
     let mut buf = vec![0.0; pw];
     let as_joints =
         |flat: &[f64]| -> Vec<V3> { flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect() };
-    let (start, end) = (as_joints(&pose_start), as_joints(&pose_end));
+    let mismatch = Mismatch::new(&as_joints(&pose_start), &as_joints(&pose_end));
+    let mut pose = vec![[0.0; 3]; JOINT_COUNT];
     for k in 0..n {
         let phase = k as f64 / n as f64;
         let t = t0 + phase * (t1 - t0);
         interpolate(flat_pose, pw, t, &mut buf);
-        out_poses.extend(close_loop(&as_joints(&buf), &start, &end, phase));
+        for (j, p) in pose.iter_mut().enumerate() {
+            *p = [buf[3 * j], buf[3 * j + 1], buf[3 * j + 2]];
+        }
+        mismatch.remove(&pose, phase, &mut out_poses);
         let mut v = [0.0; 4];
         interpolate(flat_vel, 4, t, &mut v);
         for c in 0..4 {

@@ -59,26 +59,36 @@ pub(crate) fn yaw_unapply(yaw: f64, world: V3) -> V3 {
     yaw_apply(-yaw, world)
 }
 
-/// Evaluates a uniform Catmull-Rom spline through `p1`, `p2` (neighbours `p0`, `p3`) at `u` in 0..1.
-pub(crate) fn catmull_rom(p0: f64, p1: f64, p2: f64, p3: f64, u: f64) -> f64 {
-    let u2 = u * u;
-    let u3 = u2 * u;
-    0.5 * (2.0 * p1
-        + (p2 - p0) * u
-        + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * u2
-        + (3.0 * p1 - p0 - 3.0 * p2 + p3) * u3)
-}
-
-/// Returns the `q`-quantile (0..1) of `values` by sorting a copy; `None` when empty.
+/// Returns the `q`-quantile (0..1, linear between order statistics) of the finite `values`; `None`
+/// when there are none. Linear time (selection, not a sort).
 pub(crate) fn quantile(values: &[f64], q: f64) -> Option<f64> {
     let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
     if v.is_empty() {
         return None;
     }
-    v.sort_by(f64::total_cmp);
     let pos = q.clamp(0.0, 1.0) * (v.len() - 1) as f64;
     let i = pos.floor() as usize;
-    let j = (i + 1).min(v.len() - 1);
     let u = pos - i as f64;
-    Some(v[i] * (1.0 - u) + v[j] * u)
+    let (_, &mut lo, upper) = v.select_nth_unstable_by(i, f64::total_cmp);
+    let hi = upper.iter().copied().fold(f64::INFINITY, f64::min);
+    Some(if u > 0.0 && hi.is_finite() {
+        lo * (1.0 - u) + hi * u
+    } else {
+        lo
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantiles_interpolate_order_statistics() {
+        let v = [5.0, 1.0, f64::NAN, 3.0, 2.0, 4.0];
+        assert_eq!(quantile(&v, 0.5), Some(3.0));
+        assert_eq!(quantile(&v, 0.0), Some(1.0));
+        assert_eq!(quantile(&v, 1.0), Some(5.0));
+        assert_eq!(quantile(&v, 0.125), Some(1.5));
+        assert_eq!(quantile(&[f64::NAN], 0.5), None);
+    }
 }

@@ -184,18 +184,17 @@ impl Layout {
                 found: pose.frames,
             });
         }
-        let mut out = vec![0.0; self.len()];
+        let mut out = Vec::with_capacity(self.len());
+        let sp = self.scales.position;
         for k in 0..self.frames {
-            for (slot, &j) in self.joints.iter().enumerate() {
-                let p = pose.at(k, j);
-                for (c, v) in p.iter().enumerate() {
-                    out[self.position_index(k, slot, c)] = v * self.scales.position;
-                }
-            }
-            for c in 0..4 {
-                out[self.velocity_index(k, c)] = pose.root_velocity[k][c] * self.velocity_scale(c);
+            for &j in &self.joints {
+                out.extend(pose.at(k, j).iter().map(|v| v * sp));
             }
         }
+        for v in &pose.root_velocity {
+            out.extend((0..4).map(|c| v[c] * self.velocity_scale(c)));
+        }
+        out.push(0.0);
         out[self.duration_index()] = pose.duration * self.scales.duration;
         Ok(out)
     }

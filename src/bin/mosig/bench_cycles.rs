@@ -1,5 +1,109 @@
-//! `mosig bench_cycles` (being built).
+//! `mosig bench cycles DIR`: cycle extraction + features for the 90 locomotion clips of Bandai
+//! dataset-1 (6 contents × 15 styles, take 001), after parsing and mapping, natively.
+//!
+//! DIR is the dataset-1 folder or a folder holding it (`bandai-namco/`). Prints the median and best
+//! of several rounds in ms, split into mapping (canonical positions) and cycles + features.
 
-pub fn run(_args: &[String]) -> Result<(), String> {
-    Err("not built yet".into())
+use motion_signatures::bvh;
+use motion_signatures::cycle::CycleOptions;
+use motion_signatures::motion::ClipFeatures;
+use motion_signatures::skeleton::Motion;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+const CONTENTS: [&str; 6] = [
+    "walk",
+    "walk-back",
+    "walk-left",
+    "walk-right",
+    "run",
+    "dash",
+];
+const ROUNDS: usize = 7;
+
+/// Returns the take-001 locomotion files of dataset-1 under `dir`, sorted.
+fn locomotion_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let folder = if dir.join("dataset-1").is_dir() {
+        dir.join("dataset-1")
+    } else {
+        dir.to_path_buf()
+    };
+    let entries = std::fs::read_dir(&folder).map_err(|e| format!("{}: {e}", folder.display()))?;
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            let name = p
+                .file_name()
+                .map(|n| n.to_string_lossy().to_string())
+                .unwrap_or_default();
+            let mut parts = name.trim_end_matches(".bvh").split('_');
+            parts.next() == Some("dataset-1")
+                && parts.next().is_some_and(|c| CONTENTS.contains(&c))
+                && parts.nth(1) == Some("001")
+        })
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(format!(
+            "no dataset-1_<walk|walk-back|walk-left|walk-right|run|dash>_<style>_001.bvh in {}",
+            folder.display()
+        ));
+    }
+    Ok(files)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+pub fn run(args: &[String]) -> Result<(), String> {
+    let dir = args
+        .first()
+        .ok_or("usage: mosig bench cycles DIR (dataset-1 or the folder holding it)")?;
+    let files = locomotion_files(Path::new(dir))?;
+    let mut parsed = Vec::with_capacity(files.len());
+    let t = Instant::now();
+    for f in &files {
+        let text = std::fs::read_to_string(f).map_err(|e| format!("{}: {e}", f.display()))?;
+        parsed
+            .push(bvh::parse(&text).map_err(|e| e.in_file(&f.display().to_string()).to_string())?);
+    }
+    let parse_ms = t.elapsed().as_secs_f64() * 1e3;
+    let opts = CycleOptions::default();
+    let (mut map_ms, mut cycle_ms) = (Vec::new(), Vec::new());
+    let mut cycles = 0;
+    for _ in 0..ROUNDS {
+        let t = Instant::now();
+        let motions = parsed
+            .iter()
+            .map(|b| Motion::from_bvh(b).map(|(m, _)| m))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| e.to_string())?;
+        map_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        let t = Instant::now();
+        cycles = 0;
+        for (m, f) in motions.iter().zip(&files) {
+            let features =
+                ClipFeatures::from_motion(m, &opts).map_err(|e| format!("{}: {e}", f.display()))?;
+            cycles += features.cycles.len();
+        }
+        cycle_ms.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    println!(
+        "bench cycles (native): {} clips, {cycles} cycles × {} features; parse {parse_ms:.1} ms (once)",
+        files.len(),
+        motion_signatures::motion::Layout::from_options(&opts).len()
+    );
+    println!(
+        "  map to canonical: median {:.1} ms, best {:.1} ms",
+        median(map_ms.clone()),
+        map_ms.iter().copied().fold(f64::INFINITY, f64::min)
+    );
+    println!(
+        "  cycles + features: median {:.1} ms, best {:.1} ms (target ≤ 100 ms in wasm)",
+        median(cycle_ms.clone()),
+        cycle_ms.iter().copied().fold(f64::INFINITY, f64::min)
+    );
+    Ok(())
 }
