@@ -5,7 +5,9 @@ mod common;
 
 use motion_signatures::bvh;
 use motion_signatures::cycle::CycleOptions;
-use motion_signatures::motion::{bones, BvhExport, ClipFeatures, Layout, Playback};
+use motion_signatures::motion::{
+    bones, mean_bone_lengths, BvhExport, ClipFeatures, Layout, Playback,
+};
 use motion_signatures::skeleton::{Canonical, JOINT_COUNT};
 
 fn features(path: &std::path::Path) -> ClipFeatures {
@@ -86,16 +88,15 @@ fn bad_vectors_are_errors_not_panics() {
 }
 
 #[test]
-fn export_reproduces_positions() {
-    let f = features(&dataset1("walk", "happy", 1));
-    let p = Playback::from_features(
-        &f.layout,
-        f.representative_features(),
-        Some(&f.bone_lengths),
-    )
-    .unwrap();
-    let e = BvhExport::new(&p);
-    assert!(e.max_error < 0.5, "{}", e.max_error);
+fn export_of_unrestored_real_cycles_stays_within_half_a_centimetre() {
+    for content in ["walk", "walk-right", "run"] {
+        let f = features(&dataset1(content, "happy", 1));
+        let p = Playback::from_features(&f.layout, f.representative_features(), None).unwrap();
+        let e = BvhExport::new(&p);
+        assert!(e.max_error < 0.5, "{content}: {}", e.max_error);
+        let fk = e.reconstruct();
+        assert_eq!((fk.frames, fk.joints), (p.frames, JOINT_COUNT));
+    }
 }
 
 #[test]
@@ -178,6 +179,11 @@ fn bone_lengths_are_restored_on_synthesized_motion() {
         })
         .fold(0.0, f64::max);
     assert!(moved < 4.0 * fixed.bone_error_before + 1.0, "moved {moved}");
+    // The restored skeleton is rigid, so its BVH export reproduces it exactly; the raw one does not.
+    let exact = BvhExport::new(&fixed).max_error;
+    let loose = BvhExport::new(&raw).max_error;
+    assert!(exact < 1e-6, "rigid export error {exact}");
+    assert!(loose > 10.0 * exact, "unrestored export error {loose}");
     for (i, (p, c)) in bones().iter().enumerate() {
         let l = ((fixed.at(7, *p)[0] - fixed.at(7, *c)[0]).powi(2)
             + (fixed.at(7, *p)[1] - fixed.at(7, *c)[1]).powi(2)

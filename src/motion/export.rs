@@ -1,12 +1,11 @@
 //! BVH export of a playback on the canonical skeleton, rotations solved from positions.
 
 use super::playback::median_lengths;
+use super::rig::{apply, branch_directions, branch_frame, mul, transpose, Mat3, BRANCHES};
 use super::{bones, Playback};
 use crate::bvh::{self, Bvh, Channel, Joint, Positions};
 use crate::cycle::vec3::{cross, dist, dot, normalize, scale, sub, V3};
 use crate::skeleton::{Canonical, JOINT_COUNT};
-
-type Mat3 = [[f64; 3]; 3];
 
 /// A playback written as BVH on the canonical skeleton.
 ///
@@ -20,8 +19,9 @@ type Mat3 = [[f64; 3]; 3];
 ///
 /// Rotations: the pelvis and chest take the frame of their branch; every other joint takes the
 /// shortest rotation (swing, no twist) that turns its child's rest offset onto the child's direction
-/// from the parent's orientation — so FK reproduces every position exactly up to how far the
-/// playback's branches deviate from rigid. Angles are unwrapped frame to frame. The file holds one
+/// from the parent's orientation — so FK reproduces every position exactly when the playback is a
+/// rigid skeleton (built with bone lengths), and otherwise up to how far its bones stretch and its
+/// pelvis and chest bend ([`BvhExport::max_error`] says how far). Angles are unwrapped frame to frame. The file holds one
 /// loop (`frames` frames at the playback's frame time); played in a loop it repeats seamlessly,
 /// with the root jumping back to where the loop started.
 #[derive(Clone, Debug, PartialEq)]
@@ -89,65 +89,6 @@ fn max_error(playback: &Playback, fk: &Positions) -> f64 {
     worst
 }
 
-/// The two joints with three bones each.
-const BRANCHES: [(Canonical, Canonical, Canonical, Canonical); 2] = [
-    (
-        Canonical::Pelvis,
-        Canonical::Spine,
-        Canonical::LeftHip,
-        Canonical::RightHip,
-    ),
-    (
-        Canonical::Chest,
-        Canonical::Neck,
-        Canonical::LeftCollar,
-        Canonical::RightCollar,
-    ),
-];
-
-/// Returns the orientation of a branch joint: columns X (across, towards the left child), Y (along
-/// the middle child), Z = X × Y (forward).
-fn branch_frame(
-    p: &[V3],
-    (joint, up, left, right): (Canonical, Canonical, Canonical, Canonical),
-) -> Mat3 {
-    let y = normalize(sub(p[up.index()], p[joint.index()])).unwrap_or([0.0, 1.0, 0.0]);
-    let across = sub(p[left.index()], p[right.index()]);
-    let x = normalize(sub(across, scale(y, dot(across, y))))
-        .or_else(|| normalize(cross(y, [0.0, 0.0, 1.0])))
-        .unwrap_or([1.0, 0.0, 0.0]);
-    let z = cross(x, y);
-    columns(x, y, z)
-}
-
-fn columns(x: V3, y: V3, z: V3) -> Mat3 {
-    [[x[0], y[0], z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]]]
-}
-
-fn transpose(m: &Mat3) -> Mat3 {
-    let mut t = [[0.0; 3]; 3];
-    for (r, row) in m.iter().enumerate() {
-        for (c, v) in row.iter().enumerate() {
-            t[c][r] = *v;
-        }
-    }
-    t
-}
-
-fn mul(a: &Mat3, b: &Mat3) -> Mat3 {
-    let mut m = [[0.0; 3]; 3];
-    for (r, row) in m.iter_mut().enumerate() {
-        for (c, cell) in row.iter_mut().enumerate() {
-            *cell = (0..3).map(|k| a[r][k] * b[k][c]).sum();
-        }
-    }
-    m
-}
-
-fn apply(m: &Mat3, v: V3) -> V3 {
-    [dot(m[0], v), dot(m[1], v), dot(m[2], v)]
-}
-
 /// Returns the shortest rotation taking unit vector `a` onto unit vector `b`.
 fn swing(a: V3, b: V3) -> Mat3 {
     let c = dot(a, b);
@@ -199,22 +140,9 @@ fn rest_offsets(playback: &Playback, lengths: &[f64]) -> Vec<V3> {
         };
         rest[child.index()] = scale(axis, l);
     }
-    // Branch children: mean direction in the branch frame, at the bone's length.
-    for branch in BRANCHES {
-        let (joint, _, left, right) = branch;
-        for child in [left, right] {
-            let mut sum = [0.0; 3];
-            for f in 0..playback.frames {
-                let p = &playback.positions[f * JOINT_COUNT..(f + 1) * JOINT_COUNT];
-                let r = branch_frame(p, branch);
-                let local = apply(&transpose(&r), sub(p[child.index()], p[joint.index()]));
-                sum = [sum[0] + local[0], sum[1] + local[1], sum[2] + local[2]];
-            }
-            let l = crate::cycle::vec3::norm(rest[child.index()]);
-            if let Some(dir) = normalize(sum) {
-                rest[child.index()] = scale(dir, l);
-            }
-        }
+    // Branch side children: their mean direction in the branch frame, at the bone's length.
+    for (child, dir) in branch_directions(&playback.positions) {
+        rest[child.index()] = scale(dir, crate::cycle::vec3::norm(rest[child.index()]));
     }
     rest
 }

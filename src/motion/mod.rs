@@ -13,6 +13,7 @@ mod error;
 mod export;
 mod layout;
 mod playback;
+mod rig;
 
 pub use error::MotionError;
 pub use export::{to_bvh, BvhExport};
@@ -52,6 +53,24 @@ pub fn bone_lengths(motion: &Motion) -> Vec<f64> {
             quantile(&l, 0.5).unwrap_or(0.0)
         })
         .collect()
+}
+
+/// Returns the mean of several people's bone lengths (each in [`bones`] order), for a synthetic
+/// person with no skeleton of their own; `None` when `people` is empty or the lengths disagree in
+/// count.
+pub fn mean_bone_lengths<'a>(people: impl IntoIterator<Item = &'a [f64]>) -> Option<Vec<f64>> {
+    let mut sum = [0.0; BONE_COUNT];
+    let mut n = 0usize;
+    for lengths in people {
+        if lengths.len() != BONE_COUNT {
+            return None;
+        }
+        for (s, l) in sum.iter_mut().zip(lengths) {
+            *s += l;
+        }
+        n += 1;
+    }
+    (n > 0).then(|| sum.iter().map(|s| s / n as f64).collect())
 }
 
 /// The feature vectors of every complete cycle of one clip.

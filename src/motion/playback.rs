@@ -1,5 +1,6 @@
 //! From a cycle (feature vector) back to a looping world-space motion.
 
+use super::rig::{apply, branch_directions, branch_frame, BRANCHES};
 use super::{bones, Layout, MotionError, BONE_COUNT};
 use crate::cycle::vec3::{add, dist, normalize, quantile, scale, sub, yaw_apply, V3};
 use crate::cycle::CyclePose;
@@ -32,8 +33,11 @@ pub struct Playback {
 }
 
 impl Playback {
-    /// Decodes a feature vector and builds its playback; with `bone_lengths` (cm, [`bones`] order)
-    /// every bone is set to its given length, keeping each bone's direction, root outwards.
+    /// Decodes a feature vector and builds its playback; with `bone_lengths` (cm, [`bones`] order:
+    /// the person's own from [`super::ClipFeatures::bone_lengths`], or [`super::mean_bone_lengths`]
+    /// for a fully synthetic one) every bone is set to its given length, root outwards, keeping its
+    /// direction, and the hips and collars sit rigidly on pelvis and chest — a rigid skeleton, which
+    /// [`super::BvhExport`] then reproduces exactly.
     pub fn from_features(
         layout: &Layout,
         features: &[f64],
@@ -212,16 +216,29 @@ pub(crate) fn bone_error(poses: &[V3], lengths: &[f64]) -> f64 {
     worst
 }
 
-/// Sets every bone to its length, root outwards, keeping bone directions (parents come before
-/// children in canonical order, so one pass suffices).
+/// Sets every bone to its length, root outwards, keeping bone directions — except the hips and
+/// collars, which are set rigidly on their branch joint (pelvis, chest) at their mean direction in
+/// the branch's frame, as in a real skeleton (see [`super::rig`]). Parents come before children in
+/// canonical order, so one pass per frame suffices.
 pub(crate) fn restore(poses: &mut [V3], lengths: &[f64]) {
     let frames = poses.len() / JOINT_COUNT;
+    let templates = branch_directions(poses);
     for f in 0..frames {
         let frame = &mut poses[f * JOINT_COUNT..(f + 1) * JOINT_COUNT];
         let original: Vec<V3> = frame.to_vec();
         for (&(p, c), &l) in bones().iter().zip(lengths) {
-            let d = sub(original[c.index()], original[p.index()]);
-            let dir = normalize(d).unwrap_or([0.0, 1.0, 0.0]);
+            let branch = BRANCHES.iter().find(|b| b.0 == p && b.1 != c);
+            let dir = match (branch, templates.iter().find(|t| t.0 == c)) {
+                (Some(&(joint, up, left, right)), Some(&(_, local))) => {
+                    // The branch frame: up from the restored up child, across from the original sides.
+                    let mut q = original.clone();
+                    q[up.index()] = frame[up.index()];
+                    q[joint.index()] = frame[joint.index()];
+                    apply(&branch_frame(&q, (joint, up, left, right)), local)
+                }
+                _ => normalize(sub(original[c.index()], original[p.index()]))
+                    .unwrap_or([0.0, 1.0, 0.0]),
+            };
             frame[c.index()] = add(frame[p.index()], scale(dir, l));
         }
     }
