@@ -155,12 +155,8 @@ fn bone_lengths_are_restored_on_synthesized_motion() {
         .map(|(x, y)| 0.5 * (x + y))
         .collect();
     // Data-set mean bone lengths, as for a fully synthetic person.
-    let mean: Vec<f64> = a
-        .bone_lengths
-        .iter()
-        .zip(&b.bone_lengths)
-        .map(|(x, y)| 0.5 * (x + y))
-        .collect();
+    let mean = mean_bone_lengths([a.bone_lengths.as_slice(), &b.bone_lengths]).unwrap();
+    assert!((mean[0] - 0.5 * (a.bone_lengths[0] + b.bone_lengths[0])).abs() < 1e-12);
     let raw = Playback::from_features(&a.layout, &mix, None).unwrap();
     let fixed = Playback::from_features(&a.layout, &mix, Some(&mean)).unwrap();
     assert!(
