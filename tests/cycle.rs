@@ -394,3 +394,35 @@ fn non_locomotion_clips_are_clear_errors() {
         assert!(e.to_string().contains("foot"), "{content}: {e}");
     }
 }
+
+#[test]
+fn travel_direction_in_the_heading_frame() {
+    // Mean root velocity of the representative cycle: forward, left (cm/s).
+    let travel = |content: &str, style: &str| {
+        let f = dataset1(content, style, 1);
+        let p = f.layout.decode(f.representative_features()).unwrap();
+        let mean = |c: usize| p.root_velocity.iter().map(|v| v[c]).sum::<f64>() / p.frames as f64;
+        (mean(0), mean(1))
+    };
+    for style in STYLES {
+        let (fwd, left) = travel("walk", style);
+        assert!(
+            fwd > 30.0 && left.atan2(fwd).abs() < 15f64.to_radians(),
+            "walk {style}: {fwd:.0} {left:.0}"
+        );
+        let (fwd, left) = travel("walk-back", style);
+        assert!(
+            fwd < -30.0 && left.atan2(-fwd).abs() < 20f64.to_radians(),
+            "walk-back {style}: {fwd:.0} {left:.0}"
+        );
+        // Diagonal walks: the body faces 15–60° away from where it goes.
+        for (content, side) in [("walk-left", 1.0), ("walk-right", -1.0)] {
+            let (fwd, left) = travel(content, style);
+            let angle = (side * left).atan2(fwd).to_degrees();
+            assert!(
+                (15.0..65.0).contains(&angle),
+                "{content} {style}: {angle:.0}° ({fwd:.0}, {left:.0})"
+            );
+        }
+    }
+}
