@@ -6,22 +6,12 @@
 //! vocabulary that says which body part the name denotes and how surely.
 
 /// Body side of a joint, from its name or its place.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-pub enum Side {
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Side {
     /// The performer's left.
     Left,
     /// The performer's right.
     Right,
-}
-
-impl Side {
-    /// Returns the other side.
-    pub fn other(self) -> Side {
-        match self {
-            Side::Left => Side::Right,
-            Side::Right => Side::Left,
-        }
-    }
 }
 
 /// The body parts joint names are matched against (chain roles, not canonical joints).
@@ -221,64 +211,66 @@ const PIECES: &[&str] = &["up", "upper", "low", "lower", "lo", "fore", "base", "
 /// A normalised joint name.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Name {
-    /// Lowercase anatomical words in order, without side, noise or numbers.
-    pub words: Vec<String>,
-    /// The words glued together (`upleg`), the vocabulary key.
+    /// The lowercase anatomical words glued together, without side, noise or numbers (`upleg`):
+    /// the vocabulary key.
     pub glued: String,
-    /// The last number in the name (`Spine2` → 2), when one follows an anatomical word.
-    pub number: Option<u32>,
     /// Side marker found in the name.
     pub side: Option<Side>,
     /// The name marks a finger, twist bone, end effector or face joint.
     pub skip: bool,
+    /// Vocabulary score per part (`Part as usize`).
+    scores: [f64; PART_COUNT],
+    /// The part scored highest, if any (the first of equals).
+    best: Option<(Part, f64)>,
 }
 
 impl Name {
     /// Returns how surely this name denotes `part` (0 when it does not).
     pub(crate) fn score(&self, part: Part) -> f64 {
-        if self.skip {
-            return 0.0;
-        }
-        if self.glued == "hip" {
-            // "LeftHip" is a thigh root, a lone "Hip" the pelvis.
-            return match (self.side, part) {
-                (Some(_), Part::Thigh) | (None, Part::Pelvis) => STRONG,
-                _ => 0.0,
-            };
-        }
-        VOCABULARY
-            .iter()
-            .filter(|(w, p, _)| *w == self.glued && *p == part)
-            .map(|(_, _, s)| *s)
-            .fold(0.0, f64::max)
+        self.scores[part as usize]
     }
 
     /// Returns the part this name denotes most surely, if any.
     pub(crate) fn best_part(&self) -> Option<(Part, f64)> {
-        const PARTS: [Part; 13] = [
-            Part::Pelvis,
-            Part::Spine,
-            Part::Chest,
-            Part::Neck,
-            Part::Head,
-            Part::Collar,
-            Part::UpperArm,
-            Part::ForeArm,
-            Part::Hand,
-            Part::Thigh,
-            Part::Shin,
-            Part::Foot,
-            Part::Toe,
-        ];
-        PARTS
-            .into_iter()
-            .map(|p| (p, self.score(p)))
-            .filter(|(_, s)| *s > 0.0)
-            .fold(None, |best: Option<(Part, f64)>, cur| match best {
-                Some(b) if b.1 >= cur.1 => Some(b),
-                _ => Some(cur),
-            })
+        self.best
     }
+}
+
+/// Every part, in `Part as usize` order.
+const PARTS: [Part; PART_COUNT] = [
+    Part::Pelvis,
+    Part::Spine,
+    Part::Chest,
+    Part::Neck,
+    Part::Head,
+    Part::Collar,
+    Part::UpperArm,
+    Part::ForeArm,
+    Part::Hand,
+    Part::Thigh,
+    Part::Shin,
+    Part::Foot,
+    Part::Toe,
+];
+const PART_COUNT: usize = 13;
+
+/// Returns how surely a name with these glued words and side denotes `part`.
+fn vocabulary_score(glued: &str, side: Option<Side>, skip: bool, part: Part) -> f64 {
+    if skip {
+        return 0.0;
+    }
+    if glued == "hip" {
+        // "LeftHip" is a thigh root, a lone "Hip" the pelvis.
+        return match (side, part) {
+            (Some(_), Part::Thigh) | (None, Part::Pelvis) => STRONG,
+            _ => 0.0,
+        };
+    }
+    VOCABULARY
+        .iter()
+        .filter(|(w, p, _)| *w == glued && *p == part)
+        .map(|(_, _, s)| *s)
+        .fold(0.0, f64::max)
 }
 
 /// Splits a raw name into lowercase pieces at separators, case changes and digit boundaries.
@@ -313,6 +305,9 @@ fn raw_pieces(raw: &str) -> Vec<String> {
     }
     out.into_iter().map(|p| p.to_lowercase()).collect()
 }
+
+/// Longest glued run the segmenter tries to split.
+const MAX_SEGMENTED: usize = 32;
 
 /// Tells whether `w` is a word the segmenter knows.
 fn known(w: &str) -> bool {
@@ -361,26 +356,22 @@ fn segment(run: &str) -> Option<Vec<String>> {
 pub(crate) fn normalize(raw: &str) -> Name {
     let mut pieces = Vec::new();
     for p in raw_pieces(raw) {
-        match segment(&p) {
-            Some(words) if words.len() > 1 && !known(&p) => pieces.extend(words),
+        // Glued lowercase runs (`lhipjoint`) are split only when not a word themselves.
+        let split = if known(&p) || p.len() > MAX_SEGMENTED {
+            None
+        } else {
+            segment(&p)
+        };
+        match split {
+            Some(words) if words.len() > 1 => pieces.extend(words),
             _ => pieces.push(p),
         }
     }
     let mut words = Vec::new();
     let mut side = None;
-    let mut number = None;
     let mut skip = false;
-    let mut after_noise = false;
     for p in pieces {
-        if p.chars().all(|c| c.is_ascii_digit()) {
-            if !after_noise && !words.is_empty() {
-                number = p.parse().ok();
-            }
-            after_noise = false;
-            continue;
-        }
-        after_noise = NOISE_WORDS.contains(&p.as_str());
-        if after_noise {
+        if p.chars().all(|c| c.is_ascii_digit()) || NOISE_WORDS.contains(&p.as_str()) {
             continue;
         }
         if LEFT_WORDS.contains(&p.as_str()) {
@@ -393,12 +384,20 @@ pub(crate) fn normalize(raw: &str) -> Name {
         }
     }
     let glued = words.concat();
+    let scores = PARTS.map(|p| vocabulary_score(&glued, side, skip, p));
+    let best = PARTS.iter().zip(scores).filter(|(_, s)| *s > 0.0).fold(
+        None,
+        |best: Option<(Part, f64)>, (&p, s)| match best {
+            Some(b) if b.1 >= s => Some(b),
+            _ => Some((p, s)),
+        },
+    );
     Name {
-        words,
         glued,
-        number,
         side,
         skip,
+        scores,
+        best,
     }
 }
 
@@ -427,7 +426,7 @@ mod tests {
         check("lowerback", "lowerback", None);
         check("joint_Root", "", None);
         check("Spine1", "spine", None);
-        assert_eq!(normalize("Bip01 Spine2").number, Some(2));
+        check("Bip01 Spine2", "spine", None);
         assert!(normalize("mixamorig:LeftHandIndex1").skip);
         assert!(normalize("HeadTop_End").skip);
         assert!(normalize("LeftUpLegRoll").skip);
