@@ -21,8 +21,20 @@ fn interpolate(data: &[f64], width: usize, t: f64, out: &mut [f64]) {
         0.5 * (u + 4.0 * u2 - 3.0 * u3),
         0.5 * (u3 - u2),
     ];
-    for (k, o) in out.iter_mut().enumerate().take(width) {
-        *o = w[0] * data[a + k] + w[1] * data[b + k] + w[2] * data[c + k] + w[3] * data[d + k];
+    let rows = (
+        &data[a..a + width],
+        &data[b..b + width],
+        &data[c..c + width],
+        &data[d..d + width],
+    );
+    for ((((o, p0), p1), p2), p3) in out
+        .iter_mut()
+        .zip(rows.0)
+        .zip(rows.1)
+        .zip(rows.2)
+        .zip(rows.3)
+    {
+        *o = w[0] * p0 + w[1] * p1 + w[2] * p2 + w[3] * p3;
     }
 }
 
@@ -63,10 +75,8 @@ impl Mismatch {
     /// Removes the fraction `phase` of the mismatch from one pose without stretching bones: the
     /// pelvis moves by `phase × mismatch` and every bone direction turns by the same fraction of its
     /// own mismatch, keeping the bone's length in this pose.
-    fn remove(&self, pose: &[V3], phase: f64, out: &mut Vec<V3>) {
-        let base = out.len();
-        out.extend_from_slice(pose);
-        let o = &mut out[base..];
+    fn remove(&self, pose: &[V3; JOINT_COUNT], phase: f64) -> [V3; JOINT_COUNT] {
+        let mut o = *pose;
         let pelvis = Canonical::Pelvis.index();
         o[pelvis] = sub(pose[pelvis], scale(self.0[pelvis], phase));
         for (child, parent) in bones() {
@@ -81,6 +91,7 @@ impl Mismatch {
                 _ => add(o[p], bone),
             };
         }
+        o
     }
 }
 
@@ -128,7 +139,7 @@ pub(crate) fn resample(
     let as_joints =
         |flat: &[f64]| -> Vec<V3> { flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect() };
     let mismatch = Mismatch::new(&as_joints(&pose_start), &as_joints(&pose_end));
-    let mut pose = vec![[0.0; 3]; JOINT_COUNT];
+    let mut pose = [[0.0; 3]; JOINT_COUNT];
     for k in 0..n {
         let phase = k as f64 / n as f64;
         let t = t0 + phase * (t1 - t0);
@@ -136,7 +147,7 @@ pub(crate) fn resample(
         for (j, p) in pose.iter_mut().enumerate() {
             *p = [buf[3 * j], buf[3 * j + 1], buf[3 * j + 2]];
         }
-        mismatch.remove(&pose, phase, &mut out_poses);
+        out_poses.extend_from_slice(&mismatch.remove(&pose, phase));
         let mut v = [0.0; 4];
         interpolate(flat_vel, 4, t, &mut v);
         for c in 0..4 {
