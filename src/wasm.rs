@@ -12,6 +12,7 @@
 use wasm_bindgen::prelude::*;
 
 use crate::bvh::{self, Bvh, BvhError};
+use crate::skeleton::{Canonical, Motion};
 
 /// Sets a property on a JS object; a failure (frozen object) only loses that detail.
 fn set(target: &JsValue, key: &str, value: JsValue) {
@@ -34,6 +35,54 @@ fn bvh_error(e: &BvhError) -> JsValue {
     }
     set(&error, "problem", JsValue::from_str(&e.kind.to_string()));
     error
+}
+
+/// Converts any other typed error of the core into a JS `Error` (message = its `Display`), naming
+/// the file when known.
+fn core_error(e: &dyn std::fmt::Display, file: Option<&str>) -> JsValue {
+    let problem = e.to_string();
+    let message = match file {
+        Some(name) => format!("{name}: {problem}"),
+        None => problem.clone(),
+    };
+    let error: JsValue = js_sys::Error::new(&message).into();
+    if let Some(name) = file {
+        set(&error, "file", JsValue::from_str(name));
+    }
+    set(&error, "problem", JsValue::from_str(&problem));
+    error
+}
+
+/// Flattens positions to `[x, y, z, x, y, z, ...]` as `f32`.
+fn flat(points: &[[f64; 3]]) -> Vec<f32> {
+    points.iter().flat_map(|p| p.map(|v| v as f32)).collect()
+}
+
+/// Converts a serializable value (mappings, summaries) into a plain JS object.
+fn to_js<T: serde::Serialize>(value: &T) -> JsValue {
+    serde_wasm_bindgen::to_value(value).unwrap_or(JsValue::NULL)
+}
+
+/// Returns the canonical skeleton: `{ names: string[], parents: Int32Array }` (-1 for the pelvis),
+/// in the canonical joint order every canonical position array uses.
+#[wasm_bindgen(js_name = canonicalSkeleton)]
+pub fn canonical_skeleton() -> JsValue {
+    let out: JsValue = js_sys::Object::new().into();
+    let names = js_sys::Array::new();
+    for c in Canonical::ALL {
+        names.push(&JsValue::from_str(c.name()));
+    }
+    let parents: Vec<i32> = Canonical::ALL
+        .iter()
+        .map(|c| c.parent().map_or(-1, |p| p.index() as i32))
+        .collect();
+    set(&out, "names", names.into());
+    set(
+        &out,
+        "parents",
+        js_sys::Int32Array::from(parents.as_slice()).into(),
+    );
+    out
 }
 
 /// Returns the crate version, so the page can show which engine it runs.
@@ -123,12 +172,26 @@ impl Clip {
     /// Computes world positions of every joint in every frame (file units and axes).
     #[wasm_bindgen(js_name = worldPositions)]
     pub fn world_positions(&self) -> Vec<f32> {
-        self.bvh
-            .world_positions()
-            .data
-            .iter()
-            .flat_map(|p| p.map(|v| v as f32))
-            .collect()
+        flat(&self.bvh.world_positions().data)
+    }
+
+    /// Maps the clip onto the canonical skeleton: `{ positions: Float32Array (frames × 21 × 3, cm,
+    /// Y up, floor at 0), frames, frameTime, mapping }` where `mapping` tells which source joint
+    /// each canonical joint came from, the units and the up axis. Throws when the rig cannot be
+    /// mapped (the message names the missing chain).
+    pub fn canonical(&self, file: Option<String>) -> Result<JsValue, JsValue> {
+        let (motion, mapping) =
+            Motion::from_bvh(&self.bvh).map_err(|e| core_error(&e, file.as_deref()))?;
+        let out: JsValue = js_sys::Object::new().into();
+        set(
+            &out,
+            "positions",
+            js_sys::Float32Array::from(flat(&motion.positions).as_slice()).into(),
+        );
+        set(&out, "frames", JsValue::from_f64(motion.frames as f64));
+        set(&out, "frameTime", JsValue::from_f64(motion.frame_time));
+        set(&out, "mapping", to_js(&mapping));
+        Ok(out)
     }
 
     /// Writes the clip back as BVH text.

@@ -1,7 +1,7 @@
 //! Browser tests of the exported wasm API (`wasm-pack test --headless --chrome -- --test wasm`).
 #![cfg(target_arch = "wasm32")]
 
-use motion_signatures::wasm::{version, Clip};
+use motion_signatures::wasm::{canonical_skeleton, version, Clip};
 use wasm_bindgen::JsValue;
 use wasm_bindgen_test::*;
 
@@ -10,6 +10,9 @@ wasm_bindgen_test_configure!(run_in_browser);
 /// Two-joint chain: a root that moves along X and turns 90° about Z in frame 2, a child 10 units
 /// up its local Y, and an End Site 5 further. Channel order ZXY on the child like the Bandai files.
 const CHAIN: &str = "HIERARCHY\r\nROOT Hips\r\n{\r\n\tOFFSET 0 0 0\r\n\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\r\n\tJOINT mixamorig:Spine 1\r\n\t{\r\n\t\tOFFSET 0 10 0\r\n\t\tCHANNELS 3 Zrotation Xrotation Yrotation\r\n\t\tEnd Site\r\n\t\t{\r\n\t\t\tOFFSET 0 5 0\r\n\t\t}\r\n\t}\r\n}\r\nMOTION\r\nFrames: 2\r\nFrame Time: 0.0333333\r\n0 90 0 0 0 0 0 0 0\r\n3 90 0 90 0 0 0 0 0\r\n";
+
+/// A small metre-unit rig (the skeleton module's fixture): mapped to centimetres, Y up.
+const METRE_RIG: &str = include_str!("fixtures/skel_metre.bvh");
 
 fn get(value: &JsValue, key: &str) -> JsValue {
     js_sys::Reflect::get(value, &JsValue::from_str(key)).expect("property readable")
@@ -77,4 +80,42 @@ fn a_broken_file_throws_a_located_error() {
     let not_text = Clip::from_bytes(&[0x48, 0xff, 0xfe], Some("x.bvh".into()));
     assert!(not_text.is_err());
     assert!(!version().is_empty());
+}
+
+#[wasm_bindgen_test]
+fn maps_a_rig_onto_the_canonical_skeleton_in_centimetres() {
+    let skeleton = canonical_skeleton();
+    let parents: Vec<i32> = js_sys::Int32Array::from(get(&skeleton, "parents")).to_vec();
+    assert_eq!(parents.len(), 21);
+    assert_eq!(parents[0], -1, "the pelvis is the root");
+    assert!(parents
+        .iter()
+        .enumerate()
+        .skip(1)
+        .all(|(j, &p)| p >= 0 && (p as usize) < j));
+    let names = js_sys::Array::from(&get(&skeleton, "names"));
+    assert_eq!(names.get(0).as_string().as_deref(), Some("pelvis"));
+
+    let clip = Clip::parse(METRE_RIG, Some("skel_metre.bvh".into())).expect("fixture parses");
+    let canonical = clip.canonical(None).expect("the rig maps");
+    let frames = get(&canonical, "frames").as_f64().expect("frames") as usize;
+    assert_eq!(frames, clip.frame_count());
+    let p = js_sys::Float32Array::from(get(&canonical, "positions")).to_vec();
+    assert_eq!(p.len(), frames * 21 * 3);
+    let y = |j: usize| f64::from(p[j * 3 + 1]);
+    // Pelvis 0.99 m above the file origin becomes about 90-100 cm above the floor; the head
+    // (index 4) is above it and both ankles near the floor.
+    assert!((60.0..130.0).contains(&y(0)), "pelvis height {} cm", y(0));
+    assert!(y(4) > y(0) + 30.0, "head {} above pelvis {}", y(4), y(0));
+    assert!(y(15) < 25.0 && y(19) < 25.0, "ankles {} {}", y(15), y(19));
+    let mapping = get(&canonical, "mapping");
+    assert!(get(&mapping, "units").is_object());
+
+    let legless = Clip::parse(include_str!("fixtures/skel_nolegs.bvh"), None).expect("parses");
+    let error = legless
+        .canonical(Some("nolegs.bvh".into()))
+        .err()
+        .expect("no legs cannot map");
+    let message = get(&error, "message").as_string().unwrap_or_default();
+    assert!(message.starts_with("nolegs.bvh: "), "{message}");
 }

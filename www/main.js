@@ -3,7 +3,7 @@
 import { load, fetchBvh } from './motion-signatures.js';
 import { StickRenderer } from './render.js';
 import { OrbitCamera } from './camera.js';
-import { Figure, Scene, visibleBones } from './figures.js';
+import { Figure, Scene } from './figures.js';
 import { Playback } from './playback.js';
 
 const $ = (id) => document.getElementById(id);
@@ -51,22 +51,21 @@ async function main() {
     || manifest.files[0];
   setProgress(0.5, `Parsing ${first.file}…`);
   const clip = await fetchBvh(`data/${encodeURIComponent(first.file)}`);
+  if (!clip.canonical) throw clip.canonicalError;
   const figure = new Figure({
-    positions: clip.positions,
-    parents: clip.parents,
+    positions: clip.canonical.positions,
+    parents: clip.canonical.parents,
     frameTime: clip.frameTime,
-    bones: visibleBones(clip.positions, clip.parents),
     label: `${first.person} ${first.action}`,
   });
   scene.figures.push(figure);
-  renderer.setGrid(groundExtent(clip.positions, 100), 50);
+  renderer.setGrid(groundExtent(figure.positions, 100), 50);
   playback.setDuration(figure.duration, figure.frameTime);
-  $('status').textContent = `${first.file}: ${clip.frames} frames, ${clip.parents.length} joints, ${(1 / clip.frameTime).toFixed(0)} fps`;
+  $('status').textContent = `${first.file}: ${clip.frames} frames, ${clip.parents.length} joints, ${(1 / clip.frameTime).toFixed(0)} fps, mapped from ${clip.canonical.mapping.units.kind ?? ''} units onto the canonical skeleton`;
   $('progress').value = 1;
   $('loading').classList.add('done');
 
-  // The first drawn bone starts at the pelvis (or the root) in every rig seen so far.
-  const hips = figure.bones.length ? figure.bones[0][0] : 0;
+  const hips = 0; // canonical pelvis
   const follow = new Float32Array(3);
   let frames = 0;
   const frame = (now) => {

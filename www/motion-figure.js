@@ -73,7 +73,9 @@ export class MotionFigure extends HTMLElement {
   async load(url) {
     try {
       const clip = await fetchBvh(new URL(url, document.baseURI).href);
-      this.figure = { positions: clip.positions, parents: clip.parents, frameTime: clip.frameTime };
+      // The canonical skeleton when the rig maps onto it, else the file's own joints.
+      const shown = clip.canonical || clip;
+      this.figure = { positions: shown.positions, parents: shown.parents, frameTime: clip.frameTime };
     } catch (e) {
       this.fail(e);
     }
@@ -100,8 +102,10 @@ export class MotionFigure extends HTMLElement {
         hi[k] = Math.max(hi[k], positions[i + k]);
       }
     }
+    // Frame the body (its height), then follow its root over the ground while it plays.
     this.camera.target = lo.map((v, k) => (v + hi[k]) / 2);
-    this.camera.distance = 1.6 * Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) + 50;
+    this.camera.distance = 2.6 * Math.max(hi[1] - lo[1], 50);
+    this.follow = new Float32Array(3);
     this.renderer?.setGrid([lo[0] - 50, lo[2] - 50, hi[0] + 50, hi[2] + 50], 50);
     this.message.textContent = '';
     this.start = performance.now();
@@ -112,6 +116,12 @@ export class MotionFigure extends HTMLElement {
     if (!this.renderer) return;
     const speed = Number(this.getAttribute('speed') || 1);
     const t = ((now - this.start) / 1000) * (Number.isFinite(speed) ? speed : 1);
+    const figure = this.scene.figures[0];
+    if (figure) {
+      figure.jointAt(figure.frameAt(t), 0, this.follow, 0);
+      this.camera.target[0] += (this.follow[0] - this.camera.target[0]) * 0.2;
+      this.camera.target[2] += (this.follow[2] - this.camera.target[2]) * 0.2;
+    }
     this.renderer.draw(this.camera, ...this.scene.pack(t));
   }
 }

@@ -8,7 +8,7 @@
 // Positions of a parsed clip are in the file's units and axes. Errors thrown by the parser carry
 // `file`, `line`, `column`, `joint` and `problem` properties besides `message`.
 
-import init, { Clip, version } from './pkg/motion_signatures.js';
+import init, { Clip, version, canonicalSkeleton as skeleton } from './pkg/motion_signatures.js';
 
 let ready = null;
 
@@ -18,9 +18,23 @@ export function load(wasmUrl) {
   return ready;
 }
 
+let canonical = null;
+
+/**
+ * Returns the canonical skeleton `{ names, parents }` (21 joints, pelvis first, parents -1 for
+ * the root) that every canonical position array follows. Call after `load()`.
+ */
+export function canonicalSkeleton() {
+  if (!canonical) canonical = skeleton();
+  return canonical;
+}
+
 /**
  * Parses BVH text (or bytes: Uint8Array / ArrayBuffer) and runs forward kinematics.
- * Resolves to `{ name, frames, frameTime, jointNames, parents, positions }`.
+ * Resolves to `{ name, frames, frameTime, jointNames, parents, positions, canonical,
+ * canonicalError }`: `positions` are the file's own joints (file units and axes); `canonical` is
+ * `{ positions, frames, frameTime, mapping, parents }` on the canonical skeleton (cm, Y up, floor
+ * at 0), or null with `canonicalError` saying why the rig could not be mapped.
  */
 export async function parseBvh(source, name = undefined) {
   await load();
@@ -28,6 +42,13 @@ export async function parseBvh(source, name = undefined) {
     ? Clip.parse(source, name)
     : Clip.fromBytes(source instanceof Uint8Array ? source : new Uint8Array(source), name);
   try {
+    let mapped = null;
+    let canonicalError = null;
+    try {
+      mapped = { ...clip.canonical(name), parents: canonicalSkeleton().parents };
+    } catch (e) {
+      canonicalError = e;
+    }
     return {
       name,
       frames: clip.frameCount,
@@ -35,6 +56,8 @@ export async function parseBvh(source, name = undefined) {
       jointNames: clip.jointNames(),
       parents: clip.parents(),
       positions: clip.worldPositions(),
+      canonical: mapped,
+      canonicalError,
     };
   } finally {
     clip.free();
