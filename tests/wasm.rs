@@ -112,10 +112,9 @@ fn maps_a_rig_onto_the_canonical_skeleton_in_centimetres() {
     assert!(get(&mapping, "units").is_object());
 
     let legless = Clip::parse(include_str!("fixtures/skel_nolegs.bvh"), None).expect("parses");
-    let error = legless
-        .canonical(Some("nolegs.bvh".into()))
-        .err()
-        .expect("no legs cannot map");
+    let Err(error) = legless.canonical(Some("nolegs.bvh".into())) else {
+        panic!("a rig without legs cannot map");
+    };
     let message = get(&error, "message").as_string().unwrap_or_default();
     assert!(message.starts_with("nolegs.bvh: "), "{message}");
 }
