@@ -565,3 +565,359 @@ fn rest_pose_is_used_without_frames() {
         Some("Character1_LeftLeg")
     );
 }
+
+/// Joint names replaced by meaningless ones: only topology and geometry remain.
+fn anonymised(bvh: &bvh::Bvh) -> bvh::Bvh {
+    let mut out = bvh.clone();
+    for (i, j) in out.joints.iter_mut().enumerate() {
+        j.name = format!("q{}", 7919 * (i + 3) % 10007);
+    }
+    out
+}
+
+/// Mapping by topology alone finds the same joints (and sides) as mapping by names, on every rig
+/// of the shared data.
+#[test]
+fn topology_alone_agrees_with_names_on_real_rigs() {
+    let mut files = vec![
+        common::bvh_files("bandai-namco/dataset-1")[0].clone(),
+        common::bvh_files("bandai-namco/dataset-2")[0].clone(),
+    ];
+    files.extend(common::bvh_files("skeletons"));
+    for path in files {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let bvh = load(&path);
+        let named = skeleton::map(&bvh).unwrap();
+        let anon = skeleton::map(&anonymised(&bvh)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(anon.sides.legs, SideBasis::Geometry, "{name}");
+        let index = |s: &Source| match s {
+            Source::Joint { index, .. } | Source::EndSite { index, .. } => Some(*index),
+            Source::Derived(_) => None,
+        };
+        let mut differ = Vec::new();
+        for c in Canonical::ALL {
+            if index(named.source(c)) != index(anon.source(c)) {
+                differ.push(format!(
+                    "{}: {:?} vs {:?}",
+                    c.name(),
+                    named.source_name(c),
+                    anon.source(c)
+                ));
+            }
+        }
+        assert!(differ.is_empty(), "{name}: {}", differ.join("; "));
+        assert_eq!(named.units, anon.units, "{name}");
+        assert_eq!(named.up, anon.up, "{name}");
+    }
+}
+
+/// A small deterministic generator (64-bit LCG) for the robustness test.
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0 >> 33
+    }
+
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+
+    fn real(&mut self, scale: f64) -> f64 {
+        (self.next() as f64 / (1u64 << 31) as f64 - 0.5) * 2.0 * scale
+    }
+}
+
+/// Random hierarchies (random trees, offsets, channels, motion, degenerate sizes) and real rigs
+/// with joints cut away: mapping returns Ok or a typed error, never panics, and an Ok mapping
+/// fills every canonical joint with finite positions.
+#[test]
+fn random_and_damaged_rigs_never_panic() {
+    use bvh::{Bvh, Channel, Joint};
+    let channels = [
+        Channel::Xposition,
+        Channel::Yposition,
+        Channel::Zposition,
+        Channel::Zrotation,
+        Channel::Xrotation,
+        Channel::Yrotation,
+    ];
+    let mut rng = Lcg(0x5eed);
+    let mut oks = 0;
+    for case in 0..300 {
+        let n = 1 + rng.below(40);
+        let scale = [0.0, 1e-9, 1.0, 50.0, 1e6][rng.below(5)];
+        let mut joints = Vec::new();
+        let mut first = 0;
+        for j in 0..n {
+            let ch: Vec<Channel> = (0..rng.below(7)).map(|_| channels[rng.below(6)]).collect();
+            joints.push(Joint {
+                name: format!("j{j}"),
+                parent: (j > 0).then(|| rng.below(j)),
+                offset: [rng.real(scale), rng.real(scale), rng.real(scale)],
+                channels: ch.clone(),
+                first_channel: first,
+                end_site: (rng.below(2) == 0).then(|| [rng.real(scale), 0.0, rng.real(scale)]),
+                line: 0,
+            });
+            first += ch.len();
+        }
+        let frames = rng.below(5);
+        let motion = (0..frames * first).map(|_| rng.real(90.0)).collect();
+        let bvh = Bvh {
+            joints,
+            frame_time: 0.04,
+            channel_count: first,
+            motion,
+        };
+        if let Ok((m, _)) = Motion::from_bvh(&bvh) {
+            oks += 1;
+            assert!(
+                m.positions.iter().all(|p| p.iter().all(|v| v.is_finite())),
+                "case {case}"
+            );
+        }
+    }
+    // Real rigs with a random joint (and its subtree) cut away.
+    for path in common::bvh_files("skeletons") {
+        let full = load(&path);
+        for _ in 0..20 {
+            let cut = rng.below(full.joints.len());
+            let mut keep = vec![true; full.joints.len()];
+            for (j, joint) in full.joints.iter().enumerate() {
+                keep[j] = j != cut && joint.parent.map_or(true, |p| keep[p]);
+            }
+            match skeleton::map(&prune(&full, &keep)) {
+                Ok(m) => assert_eq!(m.joints.len(), skeleton::JOINT_COUNT),
+                Err(e) => assert!(!e.to_string().is_empty()),
+            }
+        }
+    }
+    assert!(oks < 300, "random trees should mostly fail to be bodies");
+    // A hierarchy built in code with a parent after its child, or channels beyond the row.
+    let mut bad = fixture("skel_metre.bvh");
+    bad.joints[1].parent = Some(5);
+    let err = skeleton::map(&bad).unwrap_err();
+    assert!(err.to_string().contains("Character1_Spine"), "{err}");
+    let mut bad = fixture("skel_metre.bvh");
+    bad.joints[3].first_channel = bad.channel_count;
+    assert!(matches!(
+        skeleton::map(&bad),
+        Err(skeleton::SkeletonError::Malformed { .. })
+    ));
+}
+
+/// Returns `bvh` with only the kept joints (a kept joint's parent is kept).
+fn prune(bvh: &bvh::Bvh, keep: &[bool]) -> bvh::Bvh {
+    let mut map = vec![usize::MAX; bvh.joints.len()];
+    let mut joints = Vec::new();
+    let mut first = 0;
+    for (j, joint) in bvh.joints.iter().enumerate() {
+        if !keep[j] {
+            continue;
+        }
+        map[j] = joints.len();
+        let mut nj = joint.clone();
+        nj.parent = joint.parent.map(|p| map[p]);
+        nj.first_channel = first;
+        first += joint.channels.len();
+        joints.push(nj);
+    }
+    let frames = bvh.frame_count();
+    let mut motion = Vec::with_capacity(frames * first);
+    for f in 0..frames {
+        let row = bvh.frame(f);
+        for (j, joint) in bvh.joints.iter().enumerate() {
+            if keep[j] {
+                motion.extend_from_slice(
+                    &row[joint.first_channel..joint.first_channel + joint.channels.len()],
+                );
+            }
+        }
+    }
+    bvh::Bvh {
+        joints,
+        frame_time: bvh.frame_time,
+        channel_count: first,
+        motion,
+    }
+}
+
+fn mosig(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_mosig"))
+        .args(args)
+        .output()
+        .expect("mosig runs")
+}
+
+#[test]
+fn inspect_prints_mapping_as_text_and_json() {
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/skel_zup_inch.bvh"
+    );
+    let out = mosig(&["inspect", file]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    for needle in [
+        "frames: 8",
+        "fps: 30.000",
+        "units: inch",
+        "up axis: Z",
+        "Bip01 L Thigh",
+        "left_hip        'Bip01 L Thigh'",
+        "missing: none",
+    ] {
+        assert!(text.contains(needle), "'{needle}' not in:\n{text}");
+    }
+    let out = mosig(&["inspect", file, "--json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["frames"], 8);
+    assert_eq!(v["joints"].as_array().unwrap().len(), 22);
+    assert_eq!(v["mapping"]["up"], "Z");
+    assert_eq!(v["mapping"]["units"]["kind"], "inch");
+    let joints = v["mapping"]["joints"].as_array().unwrap();
+    assert_eq!(joints.len(), skeleton::JOINT_COUNT);
+    assert_eq!(joints[13]["joint"], "LeftHip");
+    assert_eq!(joints[13]["source"]["name"], "Bip01 L Thigh");
+    assert_eq!(v["found"].as_array().unwrap().len(), skeleton::JOINT_COUNT);
+}
+
+#[test]
+fn inspect_errors_name_the_file() {
+    let dir = std::env::temp_dir().join(format!("mosig-inspect-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let broken = dir.join("broken.bvh");
+    std::fs::write(&broken, "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 zero\n").unwrap();
+    let legless = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/skel_nolegs.bvh"
+    );
+    for (file, needle) in [
+        (broken.to_str().unwrap(), "zero"),
+        (legless, "no pair of leg chains"),
+        ("/nonexistent/walk.bvh", "walk.bvh"),
+    ] {
+        let out = mosig(&["inspect", file]);
+        assert!(!out.status.success(), "{file}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(file) && err.contains(needle), "{file}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Removes joint `j`, hanging its children from its parent (offsets composed; its channels are
+/// dropped, which is exact here as the fixtures never rotate the removed joints).
+fn collapse(bvh: &bvh::Bvh, j: usize) -> bvh::Bvh {
+    let mut out = bvh.clone();
+    let removed = out.joints[j].clone();
+    for joint in &mut out.joints {
+        if joint.parent == Some(j) {
+            joint.parent = removed.parent;
+            for k in 0..3 {
+                joint.offset[k] += removed.offset[k];
+            }
+        }
+    }
+    let keep: Vec<bool> = (0..bvh.joints.len()).map(|k| k != j).collect();
+    let mut map = vec![0; bvh.joints.len()];
+    let mut next = 0;
+    for (k, kept) in keep.iter().enumerate() {
+        map[k] = next;
+        next += usize::from(*kept);
+    }
+    for joint in &mut out.joints {
+        joint.parent = joint.parent.map(|p| map[p]);
+    }
+    let mut pruned = out.clone();
+    pruned.joints = out
+        .joints
+        .iter()
+        .zip(&keep)
+        .filter(|(_, k)| **k)
+        .map(|(jt, _)| jt.clone())
+        .collect();
+    pruned.channel_count = bvh.channel_count - removed.channels.len();
+    let mut first = 0;
+    for jt in &mut pruned.joints {
+        jt.first_channel = first;
+        first += jt.channels.len();
+    }
+    pruned.motion = (0..bvh.frame_count())
+        .flat_map(|f| {
+            let row = bvh.frame(f);
+            bvh.joints
+                .iter()
+                .zip(&keep)
+                .filter(|(_, k)| **k)
+                .flat_map(move |(jt, _)| {
+                    row[jt.first_channel..jt.first_channel + jt.channels.len()].to_vec()
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    pruned
+}
+
+#[test]
+fn missing_joints_are_derived_and_reported() {
+    use skeleton::Derivation;
+    use Canonical::*;
+    // No spine joint between pelvis and chest: placed at 0.25/0.55 of the way pelvis → chest.
+    let full = fixture("skel_metre.bvh");
+    let spine = full.joint_index("Character1_Spine").unwrap();
+    let (motion, m) = Motion::from_bvh(&collapse(&full, spine)).unwrap();
+    match m.source(Spine) {
+        Source::Derived(Derivation::Between { from, to, t }) => {
+            assert_eq!((*from, *to), (Pelvis, Chest));
+            assert!((t - 0.25 / 0.55).abs() < 1e-12);
+        }
+        other => panic!("spine from {other:?}"),
+    }
+    assert_eq!(m.derived(), vec![Spine]);
+    let f = 3;
+    let (p, c, s) = (
+        motion.at(f, Pelvis),
+        motion.at(f, Chest),
+        motion.at(f, Spine),
+    );
+    let t = 0.25 / 0.55;
+    for k in 0..3 {
+        assert!((s[k] - (p[k] + t * (c[k] - p[k]))).abs() < 1e-9);
+    }
+    // No toe joint and no End Site: the toe is put in front of the ankle along the hip line's
+    // facing, and facing comes from the knees' bend.
+    let mut bare = fixture("skel_fingers_twist.bvh");
+    for j in &mut bare.joints {
+        if j.name.ends_with("Ankle") {
+            j.end_site = None;
+        }
+    }
+    let (motion, m) = Motion::from_bvh(&bare).unwrap();
+    assert!(matches!(
+        m.source(LeftToe),
+        Source::Derived(Derivation::ForwardOfAnkle {
+            ankle: LeftAnkle,
+            ..
+        })
+    ));
+    assert_eq!(m.sides.legs, SideBasis::Names);
+    assert!(!m.mirrored, "knee-bend facing disagrees with the names");
+    for f in 0..motion.frames {
+        let d = sub(motion.at(f, RightToe), motion.at(f, RightAnkle));
+        // The body walks along +Z.
+        assert!(
+            d[2] > 10.0 && d[0].abs() < 1e-6 && d[1] < 0.0,
+            "frame {f}: {d:?}"
+        );
+    }
+}
