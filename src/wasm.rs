@@ -9,10 +9,16 @@
 //! `[x, y, z]` per joint (index `(frame * joints + joint) * 3`), in the source's units and axes
 //! for [`Clip`].
 
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
 use wasm_bindgen::prelude::*;
 
 use crate::bvh::{self, Bvh, BvhError};
-use crate::skeleton::{Canonical, Motion};
+use crate::cycle::CycleOptions;
+use crate::motion::{ClipFeatures, Playback};
+use crate::skeleton::{Canonical, Mapping, Motion};
 
 /// Sets a property on a JS object; a failure (frozen object) only loses that detail.
 fn set(target: &JsValue, key: &str, value: JsValue) {
@@ -58,9 +64,10 @@ fn flat(points: &[[f64; 3]]) -> Vec<f32> {
     points.iter().flat_map(|p| p.map(|v| v as f32)).collect()
 }
 
-/// Converts a serializable value (mappings, summaries) into a plain JS object.
-fn to_js<T: serde::Serialize>(value: &T) -> JsValue {
-    serde_wasm_bindgen::to_value(value).unwrap_or(JsValue::NULL)
+/// Converts a serializable value (mappings, summaries) into plain JS objects (maps included).
+fn to_js<T: Serialize>(value: &T) -> JsValue {
+    let serializer = serde_wasm_bindgen::Serializer::new().serialize_maps_as_objects(true);
+    value.serialize(&serializer).unwrap_or(JsValue::NULL)
 }
 
 /// Returns the canonical skeleton: `{ names: string[], parents: Int32Array }` (-1 for the pelvis),
@@ -198,5 +205,189 @@ impl Clip {
     #[wasm_bindgen(js_name = toBvh)]
     pub fn to_bvh(&self) -> String {
         bvh::write(&self.bvh)
+    }
+}
+
+/// A loaded clip in a [`Workspace`]: its labels and cycle features (or why it has none).
+struct Entry {
+    name: String,
+    labels: BTreeMap<String, String>,
+    frames: usize,
+    frame_time: f64,
+    features: Result<ClipFeatures, String>,
+    mapping: Mapping,
+}
+
+/// Returns a loop object `{ positions, frames, frameTime, shift, yaw }` for the page.
+fn loop_object(playback: &Playback) -> JsValue {
+    let out: JsValue = js_sys::Object::new().into();
+    set(
+        &out,
+        "positions",
+        js_sys::Float32Array::from(flat(&playback.positions).as_slice()).into(),
+    );
+    set(&out, "frames", JsValue::from_f64(playback.frames as f64));
+    set(&out, "frameTime", JsValue::from_f64(playback.frame_time));
+    let shift = js_sys::Float64Array::from(playback.loop_shift.as_slice());
+    set(&out, "shift", shift.into());
+    set(&out, "yaw", JsValue::from_f64(playback.loop_yaw));
+    set(
+        &out,
+        "boneErrorAfter",
+        JsValue::from_f64(playback.bone_error_after),
+    );
+    out
+}
+
+/// The summary of one workspace file handed to the page.
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct FileInfo<'a> {
+    index: usize,
+    name: &'a str,
+    labels: &'a BTreeMap<String, String>,
+    frames: usize,
+    frame_time: f64,
+    cycles: usize,
+    representative: usize,
+    cycle_seconds: Vec<f64>,
+    cycle_error: Option<&'a str>,
+    units: &'static str,
+    derived: Vec<&'static str>,
+}
+
+/// The page's working set: loaded clips with their cycle features, labels and (once built) the
+/// signature model, plus every synthesized motion (addressed by id) for playback and export.
+///
+/// Methods that fail throw a JS `Error` and leave the workspace as it was.
+#[wasm_bindgen]
+pub struct Workspace {
+    files: Vec<Entry>,
+    options: CycleOptions,
+}
+
+impl Workspace {
+    fn entry(&self, index: usize) -> Result<&Entry, JsValue> {
+        self.files.get(index).ok_or_else(|| {
+            core_error(
+                &format!("no file {index} (the workspace holds {})", self.files.len()),
+                None,
+            )
+        })
+    }
+
+    fn features(&self, index: usize) -> Result<&ClipFeatures, JsValue> {
+        let entry = self.entry(index)?;
+        entry
+            .features
+            .as_ref()
+            .map_err(|e| core_error(e, Some(&entry.name)))
+    }
+
+    fn info(&self, index: usize) -> Result<JsValue, JsValue> {
+        let e = self.entry(index)?;
+        let (cycles, representative, seconds) = match &e.features {
+            Ok(f) => (
+                f.cycles.len(),
+                f.representative,
+                f.extraction.cycles.iter().map(|c| c.duration).collect(),
+            ),
+            Err(_) => (0, 0, Vec::new()),
+        };
+        Ok(to_js(&FileInfo {
+            index,
+            name: &e.name,
+            labels: &e.labels,
+            frames: e.frames,
+            frame_time: e.frame_time,
+            cycles,
+            representative,
+            cycle_seconds: seconds,
+            cycle_error: e.features.as_ref().err().map(String::as_str),
+            units: e.mapping.units.kind.name(),
+            derived: e
+                .mapping
+                .derived()
+                .into_iter()
+                .map(Canonical::name)
+                .collect(),
+        }))
+    }
+}
+
+#[wasm_bindgen]
+impl Workspace {
+    /// Creates an empty workspace (cycles resampled to the default 96 frames).
+    #[wasm_bindgen(constructor)]
+    pub fn new() -> Workspace {
+        Workspace {
+            files: Vec::new(),
+            options: CycleOptions::default(),
+        }
+    }
+
+    /// Returns the number of files loaded.
+    #[wasm_bindgen(getter, js_name = fileCount)]
+    pub fn file_count(&self) -> usize {
+        self.files.len()
+    }
+
+    /// Parses a BVH file, maps it onto the canonical skeleton and extracts its cycles; returns its
+    /// summary `{ index, name, labels, frames, frameTime, cycles, representative, cycleSeconds,
+    /// cycleError, units, derived }`. A file that does not parse or map throws (and is not kept);
+    /// one without a complete cycle is kept with `cycles: 0` and `cycleError` saying why.
+    #[wasm_bindgen(js_name = addFile)]
+    pub fn add_file(&mut self, name: String, bytes: &[u8]) -> Result<JsValue, JsValue> {
+        let clip = Clip::from_bytes(bytes, Some(name.clone()))?;
+        let (motion, mapping) =
+            Motion::from_bvh(&clip.bvh).map_err(|e| core_error(&e, Some(&name)))?;
+        let features = ClipFeatures::from_motion(&motion, &self.options).map_err(|e| e.to_string());
+        self.files.push(Entry {
+            labels: BTreeMap::new(),
+            frames: motion.frames,
+            frame_time: motion.frame_time,
+            name,
+            features,
+            mapping,
+        });
+        self.info(self.files.len() - 1)
+    }
+
+    /// Returns the summary of file `index` (see [`Workspace::add_file`]).
+    #[wasm_bindgen(js_name = fileInfo)]
+    pub fn file_info(&self, index: usize) -> Result<JsValue, JsValue> {
+        self.info(index)
+    }
+
+    /// Sets the labels of file `index` from a plain object of strings (`{ person, action, take }`).
+    #[wasm_bindgen(js_name = setLabels)]
+    pub fn set_labels(&mut self, index: usize, labels: JsValue) -> Result<(), JsValue> {
+        let labels: BTreeMap<String, String> = serde_wasm_bindgen::from_value(labels)
+            .map_err(|e| core_error(&format!("labels must be an object of strings: {e}"), None))?;
+        self.entry(index)?;
+        if let Some(entry) = self.files.get_mut(index) {
+            entry.labels = labels;
+        }
+        Ok(())
+    }
+
+    /// Returns the playback of file `index`'s representative cycle on the file's own bone lengths:
+    /// `{ positions: Float32Array (frames × 21 × 3), frames, frameTime, shift, yaw }` where `shift`
+    /// is the root travel over one loop (cm) and `yaw` the turn (radians).
+    pub fn cycle(&self, index: usize) -> Result<JsValue, JsValue> {
+        let f = self.features(index)?;
+        let playback = Playback::from_features(
+            &f.layout,
+            f.representative_features(),
+            Some(&f.bone_lengths),
+        )
+        .map_err(|e| core_error(&e, None))?;
+        Ok(loop_object(&playback))
+    }
+}
+
+impl Default for Workspace {
+    fn default() -> Self {
+        Workspace::new()
     }
 }

@@ -1,7 +1,7 @@
 //! Browser tests of the exported wasm API (`wasm-pack test --headless --chrome -- --test wasm`).
 #![cfg(target_arch = "wasm32")]
 
-use motion_signatures::wasm::{canonical_skeleton, version, Clip};
+use motion_signatures::wasm::{canonical_skeleton, version, Clip, Workspace};
 use wasm_bindgen::JsValue;
 use wasm_bindgen_test::*;
 
@@ -117,4 +117,52 @@ fn maps_a_rig_onto_the_canonical_skeleton_in_centimetres() {
     };
     let message = get(&error, "message").as_string().unwrap_or_default();
     assert!(message.starts_with("nolegs.bvh: "), "{message}");
+}
+
+#[wasm_bindgen_test]
+fn the_workspace_keeps_good_files_and_rejects_broken_ones_whole() {
+    let mut ws = Workspace::new();
+    let info = ws
+        .add_file("skel_metre.bvh".into(), METRE_RIG.as_bytes())
+        .expect("a mappable rig is kept");
+    assert_eq!(get(&info, "index").as_f64(), Some(0.0));
+    assert_eq!(get(&info, "frames").as_f64(), Some(8.0));
+    // Eight standing frames hold no gait cycle: kept, with the reason.
+    assert_eq!(get(&info, "cycles").as_f64(), Some(0.0));
+    assert!(get(&info, "cycleError")
+        .as_string()
+        .is_some_and(|e| !e.is_empty()));
+    assert!(ws.cycle(0).is_err(), "no cycle to play");
+
+    let broken = METRE_RIG.replacen("OFFSET", "OFFSETS", 1);
+    let Err(error) = ws.add_file("broken.bvh".into(), broken.as_bytes()) else {
+        panic!("a broken file must be rejected");
+    };
+    assert_eq!(
+        get(&error, "file").as_string().as_deref(),
+        Some("broken.bvh")
+    );
+    assert!(ws
+        .add_file(
+            "nolegs.bvh".into(),
+            include_bytes!("fixtures/skel_nolegs.bvh")
+        )
+        .is_err());
+    assert_eq!(ws.file_count(), 1, "nothing of a rejected file is kept");
+
+    let labels = js_sys::Object::new();
+    js_sys::Reflect::set(
+        &labels,
+        &"person".into(),
+        &"<img src=x onerror=alert(1)>".into(),
+    )
+    .unwrap();
+    ws.set_labels(0, labels.into()).expect("labels set");
+    let info = ws.file_info(0).expect("info");
+    assert_eq!(
+        get(&get(&info, "labels"), "person").as_string().as_deref(),
+        Some("<img src=x onerror=alert(1)>")
+    );
+    assert!(ws.set_labels(0, JsValue::from_f64(3.0)).is_err());
+    assert!(ws.file_info(5).is_err());
 }

@@ -8,7 +8,7 @@
 // Positions of a parsed clip are in the file's units and axes. Errors thrown by the parser carry
 // `file`, `line`, `column`, `joint` and `problem` properties besides `message`.
 
-import init, { Clip, version, canonicalSkeleton as skeleton } from './pkg/motion_signatures.js';
+import init, { Clip, Workspace, version, canonicalSkeleton as skeleton } from './pkg/motion_signatures.js';
 
 let ready = null;
 
@@ -70,3 +70,5 @@ export async function fetchBvh(url) {
   if (!response.ok) throw new Error(`${url}: HTTP ${response.status}`);
   return parseBvh(new Uint8Array(await response.arrayBuffer()), decodeURIComponent(url.split('/').pop()));
 }
+
+export { Workspace };
