@@ -120,7 +120,10 @@ case "${1:-serve}" in
     node bench/parse_three.mjs "$data/dataset-1" || failed=1
     build_wasm
     build_data
-    node tests/web/bench.mjs "$(data_dir)" || { log "wasm benchmarks failed"; failed=1; }
+    log "the page's wasm package (www/pkg) in Node"
+    node tests/web/bench.mjs "$data" || { log "www/pkg benchmarks failed"; failed=1; }
+    log "page benchmarks (headless chromium)"
+    node tests/web/bench-page.mjs || { log "page benchmarks failed"; failed=1; }
     exit "$failed"
     ;;
   *) echo "usage: ./build.sh [serve|build|test|bench]" >&2; exit 2 ;;

@@ -1,69 +1,49 @@
-// Benchmarks of the wasm engine in Node (V8): BVH parse and parse + forward kinematics over every
-// dataset-1 file, next to three.js's BVHLoader parsing the same text in the same engine.
-// Usage: node tests/web/bench.mjs [DATA_DIR]   (DATA_DIR holds dataset-1/, or is it)
-// Prints figures; never asserts on time.
+// The wasm-bindgen package (www/pkg, what the page runs) timed in Node's V8 over every dataset-1
+// file, in the line format of `mosig bench parse` and bench/parse_three.mjs (whose helpers it
+// uses), next to three.js's BVHLoader on the same text in the same engine; then the page
+// benchmarks in headless Chromium (tests/web/bench-page.mjs).
+// Usage: node tests/web/bench.mjs [DATA_DIR]. Prints figures; never asserts on time.
 
 import fs from 'node:fs';
 import path from 'node:path';
 import zlib from 'node:zlib';
 import { fileURLToPath } from 'node:url';
-import { BVHLoader } from 'three/examples/jsm/loaders/BVHLoader.js';
-import { initSync, Clip } from '../../www/pkg/motion_signatures.js';
+import { dataset1Files, loadTexts, measure, threeParse, threeParseFk } from '../../bench/parse_three.mjs';
+import { initSync, Clip, Workspace } from '../../www/pkg/motion_signatures.js';
 
-const HERE = path.dirname(fileURLToPath(import.meta.url));
-const ROOT = path.resolve(HERE, '../..');
-const WASM = path.join(ROOT, 'www/pkg/motion_signatures_bg.wasm');
+const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
+const wasm = fs.readFileSync(path.join(ROOT, 'www/pkg/motion_signatures_bg.wasm'));
+initSync({ module: wasm });
 
-const arg = process.argv[2] || path.join(ROOT, '../shared/data/bandai-namco');
-const dir = fs.existsSync(path.join(arg, 'dataset-1')) ? path.join(arg, 'dataset-1') : arg;
-const names = fs.readdirSync(dir).filter((n) => n.endsWith('.bvh')).sort();
-if (names.length === 0) throw new Error(`no .bvh files in ${dir}`);
-const texts = names.map((n) => fs.readFileSync(path.join(dir, n), 'utf8'));
-const bytes = names.map((n) => new Uint8Array(fs.readFileSync(path.join(dir, n))));
-const megabytes = bytes.reduce((s, b) => s + b.length, 0) / 1e6;
+const files = dataset1Files(process.argv[2] || path.join(ROOT, '../shared/data'));
+const { texts, bytes } = loadTexts(files);
+const encoder = new TextEncoder();
+console.log(`www/pkg wasm: ${(wasm.length / 1024).toFixed(1)} KB raw, ${(zlib.gzipSync(wasm, { level: 9 }).length / 1024).toFixed(1)} KB gzipped`);
+console.log(`BVH parse benchmark: ${files.length} dataset-1 files, ${(bytes / 1e6).toFixed(2)} MB (Node ${process.version})`);
 
-const wasmBytes = fs.readFileSync(WASM);
-initSync({ module: wasmBytes });
+const parse = (t) => { const c = Clip.parse(t); const n = c.frameCount; c.free(); return n; };
+const parseBytes = (t) => { const c = Clip.fromBytes(encoder.encode(t)); const n = c.frameCount; c.free(); return n; };
+const parseFk = (t) => { const c = Clip.parse(t); const n = c.worldPositions().length; c.free(); return n; };
+const ours = measure('parse', 'wasm-bindgen pkg (node)', texts, parse).seconds;
+measure('parse', 'wasm-bindgen pkg, UTF-8 bytes', texts, parseBytes);
+measure('parse+FK', 'wasm-bindgen pkg (node)', texts, parseFk);
+const warn = console.warn;
+console.warn = () => {};
+const three = measure('parse', 'three.js BVHLoader (node)', texts, threeParse, 3).seconds;
+measure('parse+FK', 'three.js BVHLoader (node)', texts, threeParseFk, 3);
+console.warn = warn;
+console.log(`wasm parse is ${(three / ours).toFixed(1)}× three.js BVHLoader (target ≥ 10×)`);
 
-/** Runs `fn` over all files `rounds` times after one warm-up; returns the best round in seconds. */
-function best(fn, rounds = 3) {
-  fn();
-  let min = Infinity;
-  for (let r = 0; r < rounds; r++) {
-    const t0 = performance.now();
-    fn();
-    min = Math.min(min, (performance.now() - t0) / 1000);
-  }
-  return min;
+// Cycles + features of the page's 90 locomotion clips (take 001), after parsing, in the page's API.
+const locomotion = files.filter((f) => /dataset-1_(walk|walk-back|walk-left|walk-right|run|dash)_[a-z-]+_001\.bvh$/.test(f));
+const blobs = locomotion.map((f) => new Uint8Array(fs.readFileSync(f)));
+const times = [];
+for (let run = 0; run < 3; run++) {
+  const ws = new Workspace();
+  const t0 = performance.now();
+  for (let i = 0; i < blobs.length; i++) ws.addFile(path.basename(locomotion[i]), blobs[i]);
+  times.push(performance.now() - t0);
+  ws.free();
 }
-
-const results = [];
-const row = (name, seconds) => {
-  results.push({ name, seconds });
-  console.log(`${name.padEnd(44)} ${(seconds * 1000).toFixed(0).padStart(7)} ms ${(megabytes / seconds).toFixed(1).padStart(8)} MB/s`);
-};
-
-console.log(`wasm engine in Node ${process.version}: ${names.length} dataset-1 files, ${megabytes.toFixed(1)} MB from ${dir}`);
-console.log(`wasm size: ${(wasmBytes.length / 1024).toFixed(1)} KB raw, ${(zlib.gzipSync(wasmBytes, { level: 9 }).length / 1024).toFixed(1)} KB gzipped`);
-let sink = 0;
-row('wasm parse (JS string)', best(() => {
-  for (let i = 0; i < texts.length; i++) { const c = Clip.parse(texts[i], names[i]); sink += c.frameCount; c.free(); }
-}));
-row('wasm parse (bytes)', best(() => {
-  for (let i = 0; i < bytes.length; i++) { const c = Clip.fromBytes(bytes[i], names[i]); sink += c.frameCount; c.free(); }
-}));
-row('wasm parse + FK (bytes, Float32Array out)', best(() => {
-  for (let i = 0; i < bytes.length; i++) {
-    const c = Clip.fromBytes(bytes[i], names[i]);
-    sink += c.worldPositions().length;
-    c.free();
-  }
-}));
-const loader = new BVHLoader();
-row('three.js BVHLoader.parse (JS string)', best(() => {
-  for (const t of texts) sink += loader.parse(t).clip.tracks.length;
-}, 2));
-const ours = results.find((r) => r.name === 'wasm parse (JS string)').seconds;
-const three = results.find((r) => r.name.startsWith('three.js')).seconds;
-console.log(`wasm parse is ${(three / ours).toFixed(1)}× three.js BVHLoader on the same text in the same engine (target ≥ 10×)`);
-if (sink === 0) console.log('(nothing parsed)');
+times.sort((a, b) => a - b);
+console.log(`Workspace.addFile (parse + canonical + cycles + features) of ${blobs.length} clips: ${times[1].toFixed(0)} ms (median of 3)`);
