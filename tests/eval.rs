@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 
 use motion_signatures::cycle::CycleOptions;
 use motion_signatures::eval::{
-    load_clips, paper_experiment, EvalData, Estimator, LeaveOneOut, Metrics, PaperSetup, Table,
+    load_clips, paper_experiment, Estimator, EvalData, LeaveOneOut, Metrics, PaperSetup, Table,
     Variant,
 };
 use motion_signatures::model::{Corpus, LabelPattern, Method, Repeats, SignatureModel};
@@ -46,13 +46,23 @@ impl Rng {
 }
 
 /// A grid of `people × actions` clips with two or three cycles each; `f(p, e, k)` gives feature `k`.
-fn corpus(people: usize, actions: usize, g: usize, mut f: impl FnMut(usize, usize, usize) -> f64, rng: &mut Rng) -> Corpus {
+fn corpus(
+    people: usize,
+    actions: usize,
+    g: usize,
+    mut f: impl FnMut(usize, usize, usize) -> f64,
+    rng: &mut Rng,
+) -> Corpus {
     let mut c = Corpus::new();
     for p in 0..people {
         for e in 0..actions {
             let base: Vec<f64> = (0..g).map(|k| f(p, e, k)).collect();
             let cycles: Vec<Vec<f64>> = (0..2 + (p + e) % 2)
-                .map(|r| base.iter().map(|v| if r == 0 { *v } else { v + 0.05 * rng.next() }).collect())
+                .map(|r| {
+                    base.iter()
+                        .map(|v| if r == 0 { *v } else { v + 0.05 * rng.next() })
+                        .collect()
+                })
                 .collect();
             let labels = BTreeMap::from([
                 ("person".to_string(), format!("p{p}")),
@@ -66,7 +76,8 @@ fn corpus(people: usize, actions: usize, g: usize, mut f: impl FnMut(usize, usiz
 }
 
 fn section<'a>(t: &'a Table, prefix: &str, method: &str) -> &'a motion_signatures::eval::Row {
-    t.find(prefix, method).unwrap_or_else(|| panic!("no row {method} in '{prefix}'"))
+    t.find(prefix, method)
+        .unwrap_or_else(|| panic!("no row {method} in '{prefix}'"))
 }
 
 #[test]
@@ -74,11 +85,23 @@ fn planted_data_is_recovered_exactly_by_the_plain_method() {
     // Person rank 3 < 5 training people: every held-out person lies in the span of the others.
     let mut rng = Rng(9);
     let (people, actions, g) = (6, 4, 30);
-    let pf: Vec<Vec<f64>> = (0..people).map(|_| (0..3).map(|_| rng.next()).collect()).collect();
-    let basis: Vec<Vec<Vec<f64>>> = (0..actions)
-        .map(|_| (0..3).map(|_| (0..g).map(|_| rng.next()).collect()).collect())
+    let pf: Vec<Vec<f64>> = (0..people)
+        .map(|_| (0..3).map(|_| rng.next()).collect())
         .collect();
-    let c = corpus(people, actions, g, |p, e, k| (0..3).map(|i| pf[p][i] * basis[e][i][k]).sum(), &mut rng);
+    let basis: Vec<Vec<Vec<f64>>> = (0..actions)
+        .map(|_| {
+            (0..3)
+                .map(|_| (0..g).map(|_| rng.next()).collect())
+                .collect()
+        })
+        .collect();
+    let c = corpus(
+        people,
+        actions,
+        g,
+        |p, e, k| (0..3).map(|i| pf[p][i] * basis[e][i][k]).sum(),
+        &mut rng,
+    );
     let data = EvalData::from_corpus(&c, &[], "001").unwrap();
     let loo = LeaveOneOut::new(&data, &Triples).unwrap();
     let t = loo.table(&[Variant::method(Method::Plain)]).unwrap();
@@ -87,7 +110,10 @@ fn planted_data_is_recovered_exactly_by_the_plain_method() {
         assert!(r.mpjpe_cm < 1e-6, "{prefix}: {r:?}");
         assert_eq!(r.nn_all_pct, Some(100.0), "{prefix}");
     }
-    assert_eq!(section(&t, "1 observed", "plain").cases, people * actions * (actions - 1));
+    assert_eq!(
+        section(&t, "1 observed", "plain").cases,
+        people * actions * (actions - 1)
+    );
 }
 
 #[test]
@@ -130,7 +156,9 @@ fn leave_one_out_rows_equal_the_explicit_model_case_by_case() {
             let mut train = Corpus::new();
             for s in &c2.samples {
                 if s.labels["person"] != format!("p{h}") {
-                    train.push(&s.name, s.labels.clone(), s.cycles.clone(), 0).unwrap();
+                    train
+                        .push(&s.name, s.labels.clone(), s.cycles.clone(), 0)
+                        .unwrap();
                 }
             }
             let m = SignatureModel::from_corpus(&train, options).unwrap();
@@ -147,7 +175,9 @@ fn leave_one_out_rows_equal_the_explicit_model_case_by_case() {
             let mut train = Corpus::new();
             for s in &c2.samples {
                 if s.labels["action"] != format!("a{e}") {
-                    train.push(&s.name, s.labels.clone(), s.cycles.clone(), 0).unwrap();
+                    train
+                        .push(&s.name, s.labels.clone(), s.cycles.clone(), 0)
+                        .unwrap();
                 }
             }
             let m = SignatureModel::from_corpus(&train, options).unwrap();
@@ -164,15 +194,31 @@ fn leave_one_out_rows_equal_the_explicit_model_case_by_case() {
         let rc = section(&table, "new action (basis C): 1 person", &v.name);
         assert_eq!((rb.cases, rc.cases), (n_b, n_c));
         let (eb, ec) = (sum_b / n_b as f64, sum_c / n_c as f64);
-        assert!((rb.mpjpe_cm - eb).abs() < 1e-9 * eb.max(1.0), "{}: eq. 7 {} vs {eb}", v.name, rb.mpjpe_cm);
-        assert!((rc.mpjpe_cm - ec).abs() < 1e-9 * ec.max(1.0), "{}: basis C {} vs {ec}", v.name, rc.mpjpe_cm);
+        assert!(
+            (rb.mpjpe_cm - eb).abs() < 1e-9 * eb.max(1.0),
+            "{}: eq. 7 {} vs {eb}",
+            v.name,
+            rb.mpjpe_cm
+        );
+        assert!(
+            (rc.mpjpe_cm - ec).abs() < 1e-9 * ec.max(1.0),
+            "{}: basis C {} vs {ec}",
+            v.name,
+            rc.mpjpe_cm
+        );
     }
     // The mean baseline by hand.
     let mut sum = 0.0;
     for h in 0..people {
         for e in 0..actions {
             let mean: Vec<f64> = (0..g)
-                .map(|k| (0..people).filter(|&t| t != h).map(|t| data.clip(t, e).unwrap().features()[k]).sum::<f64>() / (people - 1) as f64)
+                .map(|k| {
+                    (0..people)
+                        .filter(|&t| t != h)
+                        .map(|t| data.clip(t, e).unwrap().features()[k])
+                        .sum::<f64>()
+                        / (people - 1) as f64
+                })
                 .collect();
             sum += (actions - 1) as f64 * Triples.mpjpe(&mean, data.clip(h, e).unwrap().features());
         }
@@ -185,23 +231,36 @@ fn leave_one_out_rows_equal_the_explicit_model_case_by_case() {
 fn evaluation_data_errors_are_clear() {
     let mut rng = Rng(2);
     let c = corpus(2, 3, 6, |_, _, _| 1.0, &mut rng);
-    let e = EvalData::from_corpus(&c, &[], "001").unwrap_err().to_string();
+    let e = EvalData::from_corpus(&c, &[], "001")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("at least 3 people"), "{e}");
     let c = corpus(4, 3, 6, |_, _, _| 1.0, &mut rng);
-    let e = EvalData::from_corpus(&c, &["a0", "jump"], "001").unwrap_err().to_string();
+    let e = EvalData::from_corpus(&c, &["a0", "jump"], "001")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("no clip for person 'p0', action 'jump'"), "{e}");
 }
 
 /// Loads the six locomotion contents of the real dataset-1.
 fn real() -> (motion_signatures::eval::Loaded, EvalData) {
-    let actions = ["walk", "walk-back", "walk-left", "walk-right", "run", "dash"];
+    let actions = [
+        "walk",
+        "walk-back",
+        "walk-left",
+        "walk-right",
+        "run",
+        "dash",
+    ];
     let pattern = LabelPattern::default();
     let files: Vec<(String, String)> = common::bvh_files("bandai-namco/dataset-1")
         .into_iter()
         .filter_map(|p| {
             let name = p.file_name()?.to_string_lossy().to_string();
             let l = pattern.apply(&name).ok()?;
-            actions.contains(&l["action"].as_str()).then(|| (name, common::read(&p)))
+            actions
+                .contains(&l["action"].as_str())
+                .then(|| (name, common::read(&p)))
         })
         .collect();
     let loaded = load_clips(&files, &pattern, &actions, "001", &CycleOptions::default()).unwrap();
@@ -214,7 +273,10 @@ fn real_data_table_matches_the_reference_and_the_best_method_wins() {
     let (loaded, data) = real();
     assert_eq!((data.people.len(), data.actions.len()), (15, 6));
     assert!(
-        loaded.skipped.iter().any(|(f, _)| f == "dataset-1_walk_normal_002.bvh"),
+        loaded
+            .skipped
+            .iter()
+            .any(|(f, _)| f == "dataset-1_walk_normal_002.bvh"),
         "the 31-frame second take is no noise floor: {:?}",
         loaded.skipped
     );
@@ -230,11 +292,21 @@ fn real_data_table_matches_the_reference_and_the_best_method_wins() {
     let one = |m: &str| section(&t, "1 observed", m);
     let plain = one("plain");
     assert_eq!(plain.cases, 450);
-    assert!((7.0..12.0).contains(&plain.mpjpe_cm), "plain MPJPE {} cm", plain.mpjpe_cm);
+    assert!(
+        (7.0..12.0).contains(&plain.mpjpe_cm),
+        "plain MPJPE {} cm",
+        plain.mpjpe_cm
+    );
     let mean = one("baseline: mean");
     let best = one(Method::BEST.name());
-    assert!(best.mpjpe_cm < mean.mpjpe_cm && best.mpjpe_cm < plain.mpjpe_cm, "{best:?} vs {mean:?} / {plain:?}");
-    assert!(best.nn_action_pct.unwrap() > 2.0 * 100.0 / 15.0, "identity above chance: {best:?}");
+    assert!(
+        best.mpjpe_cm < mean.mpjpe_cm && best.mpjpe_cm < plain.mpjpe_cm,
+        "{best:?} vs {mean:?} / {plain:?}"
+    );
+    assert!(
+        best.nn_action_pct.unwrap() > 2.0 * 100.0 / 15.0,
+        "identity above chance: {best:?}"
+    );
     let additive = one("baseline: additive");
     assert!(additive.nn_action_pct.unwrap() > mean.nn_action_pct.unwrap());
     // Several observed actions help.
@@ -245,14 +317,26 @@ fn real_data_table_matches_the_reference_and_the_best_method_wins() {
     let repeat = noise("another cycle of the same clip");
     assert_eq!(take2.cases, 14);
     assert!(repeat.mpjpe_cm < take2.mpjpe_cm, "{repeat:?} vs {take2:?}");
-    assert!(take2.mpjpe_cm < mean.mpjpe_cm, "a real take beats every synthesis");
+    assert!(
+        take2.mpjpe_cm < mean.mpjpe_cm,
+        "a real take beats every synthesis"
+    );
     let json = serde_json::to_string(&t).unwrap();
     assert!(json.contains("\"nn_action_pct\""));
     // The paper's own experiment with real ground truth.
-    let paper = paper_experiment(&data, &loaded.layout, &PaperSetup::default(), &[Method::Plain, Method::BEST]).unwrap();
+    let paper = paper_experiment(
+        &data,
+        &loaded.layout,
+        &PaperSetup::default(),
+        &[Method::Plain, Method::BEST],
+    )
+    .unwrap();
     assert_eq!(paper.cases.len(), 2 * 2 + 2 * 2);
     for c in &paper.cases {
-        assert!(c.mpjpe_cm.is_finite() && c.mpjpe_cm > 0.0 && c.mpjpe_cm < 30.0, "{c:?}");
+        assert!(
+            c.mpjpe_cm.is_finite() && c.mpjpe_cm > 0.0 && c.mpjpe_cm < 30.0,
+            "{c:?}"
+        );
         assert!(c.target == "run" || c.target == "dash");
     }
 }

@@ -76,8 +76,13 @@ impl Planted {
                     ("person".to_string(), format!("p{h}")),
                     ("action".to_string(), format!("a{e}")),
                 ]);
-                c.push(&format!("p{h}_a{e}"), labels, vec![self.motion(&self.person(h), &self.action(e))], 0)
-                    .unwrap();
+                c.push(
+                    &format!("p{h}_a{e}"),
+                    labels,
+                    vec![self.motion(&self.person(h), &self.action(e))],
+                    0,
+                )
+                .unwrap();
             }
         }
         c
@@ -86,7 +91,11 @@ impl Planted {
 
 fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
     let scale = b.iter().map(|v| v.abs()).fold(1e-300, f64::max);
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / scale
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+        / scale
 }
 
 fn model(planted: &Planted, options: &ModelOptions) -> SignatureModel {
@@ -98,15 +107,25 @@ fn eq7_one_observed_action_reproduces_every_action_of_a_new_person() {
     let mut rng = Rng(7);
     let planted = Planted::new(&mut rng, 6, 4, 40, [3, 4, 12]);
     let new_p = [0.3, -0.8, 0.5];
-    let truth: Vec<Vec<f64>> = (0..4).map(|e| planted.motion(&new_p, &planted.action(e))).collect();
-    for method in [Method::Plain, Method::Centred, Method::PlainRank3, Method::CentredRank3] {
+    let truth: Vec<Vec<f64>> = (0..4)
+        .map(|e| planted.motion(&new_p, &planted.action(e)))
+        .collect();
+    for method in [
+        Method::Plain,
+        Method::Centred,
+        Method::PlainRank3,
+        Method::CentredRank3,
+    ] {
         let m = model(&planted, &method.options());
         for a in 0..4 {
             let sig = m.signature(&[(a, &truth[a])]).unwrap();
             let synth = m.synthesize(&sig).unwrap();
             for e in 0..4 {
                 let err = max_rel_diff(&synth[e], &truth[e]);
-                assert!(err < 1e-8, "{method:?}: observed {a}, action {e}: rel err {err}");
+                assert!(
+                    err < 1e-8,
+                    "{method:?}: observed {a}, action {e}: rel err {err}"
+                );
             }
         }
     }
@@ -118,12 +137,24 @@ fn eq8_several_observed_actions_determine_a_signature_one_cannot() {
     let mut rng = Rng(11);
     let planted = Planted::new(&mut rng, 6, 4, 2, [3, 4, 2]);
     let new_p = [0.9, 0.2, -0.6];
-    let truth: Vec<Vec<f64>> = (0..4).map(|e| planted.motion(&new_p, &planted.action(e))).collect();
+    let truth: Vec<Vec<f64>> = (0..4)
+        .map(|e| planted.motion(&new_p, &planted.action(e)))
+        .collect();
     let m = model(&planted, &Method::Plain.options());
-    let one = m.synthesize(&m.signature(&[(0, &truth[0])]).unwrap()).unwrap();
-    assert!(max_rel_diff(&one[0], &truth[0]) < 1e-8, "eq. 7 must fit the observed action");
-    let others_err = (1..4).map(|e| max_rel_diff(&one[e], &truth[e])).fold(0.0, f64::max);
-    assert!(others_err > 1e-3, "one action should not determine the signature ({others_err})");
+    let one = m
+        .synthesize(&m.signature(&[(0, &truth[0])]).unwrap())
+        .unwrap();
+    assert!(
+        max_rel_diff(&one[0], &truth[0]) < 1e-8,
+        "eq. 7 must fit the observed action"
+    );
+    let others_err = (1..4)
+        .map(|e| max_rel_diff(&one[e], &truth[e]))
+        .fold(0.0, f64::max);
+    assert!(
+        others_err > 1e-3,
+        "one action should not determine the signature ({others_err})"
+    );
     let two = m
         .synthesize(&m.signature(&[(0, &truth[0]), (2, &truth[2])]).unwrap())
         .unwrap();
@@ -138,10 +169,16 @@ fn basis_c_synthesizes_a_new_action_for_every_known_person() {
     let mut rng = Rng(23);
     let planted = Planted::new(&mut rng, 6, 5, 30, [4, 2, 10]);
     let new_a = [0.7, -0.4];
-    let truth: Vec<Vec<f64>> = (0..6).map(|h| planted.motion(&planted.person(h), &new_a)).collect();
+    let truth: Vec<Vec<f64>> = (0..6)
+        .map(|h| planted.motion(&planted.person(h), &new_a))
+        .collect();
     for method in [Method::Plain, Method::Centred] {
         let m = model(&planted, &method.options());
-        assert_eq!(m.basis_c().shape, vec![6, 5, 30], "{method:?}: full action rank");
+        assert_eq!(
+            m.basis_c().shape,
+            vec![6, 5, 30],
+            "{method:?}: full action rank"
+        );
         let (_, motions) = m.new_action(&[(3, &truth[3])]).unwrap();
         for h in 0..6 {
             let err = max_rel_diff(&motions[h], &truth[h]);
@@ -191,8 +228,12 @@ fn auto_transfer_recovers_an_additive_person_offset() {
     // action. The signature explains only the part inside the span; the transfer carries the rest.
     let mut rng = Rng(3);
     let (people, actions, g) = (8, 3, 60);
-    let mu: Vec<Vec<f64>> = (0..actions).map(|_| (0..g).map(|_| 5.0 * rng.next()).collect()).collect();
-    let delta: Vec<Vec<f64>> = (0..=people).map(|_| (0..g).map(|_| rng.next()).collect()).collect();
+    let mu: Vec<Vec<f64>> = (0..actions)
+        .map(|_| (0..g).map(|_| 5.0 * rng.next()).collect())
+        .collect();
+    let delta: Vec<Vec<f64>> = (0..=people)
+        .map(|_| (0..g).map(|_| rng.next()).collect())
+        .collect();
     let mut corpus = Corpus::new();
     for t in 0..people {
         for e in 0..actions {
@@ -201,7 +242,9 @@ fn auto_transfer_recovers_an_additive_person_offset() {
                 ("person".to_string(), format!("p{t}")),
                 ("action".to_string(), format!("a{e}")),
             ]);
-            corpus.push(&format!("p{t}a{e}"), labels, vec![x], 0).unwrap();
+            corpus
+                .push(&format!("p{t}a{e}"), labels, vec![x], 0)
+                .unwrap();
         }
     }
     let options = ModelOptions {
@@ -214,14 +257,20 @@ fn auto_transfer_recovers_an_additive_person_offset() {
         .map(|e| (0..g).map(|k| mu[e][k] + delta[people][k]).collect())
         .collect();
     let sig = m.signature(&[(0, &new[0])]).unwrap();
-    assert!((sig.transfer[1] - 1.0).abs() < 1e-6, "transfer weights {:?}", sig.transfer);
+    assert!(
+        (sig.transfer[1] - 1.0).abs() < 1e-6,
+        "transfer weights {:?}",
+        sig.transfer
+    );
     let synth = m.synthesize(&sig).unwrap();
     for e in 1..actions {
         assert!(max_rel_diff(&synth[e], &new[e]) < 1e-6, "action {e}");
     }
     // Without the transfer the person's own offset is lost.
     let plain = SignatureModel::from_corpus(&corpus, &Method::Centred.options()).unwrap();
-    let lost = plain.synthesize(&plain.signature(&[(0, &new[0])]).unwrap()).unwrap();
+    let lost = plain
+        .synthesize(&plain.signature(&[(0, &new[0])]).unwrap())
+        .unwrap();
     assert!(max_rel_diff(&lost[1], &new[1]) > 1e-2);
 }
 
@@ -233,7 +282,10 @@ fn ridge_shrinks_the_signature_and_zero_ridge_is_the_pseudo_inverse() {
     let norm = |s: &[f64]| s.iter().map(|v| v * v).sum::<f64>().sqrt();
     let mut last = f64::INFINITY;
     for rho in [0.0, 0.1, 1.0, 10.0] {
-        let o = ModelOptions { ridge: Ridge::Fixed(rho), ..Method::Centred.options() };
+        let o = ModelOptions {
+            ridge: Ridge::Fixed(rho),
+            ..Method::Centred.options()
+        };
         let m = model(&planted, &o);
         let n = norm(&m.signature(&[(1, &d)]).unwrap().p);
         assert!(n < last || rho == 0.0, "ρ={rho}: |p|={n} not below {last}");
@@ -248,7 +300,11 @@ fn gram_engine_matches_the_explicit_model() {
     let mut rng = Rng(42);
     let (people, actions, g) = (7, 4, 25);
     let x: Vec<Vec<Vec<f64>>> = (0..people)
-        .map(|_| (0..actions).map(|_| (0..g).map(|_| rng.next()).collect()).collect())
+        .map(|_| {
+            (0..actions)
+                .map(|_| (0..g).map(|_| rng.next()).collect())
+                .collect()
+        })
         .collect();
     let held = 2;
     let mut corpus = Corpus::new();
@@ -258,11 +314,16 @@ fn gram_engine_matches_the_explicit_model() {
                 ("person".to_string(), format!("p{t}")),
                 ("action".to_string(), format!("a{e}")),
             ]);
-            corpus.push(&format!("p{t}a{e}"), labels, vec![v.clone()], 0).unwrap();
+            corpus
+                .push(&format!("p{t}a{e}"), labels, vec![v.clone()], 0)
+                .unwrap();
         }
     }
     // All vectors (held-out included), person-major: index t * actions + e.
-    let all = Tensor::from_fn(vec![people * actions, g], |i| x[i[0] / actions][i[0] % actions][i[1]]).unwrap();
+    let all = Tensor::from_fn(vec![people * actions, g], |i| {
+        x[i[0] / actions][i[0] % actions][i[1]]
+    })
+    .unwrap();
     let k = cell_gram(&all);
     let ids: Vec<Vec<usize>> = (0..people)
         .filter(|&t| t != held)
@@ -272,27 +333,56 @@ fn gram_engine_matches_the_explicit_model() {
         Method::Plain.options(),
         Method::Centred.options(),
         Method::CentredRank3.options(),
-        ModelOptions { ranks: Ranks { person: Some(4), action: Some(2), features: None }, ..Method::Centred.options() },
-        ModelOptions { ridge: Ridge::Fixed(0.3), transfer: Transfer::Fixed(0.6), ..Method::Centred.options() },
-        ModelOptions { ridge: Ridge::Auto, transfer: Transfer::Auto, ..Method::Centred.options() },
+        ModelOptions {
+            ranks: Ranks {
+                person: Some(4),
+                action: Some(2),
+                features: None,
+            },
+            ..Method::Centred.options()
+        },
+        ModelOptions {
+            ridge: Ridge::Fixed(0.3),
+            transfer: Transfer::Fixed(0.6),
+            ..Method::Centred.options()
+        },
+        ModelOptions {
+            ridge: Ridge::Auto,
+            transfer: Transfer::Auto,
+            ..Method::Centred.options()
+        },
     ];
     for options in variants {
         let m = SignatureModel::from_corpus(&corpus, &options).unwrap();
         let fold = Fold::new(&k, ids.clone(), FoldOptions::from_model(&options, true)).unwrap();
         for observed in [vec![1usize], vec![0, 3]] {
-            let obs: Vec<(usize, &[f64])> = observed.iter().map(|&a| (a, x[held][a].as_slice())).collect();
+            let obs: Vec<(usize, &[f64])> = observed
+                .iter()
+                .map(|&a| (a, x[held][a].as_slice()))
+                .collect();
             let sig = m.signature(&obs).unwrap();
             let synth = m.synthesize(&sig).unwrap();
-            let queries: Vec<_> = observed.iter().map(|&a| fold.query(&k, held * actions + a, a)).collect();
+            let queries: Vec<_> = observed
+                .iter()
+                .map(|&a| fold.query(&k, held * actions + a, a))
+                .collect();
             let qref: Vec<_> = queries.iter().collect();
             let sol = fold.solve(&qref, sig.ridge);
             for e in 0..actions {
                 let coef = fold.coefficients(&qref, &sol, e, sig.transfer[e]);
                 let fast: Vec<f64> = (0..g)
-                    .map(|f| coef.iter().enumerate().map(|(j, c)| c * x[j / actions][j % actions][f]).sum())
+                    .map(|f| {
+                        coef.iter()
+                            .enumerate()
+                            .map(|(j, c)| c * x[j / actions][j % actions][f])
+                            .sum()
+                    })
                     .collect();
                 let err = max_rel_diff(&fast, &synth[e]);
-                assert!(err < 1e-7, "{options:?} observed {observed:?} action {e}: {err}");
+                assert!(
+                    err < 1e-7,
+                    "{options:?} observed {observed:?} action {e}: {err}"
+                );
             }
         }
     }
@@ -307,21 +397,47 @@ fn repeats_enter_as_mean_or_as_a_repetition_mode() {
             ("action".to_string(), format!("a{e}")),
         ]);
         let base = (t * 2 + e) as f64;
-        let cycles = if t == 0 { vec![vec![base, 1.0], vec![base + 2.0, 3.0], vec![base + 4.0, 5.0]] } else { vec![vec![base, 0.0]] };
+        let cycles = if t == 0 {
+            vec![
+                vec![base, 1.0],
+                vec![base + 2.0, 3.0],
+                vec![base + 4.0, 5.0],
+            ]
+        } else {
+            vec![vec![base, 0.0]]
+        };
         let rep = if t == 0 { 1 } else { 0 };
-        corpus.push(&format!("p{t}a{e}"), labels, cycles, rep).unwrap();
+        corpus
+            .push(&format!("p{t}a{e}"), labels, cycles, rep)
+            .unwrap();
     }
     let rep = corpus.tensor(&["person", "action"]).unwrap();
     assert_eq!(rep.tensor.shape, vec![2, 2, 2]);
-    assert_eq!(rep.tensor.get(&[0, 1, 0]), Some(3.0), "representative is cycle 1");
-    let mean = corpus.tensor_with(&["person", "action"], Repeats::Mean).unwrap();
+    assert_eq!(
+        rep.tensor.get(&[0, 1, 0]),
+        Some(3.0),
+        "representative is cycle 1"
+    );
+    let mean = corpus
+        .tensor_with(&["person", "action"], Repeats::Mean)
+        .unwrap();
     assert_eq!(mean.tensor.get(&[0, 0, 0]), Some(2.0));
-    let mode = corpus.tensor_with(&["person", "action"], Repeats::Mode).unwrap();
+    let mode = corpus
+        .tensor_with(&["person", "action"], Repeats::Mode)
+        .unwrap();
     assert_eq!(mode.tensor.shape, vec![2, 2, 3, 2]);
     assert_eq!(mode.modes[2].name, "repeat");
-    assert_eq!(mode.tensor.get(&[0, 0, 0, 0]), Some(2.0), "representative first");
+    assert_eq!(
+        mode.tensor.get(&[0, 0, 0, 0]),
+        Some(2.0),
+        "representative first"
+    );
     assert_eq!(mode.tensor.get(&[0, 0, 1, 0]), Some(0.0));
-    assert_eq!(mode.tensor.get(&[1, 1, 2, 0]), Some(3.0), "a single cycle repeats");
+    assert_eq!(
+        mode.tensor.get(&[1, 1, 2, 0]),
+        Some(3.0),
+        "a single cycle repeats"
+    );
     let m = SignatureModel::new(&mode, &Method::Plain.options()).unwrap();
     assert_eq!(m.people.cells(), 6, "cells = action × repeat");
 }
@@ -329,19 +445,50 @@ fn repeats_enter_as_mean_or_as_a_repetition_mode() {
 #[test]
 fn corpus_errors_name_missing_and_doubled_cells() {
     let mut corpus = Corpus::new();
-    let lab = |p: &str, a: &str| BTreeMap::from([("person".to_string(), p.to_string()), ("action".to_string(), a.to_string())]);
-    corpus.push("x.bvh", lab("p0", "walk"), vec![vec![1.0]], 0).unwrap();
-    corpus.push("y.bvh", lab("p1", "run"), vec![vec![1.0]], 0).unwrap();
-    let e = corpus.tensor(&["person", "action"]).unwrap_err().to_string();
+    let lab = |p: &str, a: &str| {
+        BTreeMap::from([
+            ("person".to_string(), p.to_string()),
+            ("action".to_string(), a.to_string()),
+        ])
+    };
+    corpus
+        .push("x.bvh", lab("p0", "walk"), vec![vec![1.0]], 0)
+        .unwrap();
+    corpus
+        .push("y.bvh", lab("p1", "run"), vec![vec![1.0]], 0)
+        .unwrap();
+    let e = corpus
+        .tensor(&["person", "action"])
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("no sample for person=p1, action=walk"), "{e}");
-    corpus.push("z.bvh", lab("p0", "walk"), vec![vec![2.0]], 0).unwrap();
-    let e = corpus.tensor(&["person", "action"]).unwrap_err().to_string();
+    corpus
+        .push("z.bvh", lab("p0", "walk"), vec![vec![2.0]], 0)
+        .unwrap();
+    let e = corpus
+        .tensor(&["person", "action"])
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("x.bvh and z.bvh fill the same cell"), "{e}");
-    let e = corpus.push("w.bvh", lab("p2", "walk"), vec![vec![1.0, 2.0]], 0).unwrap_err();
-    assert!(matches!(e, ModelError::Dimension { expected: 1, found: 2, .. }), "{e}");
+    let e = corpus
+        .push("w.bvh", lab("p2", "walk"), vec![vec![1.0, 2.0]], 0)
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            ModelError::Dimension {
+                expected: 1,
+                found: 2,
+                ..
+            }
+        ),
+        "{e}"
+    );
     let e = corpus.tensor(&["person", "style"]).unwrap_err().to_string();
     assert!(e.contains("no label 'style'"), "{e}");
-    let e = corpus.push("n.bvh", lab("p2", "walk"), vec![vec![f64::NAN]], 0).unwrap_err();
+    let e = corpus
+        .push("n.bvh", lab("p2", "walk"), vec![vec![f64::NAN]], 0)
+        .unwrap_err();
     assert!(e.to_string().contains("not finite"), "{e}");
 }
 
@@ -359,18 +506,29 @@ fn model_rejects_bad_observations_with_clear_errors() {
     assert!(m.signature(&[]).is_err());
     let e = SignatureModel::from_corpus(
         &planted.corpus(),
-        &ModelOptions { ranks: Ranks { person: Some(0), ..Ranks::default() }, ..ModelOptions::default() },
+        &ModelOptions {
+            ranks: Ranks {
+                person: Some(0),
+                ..Ranks::default()
+            },
+            ..ModelOptions::default()
+        },
     )
     .unwrap_err();
     assert!(e.to_string().contains("rank must be at least 1"), "{e}");
-    assert!(Method::parse("nope").unwrap_err().to_string().contains("plain"));
+    assert!(Method::parse("nope")
+        .unwrap_err()
+        .to_string()
+        .contains("plain"));
     assert_eq!(Method::parse("best").unwrap(), Method::BEST);
 }
 
 #[test]
 fn label_patterns_parse_and_apply() {
     let p = LabelPattern::default();
-    let l = p.apply("/data/bandai/dataset-1_walk-back_not-confident_001.bvh").unwrap();
+    let l = p
+        .apply("/data/bandai/dataset-1_walk-back_not-confident_001.bvh")
+        .unwrap();
     assert_eq!(l["action"], "walk-back");
     assert_eq!(l["person"], "not-confident");
     assert_eq!(l["take"], "001");
@@ -378,11 +536,24 @@ fn label_patterns_parse_and_apply() {
     let p = LabelPattern::parse("{person}_{action}_{take}").unwrap();
     assert_eq!(p.fields(), vec!["person", "action", "take"]);
     let l = p.apply("old_run_002.BVH").unwrap();
-    assert_eq!((l["person"].as_str(), l["action"].as_str(), l["take"].as_str()), ("old", "run", "002"));
+    assert_eq!(
+        (
+            l["person"].as_str(),
+            l["action"].as_str(),
+            l["take"].as_str()
+        ),
+        ("old", "run", "002")
+    );
     // Backtracking: an underscore inside the last field.
-    let l = LabelPattern::parse("{person}-{action}").unwrap().apply("a-b-c.bvh").unwrap();
+    let l = LabelPattern::parse("{person}-{action}")
+        .unwrap()
+        .apply("a-b-c.bvh")
+        .unwrap();
     assert_eq!((l["person"].as_str(), l["action"].as_str()), ("a", "b-c"));
-    let l = LabelPattern::parse("{{x}}{name}.bvh").unwrap().apply("{x}walk.bvh").unwrap();
+    let l = LabelPattern::parse("{{x}}{name}.bvh")
+        .unwrap()
+        .apply("{x}walk.bvh")
+        .unwrap();
     assert_eq!(l["name"], "walk");
 }
 
@@ -403,11 +574,25 @@ fn bad_label_patterns_and_names_give_clear_errors() {
         assert!(matches!(e, ModelError::Pattern { .. }), "{pattern}");
         assert!(e.to_string().contains(want), "{pattern}: {e}");
     }
-    let e = LabelPattern::parse("{person}_{action}_{take}").unwrap().apply("walk-only.bvh").unwrap_err();
+    let e = LabelPattern::parse("{person}_{action}_{take}")
+        .unwrap()
+        .apply("walk-only.bvh")
+        .unwrap_err();
     let msg = e.to_string();
-    assert!(msg.contains("walk-only.bvh") && msg.contains("expected '_'"), "{msg}");
-    let e = LabelPattern::parse("x_{a}").unwrap().apply("y_b").unwrap_err().to_string();
+    assert!(
+        msg.contains("walk-only.bvh") && msg.contains("expected '_'"),
+        "{msg}"
+    );
+    let e = LabelPattern::parse("x_{a}")
+        .unwrap()
+        .apply("y_b")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("expected 'x_' at the start"), "{e}");
-    let e = LabelPattern::parse("{a}_").unwrap().apply("b_c").unwrap_err().to_string();
+    let e = LabelPattern::parse("{a}_")
+        .unwrap()
+        .apply("b_c")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("does not match"), "{e}");
 }

@@ -67,7 +67,11 @@ impl EvalData {
     /// `actions` picks and orders the actions (empty: every action in order of appearance). With
     /// a `take` label the grid uses take `main_take` (or the smallest take present for a cell) and
     /// keeps the other takes as second takes.
-    pub fn from_corpus(corpus: &Corpus, actions: &[&str], main_take: &str) -> Result<EvalData, EvalError> {
+    pub fn from_corpus(
+        corpus: &Corpus,
+        actions: &[&str],
+        main_take: &str,
+    ) -> Result<EvalData, EvalError> {
         let actions: Vec<String> = if actions.is_empty() {
             corpus.levels("action")
         } else {
@@ -99,7 +103,8 @@ impl EvalData {
                     .samples
                     .iter()
                     .filter(|s| {
-                        s.labels.get("person") == Some(person) && s.labels.get("action") == Some(action)
+                        s.labels.get("person") == Some(person)
+                            && s.labels.get("action") == Some(action)
                     })
                     .collect();
                 if cell.is_empty() {
@@ -134,14 +139,20 @@ impl EvalData {
     /// Returns the index of a person by name.
     pub fn person(&self, name: &str) -> Result<usize, EvalError> {
         self.people.iter().position(|p| p == name).ok_or_else(|| {
-            EvalError::Data(format!("no person '{name}' (people: {})", self.people.join(", ")))
+            EvalError::Data(format!(
+                "no person '{name}' (people: {})",
+                self.people.join(", ")
+            ))
         })
     }
 
     /// Returns the index of an action by name.
     pub fn action(&self, name: &str) -> Result<usize, EvalError> {
         self.actions.iter().position(|a| a == name).ok_or_else(|| {
-            EvalError::Data(format!("no action '{name}' (actions: {})", self.actions.join(", ")))
+            EvalError::Data(format!(
+                "no action '{name}' (actions: {})",
+                self.actions.join(", ")
+            ))
         })
     }
 }

@@ -2,6 +2,7 @@
 
 use crate::bvh;
 use crate::cycle::CycleOptions;
+use crate::model::align::PhaseAlignment;
 use crate::model::{Corpus, LabelPattern};
 use crate::motion::{ClipFeatures, Layout};
 
@@ -18,6 +19,8 @@ pub struct Loaded {
     pub bone_lengths: Vec<Vec<f64>>,
     /// Files left out, with the reason.
     pub skipped: Vec<(String, String)>,
+    /// How every cycle was phase-aligned to its action's template (see [`PhaseAlignment`]).
+    pub alignment: PhaseAlignment,
 }
 
 /// Labels, parses and encodes BVH files given as `(file name, text)`.
@@ -70,7 +73,12 @@ pub fn load_clips(
             ));
             continue;
         }
-        if let Err(e) = corpus.push(name, labels, features.cycles.clone(), features.representative) {
+        if let Err(e) = corpus.push(
+            name,
+            labels,
+            features.cycles.clone(),
+            features.representative,
+        ) {
             skipped.push((name.clone(), e.to_string()));
             continue;
         }
@@ -81,15 +89,17 @@ pub fn load_clips(
         EvalError::Data(format!(
             "no usable clip among {} file(s){}",
             files.len(),
-            skipped
-                .first()
-                .map_or(String::new(), |(f, r)| format!(" (first problem: {f}: {r})"))
+            skipped.first().map_or(String::new(), |(f, r)| format!(
+                " (first problem: {f}: {r})"
+            ))
         ))
     })?;
+    let alignment = PhaseAlignment::fit(&mut corpus, &layout, "action");
     Ok(Loaded {
         corpus,
         layout,
         bone_lengths,
         skipped,
+        alignment,
     })
 }

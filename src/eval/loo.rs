@@ -267,7 +267,13 @@ impl<'a> LeaveOneOut<'a> {
         let mut out = DMatrix::zeros(g, coefs.len());
         let terms: Vec<Vec<(usize, f64)>> = coefs
             .iter()
-            .map(|c| c.iter().copied().enumerate().filter(|(_, w)| *w != 0.0).collect())
+            .map(|c| {
+                c.iter()
+                    .copied()
+                    .enumerate()
+                    .filter(|(_, w)| *w != 0.0)
+                    .collect()
+            })
             .collect();
         let x = self.x.as_slice();
         let o = out.as_mut_slice();
@@ -293,7 +299,12 @@ impl<'a> LeaveOneOut<'a> {
         acc.velocity += self.metrics.root_velocity_error(explicit, truth);
         acc.duration += self.metrics.duration_error(explicit, truth);
         // ‖Xc − x_q‖² = cᵀKc − 2(Kc)_q + K_qq over the non-zero coefficients only.
-        let nz: Vec<(usize, f64)> = coef.iter().copied().enumerate().filter(|(_, c)| *c != 0.0).collect();
+        let nz: Vec<(usize, f64)> = coef
+            .iter()
+            .copied()
+            .enumerate()
+            .filter(|(_, c)| *c != 0.0)
+            .collect();
         let kc = |q: usize| nz.iter().map(|&(j, c)| c * self.k[(q, j)]).sum::<f64>();
         let cc: f64 = nz.iter().map(|&(i, c)| c * kc(i)).sum();
         let kq: Vec<f64> = (0..self.n).map(kc).collect();
@@ -327,7 +338,8 @@ impl<'a> LeaveOneOut<'a> {
         let repeats = variant.repeats;
         if repeats == Repeats::Mode {
             return Err(EvalError::Data(
-                "the repetition mode is not part of the leave-one-out table (use mean cycles)".into(),
+                "the repetition mode is not part of the leave-one-out table (use mean cycles)"
+                    .into(),
             ));
         }
         let mut accs = [Acc::default(), Acc::default()];
@@ -335,7 +347,11 @@ impl<'a> LeaveOneOut<'a> {
             let train: Vec<usize> = (0..rows).filter(|&t| t != r).collect();
             let ids: Vec<Vec<usize>> = train
                 .iter()
-                .map(|&t| (0..cells).map(|c| self.data_id(roles, t, c, repeats)).collect())
+                .map(|&t| {
+                    (0..cells)
+                        .map(|c| self.data_id(roles, t, c, repeats))
+                        .collect()
+                })
                 .collect();
             let model = match &variant.estimator {
                 Estimator::Model(o) => {
@@ -355,15 +371,31 @@ impl<'a> LeaveOneOut<'a> {
             for (scheme, observe) in [Observe::One, Observe::AllButOne].into_iter().enumerate() {
                 for (obs, targets) in observe.sets(cells) {
                     let case = match &model {
-                        Some((o, fold, inner)) => self.model_case(roles, r, &obs, &targets, o, fold, inner.as_ref()),
-                        None => self.baseline_case(roles, r, &ids, &obs, &targets, &variant.estimator, repeats),
+                        Some((o, fold, inner)) => {
+                            self.model_case(roles, r, &obs, &targets, o, fold, inner.as_ref())
+                        }
+                        None => self.baseline_case(
+                            roles,
+                            r,
+                            &ids,
+                            &obs,
+                            &targets,
+                            &variant.estimator,
+                            repeats,
+                        ),
                     };
                     let resid = case.residual.map(|c| {
                         residuals.push(c);
                         residuals.len() - 1
                     });
                     for (cell, base, lambda) in case.targets {
-                        preds.push(Pred { scheme, cell, base, resid, lambda });
+                        preds.push(Pred {
+                            scheme,
+                            cell,
+                            base,
+                            resid,
+                            lambda,
+                        });
                     }
                 }
             }
@@ -378,7 +410,9 @@ impl<'a> LeaveOneOut<'a> {
                     let mut coef = p.base.clone();
                     let mut v = bx.as_slice()[k * g..(k + 1) * g].to_vec();
                     if let (Some(i), true) = (p.resid, p.lambda != 0.0) {
-                        coef.iter_mut().zip(&residuals[i]).for_each(|(c, x)| *c += p.lambda * x);
+                        coef.iter_mut()
+                            .zip(&residuals[i])
+                            .for_each(|(c, x)| *c += p.lambda * x);
                         let rv = &rx.as_slice()[i * g..(i + 1) * g];
                         v.iter_mut().zip(rv).for_each(|(c, x)| *c += p.lambda * x);
                     }
@@ -452,12 +486,17 @@ impl<'a> LeaveOneOut<'a> {
                 coef[row[c]] += f / t;
             }
         };
-        let observed: Vec<usize> = obs.iter().map(|&c| self.data_id(roles, r, c, repeats)).collect();
+        let observed: Vec<usize> = obs
+            .iter()
+            .map(|&c| self.data_id(roles, r, c, repeats))
+            .collect();
         let nearest = (0..ids.len()).min_by(|&a, &b| {
             let d = |row: &Vec<usize>| -> f64 {
                 obs.iter()
                     .zip(&observed)
-                    .map(|(&c, &y)| self.k[(row[c], row[c])] - 2.0 * self.k[(row[c], y)] + self.k[(y, y)])
+                    .map(|(&c, &y)| {
+                        self.k[(row[c], row[c])] - 2.0 * self.k[(row[c], y)] + self.k[(y, y)]
+                    })
                     .sum()
             };
             d(&ids[a]).total_cmp(&d(&ids[b]))
@@ -517,7 +556,11 @@ impl<'a> LeaveOneOut<'a> {
             acc.nn_all += usize::from(all);
             acc.nn_action += usize::from(same);
         }
-        for (a, acc) in by_action.iter().enumerate().filter(|(_, acc)| acc.cases > 0) {
+        for (a, acc) in by_action
+            .iter()
+            .enumerate()
+            .filter(|(_, acc)| acc.cases > 0)
+        {
             rows.push(acc.row(
                 section,
                 &format!("{} take 2 vs take 1", self.data.actions[a]),
@@ -558,7 +601,11 @@ impl<'a> LeaveOneOut<'a> {
                 }
             }
         }
-        let mut row = context.row(section, "a different person, same action", "context: no model at all");
+        let mut row = context.row(
+            section,
+            "a different person, same action",
+            "context: no model at all",
+        );
         row.nn_all_pct = None;
         row.nn_action_pct = None;
         rows.push(row);

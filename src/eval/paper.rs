@@ -71,14 +71,25 @@ pub fn paper_experiment(
     setup: &PaperSetup,
     methods: &[Method],
 ) -> Result<PaperExperiment, EvalError> {
-    let train: Vec<usize> = setup.train.iter().map(|p| data.person(p)).collect::<Result<_, _>>()?;
+    let train: Vec<usize> = setup
+        .train
+        .iter()
+        .map(|p| data.person(p))
+        .collect::<Result<_, _>>()?;
     let new = data.person(&setup.new_person)?;
     let observed = data.action(&setup.observed)?;
-    let targets: Vec<usize> = setup.targets.iter().map(|a| data.action(a)).collect::<Result<_, _>>()?;
+    let targets: Vec<usize> = setup
+        .targets
+        .iter()
+        .map(|a| data.action(a))
+        .collect::<Result<_, _>>()?;
     let mut actions = vec![observed];
     actions.extend(targets.iter().copied().filter(|&a| a != observed));
     if train.contains(&new) {
-        return Err(EvalError::Data(format!("'{}' is both trained on and new", setup.new_person)));
+        return Err(EvalError::Data(format!(
+            "'{}' is both trained on and new",
+            setup.new_person
+        )));
     }
     let clip = |p: usize, e: usize| {
         data.clip(p, e)
@@ -92,9 +103,21 @@ pub fn paper_experiment(
                     continue;
                 }
                 if let Some(c) = data.clip(p, e) {
-                    let d: f64 = c.features().iter().zip(v).map(|(a, b)| (a - b) * (a - b)).sum();
+                    let d: f64 = c
+                        .features()
+                        .iter()
+                        .zip(v)
+                        .map(|(a, b)| (a - b) * (a - b))
+                        .sum();
                     if d < best.0 {
-                        best = (d, if only.is_some() { person.clone() } else { format!("{person}/{action}") });
+                        best = (
+                            d,
+                            if only.is_some() {
+                                person.clone()
+                            } else {
+                                format!("{person}/{action}")
+                            },
+                        );
                     }
                 }
             }
@@ -153,7 +176,11 @@ pub fn paper_experiment(
     for &e in &actions[1..] {
         let m_e = mean(e)?;
         cases.push(case("baseline: mean", e, m_e.clone())?);
-        let additive = m_e.iter().zip(x_obs.iter().zip(&m_obs)).map(|(m, (x, o))| m + x - o).collect();
+        let additive = m_e
+            .iter()
+            .zip(x_obs.iter().zip(&m_obs))
+            .map(|(m, (x, o))| m + x - o)
+            .collect();
         cases.push(case("baseline: additive", e, additive)?);
     }
     Ok(PaperExperiment {

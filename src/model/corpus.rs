@@ -103,12 +103,19 @@ pub struct DataTensor {
 impl DataTensor {
     /// Returns the index of the mode named `name`.
     pub fn mode_index(&self, name: &str) -> Result<usize, ModelError> {
-        self.modes.iter().position(|m| m.name == name).ok_or_else(|| {
-            ModelError::Corpus(format!(
-                "no mode '{name}' (modes: {})",
-                self.modes.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ")
-            ))
-        })
+        self.modes
+            .iter()
+            .position(|m| m.name == name)
+            .ok_or_else(|| {
+                ModelError::Corpus(format!(
+                    "no mode '{name}' (modes: {})",
+                    self.modes
+                        .iter()
+                        .map(|m| m.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ))
+            })
     }
 
     /// Returns the feature length (size of the last mode).
@@ -150,7 +157,11 @@ impl Corpus {
                 len: cycles.len(),
             });
         }
-        let dim = if self.samples.is_empty() { first.len() } else { self.dim };
+        let dim = if self.samples.is_empty() {
+            first.len()
+        } else {
+            self.dim
+        };
         if dim == 0 {
             return Err(ModelError::Corpus(format!("{name}: empty feature vector")));
         }
@@ -200,7 +211,9 @@ impl Corpus {
                 .iter()
                 .filter(|s| {
                     values.is_empty()
-                        || s.labels.get(field).is_some_and(|v| values.contains(&v.as_str()))
+                        || s.labels
+                            .get(field)
+                            .is_some_and(|v| values.contains(&v.as_str()))
                 })
                 .cloned()
                 .collect(),
@@ -256,7 +269,11 @@ impl Corpus {
             let mut cell = 0;
             let mut stride = 1;
             for m in &label_modes {
-                let v = s.labels.get(&m.name).map(String::as_str).unwrap_or_default();
+                let v = s
+                    .labels
+                    .get(&m.name)
+                    .map(String::as_str)
+                    .unwrap_or_default();
                 cell += stride * m.levels.iter().position(|l| l == v).unwrap_or(0);
                 stride *= m.levels.len();
             }

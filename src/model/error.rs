@@ -64,13 +64,19 @@ impl fmt::Display for ModelError {
                 file,
                 pattern,
                 reason,
-            } => write!(f, "file '{file}' does not match label pattern '{pattern}': {reason}"),
+            } => write!(
+                f,
+                "file '{file}' does not match label pattern '{pattern}': {reason}"
+            ),
             ModelError::Corpus(m) => write!(f, "corpus: {m}"),
             ModelError::Dimension {
                 what,
                 expected,
                 found,
-            } => write!(f, "{what}: expected {expected} feature values, found {found}"),
+            } => write!(
+                f,
+                "{what}: expected {expected} feature values, found {found}"
+            ),
             ModelError::Index { what, index, len } => {
                 write!(f, "{what} index {index} out of range (0..{len})")
             }

@@ -111,7 +111,11 @@ pub(crate) fn sorted_eigen(m: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
 /// (`μ = ρ·trace(M)/r`) with one eigen-decomposition, dropping directions with eigenvalue
 /// `≤ PINV_RCOND² · max` (the pseudo-inverse's rule, squared because `M`'s eigenvalues are squared
 /// singular values).
-pub(crate) fn ridge_solve_many(m: &DMatrix<f64>, b: &DVector<f64>, rhos: &[f64]) -> Vec<DVector<f64>> {
+pub(crate) fn ridge_solve_many(
+    m: &DMatrix<f64>,
+    b: &DVector<f64>,
+    rhos: &[f64],
+) -> Vec<DVector<f64>> {
     let r = m.nrows();
     let (values, vectors) = sorted_eigen(m.clone());
     let max = values.first().copied().unwrap_or(0.0).max(0.0);
@@ -136,15 +140,23 @@ pub(crate) fn ridge_solve_many(m: &DMatrix<f64>, b: &DVector<f64>, rhos: &[f64])
 
 impl Fold {
     /// Fits the model on training rows: `ids[t][c]` is the vector of row `t`, cell `c` in `k`.
-    pub fn new(k: &DMatrix<f64>, ids: Vec<Vec<usize>>, opts: FoldOptions) -> Result<Fold, ModelError> {
+    pub fn new(
+        k: &DMatrix<f64>,
+        ids: Vec<Vec<usize>>,
+        opts: FoldOptions,
+    ) -> Result<Fold, ModelError> {
         let rows = ids.len();
         let cells = ids.first().map_or(0, Vec::len);
         let m = k.nrows();
         if rows == 0 || cells == 0 {
-            return Err(ModelError::Corpus("a fold needs at least one row and one cell".into()));
+            return Err(ModelError::Corpus(
+                "a fold needs at least one row and one cell".into(),
+            ));
         }
         if ids.iter().any(|r| r.len() != cells) || ids.iter().flatten().any(|&j| j >= m) {
-            return Err(ModelError::Corpus("fold cell indices do not fit the Gram matrix".into()));
+            return Err(ModelError::Corpus(
+                "fold cell indices do not fit the Gram matrix".into(),
+            ));
         }
         let inv = 1.0 / rows as f64;
         let (mu, mm) = if opts.centred {
@@ -246,7 +258,11 @@ impl Fold {
         let (rows, cells) = (self.rows(), self.cells());
         // q[(t, a)] = ⟨x̄_{t,a}, ȳ⟩, then by[c] = Pᵀ Σ_a Π[c,a] q[:, a].
         let q = DMatrix::from_fn(rows, cells, |t, a| self.cip(k, self.ids[t][a], a, j, cell));
-        let qp = if self.projected { &q * self.pi.transpose() } else { q };
+        let qp = if self.projected {
+            &q * self.pi.transpose()
+        } else {
+            q
+        };
         let by = (0..cells)
             .map(|c| self.p.transpose() * qp.column(c))
             .collect();
@@ -307,10 +323,19 @@ impl Fold {
 
     /// Returns the synthesized motion for cell `e` as coefficients over the `m` vectors:
     /// mean + `B_eᵀ p` + `λ` × mean residual of the observed motions.
-    pub fn coefficients(&self, observed: &[&Query], sol: &Solution, e: usize, lambda: f64) -> Vec<f64> {
+    pub fn coefficients(
+        &self,
+        observed: &[&Query],
+        sol: &Solution,
+        e: usize,
+        lambda: f64,
+    ) -> Vec<f64> {
         let mut coef = self.base_coefficients(sol, e);
         if lambda != 0.0 {
-            for (c, r) in coef.iter_mut().zip(self.residual_coefficients(observed, sol)) {
+            for (c, r) in coef
+                .iter_mut()
+                .zip(self.residual_coefficients(observed, sol))
+            {
                 *c += lambda * r;
             }
         }
@@ -392,7 +417,11 @@ pub struct InnerFolds {
 
 impl InnerFolds {
     /// Builds one fold per training row left out.
-    pub fn new(k: &DMatrix<f64>, ids: &[Vec<usize>], opts: FoldOptions) -> Result<InnerFolds, ModelError> {
+    pub fn new(
+        k: &DMatrix<f64>,
+        ids: &[Vec<usize>],
+        opts: FoldOptions,
+    ) -> Result<InnerFolds, ModelError> {
         let mut folds = Vec::with_capacity(ids.len());
         if ids.len() < 2 {
             return Err(ModelError::Options(format!(
@@ -411,7 +440,11 @@ impl InnerFolds {
         }
         let queries = folds
             .iter()
-            .map(|(own, fold)| (0..fold.cells()).map(|c| fold.query(k, own[c], c)).collect())
+            .map(|(own, fold)| {
+                (0..fold.cells())
+                    .map(|c| fold.query(k, own[c], c))
+                    .collect()
+            })
             .collect();
         Ok(InnerFolds { folds, queries })
     }

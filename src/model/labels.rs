@@ -165,7 +165,8 @@ impl LabelPattern {
             .next()
             .unwrap_or(file_name)
             .to_string();
-        let pattern_has_ext = matches!(self.pieces.last(), Some(Piece::Literal(l)) if l.contains('.'));
+        let pattern_has_ext =
+            matches!(self.pieces.last(), Some(Piece::Literal(l)) if l.contains('.'));
         let stem = match base.rfind('.') {
             Some(dot) if !pattern_has_ext && dot > 0 => &base[..dot],
             _ => base.as_str(),
@@ -200,7 +201,9 @@ impl LabelPattern {
             match piece {
                 Piece::Literal(l) => {
                     let found = if after_field {
-                        rest.get(1..).and_then(|r| r.find(l.as_str())).map(|k| k + 1)
+                        rest.get(1..)
+                            .and_then(|r| r.find(l.as_str()))
+                            .map(|k| k + 1)
                     } else if rest.starts_with(l.as_str()) {
                         Some(0)
                     } else {

@@ -17,6 +17,7 @@
 //! ([`Repeats`]). Hyper-parameters marked `Auto` are chosen by leave-one-person-out inside the
 //! training people only (see [`gram`]).
 
+pub mod align;
 mod corpus;
 mod error;
 pub mod gram;

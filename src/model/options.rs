@@ -103,7 +103,9 @@ impl ModelOptions {
             ("features", self.ranks.features),
         ] {
             if r == Some(0) {
-                return Err(ModelError::Options(format!("{name} rank must be at least 1")));
+                return Err(ModelError::Options(format!(
+                    "{name} rank must be at least 1"
+                )));
             }
         }
         if let Ridge::Fixed(r) = self.ridge {
@@ -202,12 +204,48 @@ impl Method {
             ..Ranks::default()
         };
         let (centring, ranks, ridge, transfer, repeats) = match self {
-            Method::Plain => (Centring::None, Ranks::default(), Ridge::None, Transfer::None, Repeats::Representative),
-            Method::PlainRank3 => (Centring::None, rank3, Ridge::None, Transfer::None, Repeats::Representative),
-            Method::Centred => (Centring::Mean, Ranks::default(), Ridge::None, Transfer::None, Repeats::Representative),
-            Method::CentredRank3 => (Centring::Mean, rank3, Ridge::None, Transfer::None, Repeats::Representative),
-            Method::CentredRidge => (Centring::Mean, Ranks::default(), Ridge::Auto, Transfer::None, Repeats::Representative),
-            Method::Transfer => (Centring::Mean, Ranks::default(), Ridge::Auto, Transfer::Auto, Repeats::Mean),
+            Method::Plain => (
+                Centring::None,
+                Ranks::default(),
+                Ridge::None,
+                Transfer::None,
+                Repeats::Representative,
+            ),
+            Method::PlainRank3 => (
+                Centring::None,
+                rank3,
+                Ridge::None,
+                Transfer::None,
+                Repeats::Representative,
+            ),
+            Method::Centred => (
+                Centring::Mean,
+                Ranks::default(),
+                Ridge::None,
+                Transfer::None,
+                Repeats::Representative,
+            ),
+            Method::CentredRank3 => (
+                Centring::Mean,
+                rank3,
+                Ridge::None,
+                Transfer::None,
+                Repeats::Representative,
+            ),
+            Method::CentredRidge => (
+                Centring::Mean,
+                Ranks::default(),
+                Ridge::Auto,
+                Transfer::None,
+                Repeats::Representative,
+            ),
+            Method::Transfer => (
+                Centring::Mean,
+                Ranks::default(),
+                Ridge::Auto,
+                Transfer::Auto,
+                Repeats::Mean,
+            ),
         };
         ModelOptions {
             centring,

@@ -59,7 +59,10 @@ impl Signature {
             });
         }
         let mix = |x: &[f64], y: &[f64]| -> Vec<f64> {
-            x.iter().zip(y).map(|(u, v)| (1.0 - t) * u + t * v).collect()
+            x.iter()
+                .zip(y)
+                .map(|(u, v)| (1.0 - t) * u + t * v)
+                .collect()
         };
         Ok(Signature {
             p: mix(&a.p, &b.p),
@@ -382,7 +385,11 @@ impl SignatureModel {
         options.validate()?;
         let person_mode = data.mode_index(&options.person_mode)?;
         let action_mode = data.mode_index(&options.action_mode)?;
-        if let Some(m) = data.modes.iter().find(|m| m.levels.len() < 2 && m.name != "repeat") {
+        if let Some(m) = data
+            .modes
+            .iter()
+            .find(|m| m.levels.len() < 2 && m.name != "repeat")
+        {
             return Err(ModelError::Corpus(format!(
                 "mode '{}' has only {} level(s); a model needs at least two",
                 m.name,
@@ -404,7 +411,10 @@ impl SignatureModel {
     }
 
     /// Builds the person × action tensor of a corpus (repeats as the options say) and its model.
-    pub fn from_corpus(corpus: &Corpus, options: &ModelOptions) -> Result<SignatureModel, ModelError> {
+    pub fn from_corpus(
+        corpus: &Corpus,
+        options: &ModelOptions,
+    ) -> Result<SignatureModel, ModelError> {
         let data = corpus.tensor_with(
             &[options.person_mode.as_str(), options.action_mode.as_str()],
             options.repeats,
@@ -425,7 +435,8 @@ impl SignatureModel {
     /// Solves a new person's signature from observed `(cell, features)` pairs; for a person ×
     /// action tensor the cell is the action index (eq. 7 for one, eq. 8 for several).
     pub fn signature(&self, observed: &[(usize, &[f64])]) -> Result<Signature, ModelError> {
-        self.people.solve(observed, &self.options, self.gram.as_ref())
+        self.people
+            .solve(observed, &self.options, self.gram.as_ref())
     }
 
     /// Returns the signature of known person `h` (row `h` of the person factor, no residual).
@@ -460,7 +471,9 @@ impl SignatureModel {
         &self,
         observed: &[(usize, &[f64])],
     ) -> Result<(Signature, Vec<Vec<f64>>), ModelError> {
-        let a = self.actions.solve(observed, &self.options, self.gram.as_ref())?;
+        let a = self
+            .actions
+            .solve(observed, &self.options, self.gram.as_ref())?;
         let motions = self.actions.synthesize(&a)?;
         Ok((a, motions))
     }
@@ -470,13 +483,20 @@ impl SignatureModel {
     pub fn recognize(&self, features: &[f64]) -> Result<Recognition, ModelError> {
         let mut best: Option<(usize, f64, Vec<f64>)> = None;
         let mut residuals = Vec::with_capacity(self.people.cells());
-        let norm = features.iter().map(|v| v * v).sum::<f64>().sqrt().max(f64::MIN_POSITIVE);
+        let norm = features
+            .iter()
+            .map(|v| v * v)
+            .sum::<f64>()
+            .sqrt()
+            .max(f64::MIN_POSITIVE);
         let plain = ModelOptions {
             transfer: Transfer::None,
             ..self.options.clone()
         };
         for c in 0..self.people.cells() {
-            let sig = self.people.solve(&[(c, features)], &plain, self.gram.as_ref())?;
+            let sig = self
+                .people
+                .solve(&[(c, features)], &plain, self.gram.as_ref())?;
             let p = DVector::from_column_slice(&sig.p);
             let fit = self.people.blocks[c].transpose() * &p;
             let res = features

@@ -20,7 +20,14 @@ const USAGE: &str = "usage: mosig eval --data DIR [--labels PATTERN] [--actions 
   default labels: '{*}_{action}_{person}_{take}'; default actions: walk,walk-back,walk-left,walk-right,run,dash";
 
 /// The six locomotion contents of Bandai dataset-1.
-pub const DEFAULT_ACTIONS: [&str; 6] = ["walk", "walk-back", "walk-left", "walk-right", "run", "dash"];
+pub const DEFAULT_ACTIONS: [&str; 6] = [
+    "walk",
+    "walk-back",
+    "walk-left",
+    "walk-right",
+    "run",
+    "dash",
+];
 
 struct Args {
     data: PathBuf,
@@ -32,7 +39,8 @@ struct Args {
 }
 
 fn value<'a>(it: &mut std::slice::Iter<'a, String>, flag: &str) -> Result<&'a String, String> {
-    it.next().ok_or_else(|| format!("{flag} needs a value\n{USAGE}"))
+    it.next()
+        .ok_or_else(|| format!("{flag} needs a value\n{USAGE}"))
 }
 
 fn parse_args(args: &[String]) -> Result<Args, String> {
@@ -46,7 +54,9 @@ fn parse_args(args: &[String]) -> Result<Args, String> {
     while let Some(a) = it.next() {
         match a.as_str() {
             "--data" => data = Some(PathBuf::from(value(&mut it, a)?)),
-            "--labels" => labels = LabelPattern::parse(value(&mut it, a)?).map_err(|e| e.to_string())?,
+            "--labels" => {
+                labels = LabelPattern::parse(value(&mut it, a)?).map_err(|e| e.to_string())?
+            }
             "--actions" => {
                 actions = value(&mut it, a)?
                     .split(',')
@@ -68,19 +78,33 @@ fn parse_args(args: &[String]) -> Result<Args, String> {
             labels.source
         ));
     }
-    Ok(Args { data, labels, actions, method, json, export_dir })
+    Ok(Args {
+        data,
+        labels,
+        actions,
+        method,
+        json,
+        export_dir,
+    })
 }
 
 /// Returns the folder holding the BVH files: `DIR/bandai-namco/dataset-1`, `DIR/dataset-1` or `DIR`.
 pub fn resolve(dir: &Path) -> PathBuf {
-    [dir.join("bandai-namco").join("dataset-1"), dir.join("dataset-1")]
-        .into_iter()
-        .find(|d| d.is_dir())
-        .unwrap_or_else(|| dir.to_path_buf())
+    [
+        dir.join("bandai-namco").join("dataset-1"),
+        dir.join("dataset-1"),
+    ]
+    .into_iter()
+    .find(|d| d.is_dir())
+    .unwrap_or_else(|| dir.to_path_buf())
 }
 
 /// Reads every `.bvh` of the data folder, labels and encodes them, and builds the evaluation grid.
-pub fn load(dir: &Path, labels: &LabelPattern, actions: &[String]) -> Result<(Loaded, EvalData), String> {
+pub fn load(
+    dir: &Path,
+    labels: &LabelPattern,
+    actions: &[String],
+) -> Result<(Loaded, EvalData), String> {
     let folder = resolve(dir);
     let entries = std::fs::read_dir(&folder).map_err(|e| format!("{}: {e}", folder.display()))?;
     let mut paths: Vec<PathBuf> = entries
@@ -91,11 +115,17 @@ pub fn load(dir: &Path, labels: &LabelPattern, actions: &[String]) -> Result<(Lo
     let actions: Vec<&str> = actions.iter().map(String::as_str).collect();
     let mut files = Vec::new();
     for p in &paths {
-        let name = p.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+        let name = p
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default();
         // Only read what the labels select (dataset-1 also holds non-locomotion clips).
         let wanted = labels
             .apply(&name)
-            .map(|l| l.get("action").is_some_and(|a| actions.is_empty() || actions.contains(&a.as_str())))
+            .map(|l| {
+                l.get("action")
+                    .is_some_and(|a| actions.is_empty() || actions.contains(&a.as_str()))
+            })
             .unwrap_or(false);
         if wanted {
             let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
@@ -158,7 +188,10 @@ pub fn run(args: &[String]) -> Result<(), String> {
             load_ms,
             exported,
         };
-        println!("{}", serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?
+        );
         return Ok(());
     }
     println!(
@@ -186,7 +219,13 @@ pub fn run(args: &[String]) -> Result<(), String> {
     for c in &paper.cases {
         println!(
             "| {:<20} | {:<6} | {:>8.2} | {:>9.2} | {:>6.3} | {:<24} | {:<14} |",
-            c.method, c.target, c.mpjpe_cm, c.root_velocity_error, c.duration_error_s, c.nearest_all, c.nearest_in_action
+            c.method,
+            c.target,
+            c.mpjpe_cm,
+            c.root_velocity_error,
+            c.duration_error_s,
+            c.nearest_all,
+            c.nearest_in_action
         );
     }
     for f in &exported {
@@ -197,12 +236,20 @@ pub fn run(args: &[String]) -> Result<(), String> {
 
 /// Writes the paper experiment's motions as BVH: the observed and real target clips of the new
 /// person and every synthesized target, on the new person's bone lengths.
-fn export(dir: &Path, loaded: &Loaded, data: &EvalData, paper: &PaperExperiment) -> Result<Vec<String>, String> {
+fn export(
+    dir: &Path,
+    loaded: &Loaded,
+    data: &EvalData,
+    paper: &PaperExperiment,
+) -> Result<Vec<String>, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let setup = &paper.setup;
     let new = data.person(&setup.new_person).map_err(|e| e.to_string())?;
     let observed = data.action(&setup.observed).map_err(|e| e.to_string())?;
-    let clip_name = data.clip(new, observed).map(|c| c.name.clone()).unwrap_or_default();
+    let clip_name = data
+        .clip(new, observed)
+        .map(|c| c.name.clone())
+        .unwrap_or_default();
     let bones = loaded
         .corpus
         .samples
@@ -212,7 +259,8 @@ fn export(dir: &Path, loaded: &Loaded, data: &EvalData, paper: &PaperExperiment)
         .map(Vec::as_slice);
     let mut written = Vec::new();
     let mut write = |name: String, features: &[f64]| -> Result<(), String> {
-        let playback = Playback::from_features(&loaded.layout, features, bones).map_err(|e| e.to_string())?;
+        let playback =
+            Playback::from_features(&loaded.layout, features, bones).map_err(|e| e.to_string())?;
         let path = dir.join(name);
         std::fs::write(&path, to_bvh(&playback)).map_err(|e| format!("{}: {e}", path.display()))?;
         written.push(path.display().to_string());
@@ -222,12 +270,18 @@ fn export(dir: &Path, loaded: &Loaded, data: &EvalData, paper: &PaperExperiment)
     real.extend(setup.targets.iter().filter_map(|t| data.action(t).ok()));
     for e in real {
         if let Some(c) = data.clip(new, e) {
-            write(format!("real_{}_{}.bvh", setup.new_person, data.actions[e]), c.features())?;
+            write(
+                format!("real_{}_{}.bvh", setup.new_person, data.actions[e]),
+                c.features(),
+            )?;
         }
     }
     for c in &paper.cases {
         let method = c.method.replace([' ', ':'], "");
-        write(format!("synth_{}_{}_{}.bvh", setup.new_person, c.target, method), &c.features)?;
+        write(
+            format!("synth_{}_{}_{}.bvh", setup.new_person, c.target, method),
+            &c.features,
+        )?;
     }
     Ok(written)
 }
