@@ -1,5 +1,7 @@
 //! Model tests: label patterns, corpus → tensor, and exact recovery on planted multilinear tensors
 //! (eq. 6/7/8, basis C, recognition), plus the Gram-domain engine against the explicit model.
+// Index loops mirror the planted equations.
+#![allow(clippy::needless_range_loop)]
 
 use std::collections::BTreeMap;
 
