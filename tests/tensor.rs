@@ -1,7 +1,7 @@
 //! Tensor algebra, HOSVD and HOOI against the Kolda–Bader example and structural invariants.
 
 use motion_signatures::tensor::{
-    Hooi, HooiInit, HooiOptions, Hosvd, HosvdOptions, Tensor, TensorError,
+    Hooi, HooiInit, HooiOptions, Hosvd, HosvdOptions, ModeFactor, Tensor, TensorError,
 };
 use nalgebra::DMatrix;
 
@@ -780,4 +780,43 @@ fn hooi_rank_above_the_other_ranks_product_is_completed() {
     .unwrap();
     let hosvd_err = t.relative_error(&h.reconstruct().unwrap()).unwrap();
     assert!(hooi.relative_error <= hosvd_err);
+}
+
+#[test]
+fn mode_factor_matches_the_hosvd_factor() {
+    let t = Rng(51).tensor(&[15, 6, 200]);
+    let h = Hosvd::new(&t, &HosvdOptions::default()).unwrap();
+    for n in 0..3 {
+        let m = ModeFactor::new(&t, n, Some(3)).unwrap();
+        assert!(max_abs_diff(&m.factor, &h.factors[n].columns(0, 3).into_owned()) < 1e-12);
+        // Same values; HOSVD reads the small modes' Grams off the tall mode's, so rounding differs.
+        for (a, b) in m.singular_values.iter().zip(&h.singular_values[n]) {
+            assert!(
+                (a - b).abs() < 1e-12 * h.singular_values[n][0],
+                "mode {n}: {a} vs {b}"
+            );
+        }
+    }
+    // The paper's basis B = S ×2 A ×3 J equals D ×1 Pᵀ when A and J are full rank.
+    let p = ModeFactor::new(&t, 0, None).unwrap().factor;
+    let b = t.mode_product_transposed(0, &p).unwrap();
+    let from_core = h
+        .core
+        .mode_product(1, &h.factors[1])
+        .unwrap()
+        .mode_product(2, &h.factors[2])
+        .unwrap();
+    assert!(b.relative_error(&from_core).unwrap() < 1e-12);
+    assert!(matches!(
+        ModeFactor::new(&t, 3, None),
+        Err(TensorError::ModeOutOfRange { .. })
+    ));
+    assert!(matches!(
+        ModeFactor::new(&t, 1, Some(7)),
+        Err(TensorError::Rank {
+            mode: 1,
+            rank: 7,
+            max: 6
+        })
+    ));
 }

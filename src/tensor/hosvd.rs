@@ -353,3 +353,35 @@ fn offset(shape: &[usize], idx: &[usize]) -> usize {
     }
     off
 }
+
+/// Holds the leading left singular vectors of one unfolding: a single HOSVD factor on its own.
+///
+/// Cheap when the mode is small: the people factor of a 15 × 6 × 5761 motion tensor costs one
+/// 15 × 15 Gram matrix, against the 90 × 90 Gram, 5761 × 90 map-back and core of a full HOSVD. With
+/// it, a basis that keeps the other modes at full rank needs no other factor, e.g. the paper's
+/// `B = S ×2 A ×3 J = D ×1 Pᵀ` (full-rank `A Aᵀ` and `J Jᵀ` act as the identity on the data).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeFactor {
+    /// `U_n`: `I_n × R` orthonormal columns, same values and sign rule as [`Hosvd::factors`].
+    pub factor: DMatrix<f64>,
+    /// All `min(I_n, Π_{k≠n} I_k)` singular values of `D(n)`, non-increasing.
+    pub singular_values: Vec<f64>,
+}
+
+impl ModeFactor {
+    /// Computes the leading `rank` (default: full) left singular vectors of the mode-`n` unfolding.
+    pub fn new(t: &Tensor, n: usize, rank: Option<usize>) -> Result<ModeFactor, TensorError> {
+        check_finite(t)?;
+        let s = t.split(n)?;
+        let max = s.size.min(s.rest());
+        let rank = rank.unwrap_or(max);
+        if rank == 0 || rank > max {
+            return Err(TensorError::Rank { mode: n, rank, max });
+        }
+        let svd = ModeSvd::new(&t.data, s);
+        Ok(ModeFactor {
+            factor: svd.factor(&t.data, rank),
+            singular_values: svd.sigma,
+        })
+    }
+}

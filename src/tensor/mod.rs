@@ -48,4 +48,4 @@ mod modesvd;
 pub use dense::Tensor;
 pub use error::TensorError;
 pub use hooi::{Hooi, HooiInit, HooiOptions};
-pub use hosvd::{Hosvd, HosvdOptions};
+pub use hosvd::{Hosvd, HosvdOptions, ModeFactor};
