@@ -34,7 +34,7 @@ impl Default for HooiOptions {
     fn default() -> Self {
         HooiOptions {
             n_iter_max: 100,
-            tol: 1e-8,
+            tol: 1e-6,
             init: HooiInit::Svd,
         }
     }

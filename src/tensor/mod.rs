@@ -15,8 +15,10 @@
 //! whose worked example the tests check digit by digit, and it is the one that agrees with
 //! nalgebra's column-major [`DMatrix`](nalgebra::DMatrix). With it the mode-1 unfolding *is* the
 //! storage, the mode-N unfolding is its transpose, and every other unfolding is a sequence of
-//! contiguous `I_<n × I_n` blocks, so Gram matrices and mode products run on the storage with
-//! strided matrix views instead of materialised copies. The HOSVD itself (factors, core, singular
+//! contiguous `L × I_n` blocks (`L` = product of the earlier modes), so Gram matrices and mode
+//! products run on the storage with strided matrix views instead of materialised copies. Code that
+//! does not want to depend on the order builds tensors by index with [`Tensor::from_fn`] and reads
+//! them with [`Tensor::get`]. The HOSVD itself (factors, core, singular
 //! values) does not depend on the column order of the unfoldings; only the unfolding matrices do.
 //!
 //! **Mode-n product.** `Y = X ×n U` with `U` of shape `J × I_n` gives `Y(n) = U · X(n)`, shape
@@ -37,6 +39,9 @@
 //! **Numerical method.** Each factor comes from the eigen-decomposition of the *smaller* Gram matrix
 //! of the unfolding (`X Xᵀ` when `I_n ≤ Π_{k≠n} I_k`, else `Xᵀ X`, mapped back with
 //! `U = X V Σ⁻¹`), never from an SVD of the wide side; see [`Hosvd`] for the accuracy trade-off.
+//! When one mode is larger than the product of the others (the feature mode), its Gram matrix is
+//! formed once and every other mode's Gram is a partial trace of it: one pass over the data.
+//! [`ModeFactor`] computes a single factor, [`Hooi`] refines truncated ranks.
 
 mod dense;
 mod error;
