@@ -2,6 +2,7 @@
 
 use crate::bvh;
 use crate::cycle::CycleOptions;
+use crate::model::align::PhaseAlignment;
 use crate::model::{Corpus, LabelPattern};
 use crate::motion::{ClipFeatures, Layout};
 
@@ -18,6 +19,8 @@ pub struct Loaded {
     pub bone_lengths: Vec<Vec<f64>>,
     /// Files left out, with the reason.
     pub skipped: Vec<(String, String)>,
+    /// How every cycle was phase-aligned to its action's template (see [`PhaseAlignment`]).
+    pub alignment: PhaseAlignment,
 }
 
 /// Labels, parses and encodes BVH files given as `(file name, text)`.
@@ -91,10 +94,12 @@ pub fn load_clips(
             ))
         ))
     })?;
+    let alignment = PhaseAlignment::fit(&mut corpus, &layout, "action");
     Ok(Loaded {
         corpus,
         layout,
         bone_lengths,
         skipped,
+        alignment,
     })
 }
