@@ -70,7 +70,8 @@ impl Variant {
     }
 
     /// Returns the table's rows: the three baselines and every named method, plus ablations of
-    /// the best method (representative cycles; no signature, transfer only).
+    /// the best method (representative cycles; no signature, transfer only; the whole residual
+    /// transferred, which trades error for identity).
     pub fn standard() -> Vec<Variant> {
         let mut v = vec![
             Variant::baseline(Estimator::Mean),
@@ -94,6 +95,16 @@ impl Variant {
             repeats: Repeats::Mean,
             estimator: Estimator::Model(ModelOptions {
                 ridge: Ridge::Fixed(1e12),
+                ..best.clone()
+            }),
+        });
+        v.push(Variant {
+            name: "full transfer".into(),
+            description: "as transfer with λ = 1: the whole residual kept (identity over error)"
+                .into(),
+            repeats: Repeats::Mean,
+            estimator: Estimator::Model(ModelOptions {
+                transfer: Transfer::Fixed(1.0),
                 ..best
             }),
         });

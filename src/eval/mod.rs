@@ -10,6 +10,13 @@
 //!
 //! Hyper-parameters are never tuned on the held-out data: `Auto` options are chosen by an inner
 //! leave-one-out inside the training rows ([`crate::model::gram::InnerFolds`]).
+//!
+//! [`load_clips`] phase-aligns every cycle to its action's template before anything is compared
+//! ([`crate::model::align`]), so every row, the noise floors included, is measured in the same
+//! aligned representation. A sample's template never contains its own person, but the training
+//! people's templates do contain the held-out person once in fourteen; re-aligning per fold
+//! (templates from the training people only) changes the best method's 1 → 5 MPJPE on dataset-1
+//! from 6.559 to 6.567 cm, so the table keeps the single alignment.
 
 mod data;
 mod load;
