@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use motion_signatures::cycle::CycleOptions;
 use motion_signatures::eval::{
     load_clips, paper_experiment, Estimator, EvalData, LeaveOneOut, Metrics, PaperSetup, Table,
-    Variant,
+    Variant, LOCOMOTION,
 };
 use motion_signatures::model::{Corpus, LabelPattern, Method, Repeats, SignatureModel};
 
@@ -244,14 +244,7 @@ fn evaluation_data_errors_are_clear() {
 
 /// Loads the six locomotion contents of the real dataset-1.
 fn real() -> (motion_signatures::eval::Loaded, EvalData) {
-    let actions = [
-        "walk",
-        "walk-back",
-        "walk-left",
-        "walk-right",
-        "run",
-        "dash",
-    ];
+    let actions = LOCOMOTION;
     let pattern = LabelPattern::default();
     let files: Vec<(String, String)> = common::bvh_files("bandai-namco/dataset-1")
         .into_iter()

@@ -35,6 +35,16 @@ use std::fmt;
 use crate::model::ModelError;
 use crate::motion::Layout;
 
+/// The six locomotion contents of Bandai dataset-1, the default actions of the evaluation.
+pub const LOCOMOTION: [&str; 6] = [
+    "walk",
+    "walk-back",
+    "walk-left",
+    "walk-right",
+    "run",
+    "dash",
+];
+
 /// The error measures of two feature vectors of the same layout.
 pub trait Metrics {
     /// Returns the mean per-joint position error (cm) between two cycles.

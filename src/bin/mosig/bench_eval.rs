@@ -4,11 +4,11 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use motion_signatures::eval::{Estimator, LeaveOneOut, Variant};
+use motion_signatures::eval::{Estimator, LeaveOneOut, Variant, LOCOMOTION};
 use motion_signatures::model::{LabelPattern, Method, SignatureModel};
 use motion_signatures::tensor::{Hosvd, HosvdOptions};
 
-use crate::eval::{load, DEFAULT_ACTIONS};
+use crate::eval::load;
 
 const USAGE: &str = "usage: mosig bench eval DIR [--runs N]";
 
@@ -46,7 +46,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         }
     }
     let dir = dir.ok_or_else(|| format!("the data folder is missing\n{USAGE}"))?;
-    let actions: Vec<String> = DEFAULT_ACTIONS.iter().map(|a| a.to_string()).collect();
+    let actions: Vec<String> = LOCOMOTION.iter().map(|a| a.to_string()).collect();
     let start = Instant::now();
     let (loaded, data) = load(&dir, &LabelPattern::default(), &actions)?;
     let load_ms = start.elapsed().as_secs_f64() * 1e3;

@@ -8,7 +8,7 @@ use std::time::Instant;
 use motion_signatures::cycle::CycleOptions;
 use motion_signatures::eval::{
     load_clips, paper_experiment, EvalData, LeaveOneOut, Loaded, PaperExperiment, PaperSetup,
-    Table, Variant,
+    Table, Variant, LOCOMOTION,
 };
 use motion_signatures::model::{LabelPattern, Method};
 use motion_signatures::motion::{to_bvh, Playback};
@@ -18,16 +18,6 @@ const USAGE: &str = "usage: mosig eval --data DIR [--labels PATTERN] [--actions 
 [--method best|plain|...] [--json] [--export-dir DIR]
   DIR holds dataset-1 BVH files (or bandai-namco/dataset-1, or dataset-1, inside it)
   default labels: '{*}_{action}_{person}_{take}'; default actions: walk,walk-back,walk-left,walk-right,run,dash";
-
-/// The six locomotion contents of Bandai dataset-1.
-pub const DEFAULT_ACTIONS: [&str; 6] = [
-    "walk",
-    "walk-back",
-    "walk-left",
-    "walk-right",
-    "run",
-    "dash",
-];
 
 struct Args {
     data: PathBuf,
@@ -46,7 +36,7 @@ fn value<'a>(it: &mut std::slice::Iter<'a, String>, flag: &str) -> Result<&'a St
 fn parse_args(args: &[String]) -> Result<Args, String> {
     let mut data = None;
     let mut labels = LabelPattern::default();
-    let mut actions: Vec<String> = DEFAULT_ACTIONS.iter().map(|a| a.to_string()).collect();
+    let mut actions: Vec<String> = LOCOMOTION.iter().map(|a| a.to_string()).collect();
     let mut method = Method::BEST;
     let mut json = false;
     let mut export_dir = None;
