@@ -2,10 +2,10 @@
 //!
 //! A [`Bvh`] holds the joint hierarchy (joints in file order, every parent before its children) and the
 //! motion as one flat, frame-major array of channel values. Parsing never panics and never allocates
-//! by a size the file merely claims; every error carries the line (and column where useful) it was
-//! found on.
+//! by a size the file merely claims; every error carries the line (and column and joint where
+//! useful) it was found on. See [`parse`] for the accepted grammar and its limits.
 //!
-//! Conventions (Blender's reading of BVH; see the shared data README for why they matter):
+//! Conventions (the ones the real files need; see the shared data README for why they matter):
 //! - a joint's position channels *replace* the matching components of its OFFSET (the joint's whole
 //!   local translation), and components without a channel keep the OFFSET value. three.js's
 //!   `BVHLoader` instead adds the channel values to OFFSET, which puts the hips of the Bandai files
