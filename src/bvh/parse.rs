@@ -223,17 +223,10 @@ const POW10: [f64; 23] = [
 /// other case; the results are bit-identical either way.
 #[inline(always)]
 fn fast_number(b: &[u8], mut i: usize) -> Option<(f64, usize)> {
-    let negative = match b.get(i) {
-        Some(b'-') => {
-            i += 1;
-            true
-        }
-        Some(b'+') => {
-            i += 1;
-            false
-        }
-        _ => false,
-    };
+    // Signs are as random as the data: no branch on them.
+    let first = b.get(i).copied().unwrap_or(0);
+    let negative = first == b'-';
+    i += usize::from(negative | (first == b'+'));
     let mut mantissa = 0u64;
     let mut digits = eat_digits(b, &mut i, &mut mantissa);
     let mut exponent = 0i32;
@@ -291,7 +284,11 @@ fn fast_number(b: &[u8], mut i: usize) -> Option<(f64, usize)> {
         -22..=-1 => m / POW10[(-exponent) as usize],
         _ => return None,
     };
-    Some((if negative { -value } else { value }, i))
+    // `value` is not negative, so setting the sign bit negates it (and gives −0 for "-0").
+    Some((
+        f64::from_bits(value.to_bits() | (u64::from(negative) << 63)),
+        i,
+    ))
 }
 
 /// Multiplier shifting a mantissa left by `n` decimal digits.
