@@ -98,12 +98,18 @@ pub(crate) fn sin_cos_degrees(d: f64) -> (f64, f64) {
         let w = 1.0 - hz;
         w + (((1.0 - w) - hz) + z * r)
     };
-    match (q as i64) & 3 {
-        0 => (sin, cos),
-        1 => (cos, -sin),
-        2 => (-sin, -cos),
-        _ => (-cos, sin),
-    }
+    // Quadrant k = q mod 4 gives (sin, cos), (cos, −sin), (−sin, −cos), (−cos, sin): swap for odd
+    // k, negate the sine for k = 2, 3 and the cosine for k = 1, 2. Done with bit masks, because
+    // angles in motion data change quadrant unpredictably.
+    let k = (q as i64 as u64) & 3;
+    let swap = 0u64.wrapping_sub(k & 1);
+    let (sb, cb) = (sin.to_bits(), cos.to_bits());
+    let s_out = (sb & !swap) | (cb & swap);
+    let c_out = (cb & !swap) | (sb & swap);
+    (
+        f64::from_bits(s_out ^ ((k & 2) << 62)),
+        f64::from_bits(c_out ^ (((k + 1) & 2) << 62)),
+    )
 }
 
 /// Returns the rotation by `degrees` about axis 0 (X), 1 (Y) or 2 (Z).
@@ -118,22 +124,27 @@ pub(crate) fn axis_rotation(axis: usize, degrees: f64) -> Mat3 {
     }
 }
 
-/// Multiplies `m` on the right by the rotation of `degrees` about `axis`, in place.
-///
-/// Equal to `mul(m, &axis_rotation(axis, degrees))`, but only the two affected columns change.
-#[inline]
-fn rotate_right(m: &mut Mat3, axis: usize, degrees: f64) {
-    let (s, c) = sin_cos_degrees(degrees);
-    // Columns (a, b) become (c·a + s·b, c·b − s·a): X turns (Y, Z), Y turns (Z, X), Z turns (X, Y).
-    let (a, b) = match axis {
+/// Returns the two columns a right-multiplied rotation about `axis` changes, in the order
+/// `rotate_columns` takes them: X turns (Y, Z), Y turns (Z, X), Z turns (X, Y).
+fn turned_columns(axis: usize) -> (usize, usize) {
+    match axis {
         0 => (1, 2),
         1 => (2, 0),
         _ => (0, 1),
-    };
+    }
+}
+
+/// Multiplies `m` on the right by the rotation of `degrees` about the axis that turns columns
+/// `(a, b)` (see [`turned_columns`]), in place: the columns become `(c·a + s·b, c·b − s·a)`.
+///
+/// Equal to `mul(m, &axis_rotation(axis, degrees))`, but only the two affected columns change.
+#[inline]
+fn rotate_columns(m: &mut Mat3, (a, b): (usize, usize), degrees: f64) {
+    let (s, c) = sin_cos_degrees(degrees);
     for row in m.iter_mut() {
-        let (x, y) = (row[a], row[b]);
-        row[a] = c * x + s * y;
-        row[b] = c * y - s * x;
+        let (x, y) = (row[a % 3], row[b % 3]);
+        row[a % 3] = c * x + s * y;
+        row[b % 3] = c * y - s * x;
     }
 }
 
@@ -151,16 +162,18 @@ pub(crate) fn local_transform(bvh: &Bvh, j: usize, row: &[f64]) -> ([f64; 3], Ma
         if ch.is_position() {
             t[ch.axis()] = v;
         } else {
-            rotate_right(&mut r, ch.axis(), v);
+            rotate_columns(&mut r, turned_columns(ch.axis()), v);
         }
     }
     (t, r)
 }
 
-/// One channel's job in a frame: which axis, and where its value sits in the row.
+/// One channel's job in a frame: which axis (for a rotation, the columns it turns), and where
+/// its value sits in the row.
 #[derive(Clone, Copy)]
 struct Op {
     axis: usize,
+    columns: (usize, usize),
     index: usize,
 }
 
@@ -214,6 +227,7 @@ impl Plan {
                 }
                 let op = Op {
                     axis: ch.axis(),
+                    columns: turned_columns(ch.axis()),
                     index,
                 };
                 if ch.is_position() {
@@ -267,7 +281,7 @@ pub(crate) fn world_positions(bvh: &Bvh) -> Positions {
                 for op in &plan.rotation_ops[jp.rotations.clone()] {
                     let v = row[op.index];
                     if v != 0.0 {
-                        rotate_right(&mut m, op.axis, v);
+                        rotate_columns(&mut m, op.columns, v);
                     }
                 }
                 rot[j] = m;
@@ -356,11 +370,11 @@ mod tests {
     }
 
     #[test]
-    fn rotate_right_equals_full_product() {
+    fn rotate_columns_equals_full_product() {
         let mut m = mul(&axis_rotation(0, 31.0), &axis_rotation(1, -47.0));
         for axis in 0..3 {
             let full = mul(&m, &axis_rotation(axis, 23.5));
-            rotate_right(&mut m, axis, 23.5);
+            rotate_columns(&mut m, turned_columns(axis), 23.5);
             for r in 0..3 {
                 for c in 0..3 {
                     assert!((m[r][c] - full[r][c]).abs() < 1e-15, "axis {axis}");
