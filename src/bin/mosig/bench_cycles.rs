@@ -4,6 +4,7 @@
 //! DIR is the dataset-1 folder or a folder holding it (`bandai-namco/`). Prints the median and best
 //! of several rounds in ms, split into mapping (canonical positions) and cycles + features.
 
+use crate::manifest::ACTIONS;
 use motion_signatures::bvh;
 use motion_signatures::cycle::CycleOptions;
 use motion_signatures::motion::ClipFeatures;
@@ -11,14 +12,6 @@ use motion_signatures::skeleton::Motion;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-const CONTENTS: [&str; 6] = [
-    "walk",
-    "walk-back",
-    "walk-left",
-    "walk-right",
-    "run",
-    "dash",
-];
 const ROUNDS: usize = 7;
 
 /// Returns the take-001 locomotion files of dataset-1 under `dir`, sorted.
@@ -38,7 +31,7 @@ fn locomotion_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
                 .unwrap_or_default();
             let mut parts = name.trim_end_matches(".bvh").split('_');
             parts.next() == Some("dataset-1")
-                && parts.next().is_some_and(|c| CONTENTS.contains(&c))
+                && parts.next().is_some_and(|c| ACTIONS.contains(&c))
                 && parts.nth(1) == Some("001")
         })
         .collect();
@@ -77,15 +70,15 @@ pub fn run(args: &[String]) -> Result<(), String> {
         let t = Instant::now();
         let motions = parsed
             .iter()
-            .map(|b| Motion::from_bvh(b).map(|(m, _)| m))
+            .map(Motion::from_bvh)
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| e.to_string())?;
         map_ms.push(t.elapsed().as_secs_f64() * 1e3);
         let t = Instant::now();
         cycles = 0;
-        for (m, f) in motions.iter().zip(&files) {
-            let features =
-                ClipFeatures::from_motion(m, &opts).map_err(|e| format!("{}: {e}", f.display()))?;
+        for ((m, mapping), f) in motions.into_iter().zip(&files) {
+            let features = ClipFeatures::from_motion(&m, mapping, &opts)
+                .map_err(|e| format!("{}: {e}", f.display()))?;
             cycles += features.cycles.len();
         }
         cycle_ms.push(t.elapsed().as_secs_f64() * 1e3);
