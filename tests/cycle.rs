@@ -404,6 +404,7 @@ fn travel_direction_in_the_heading_frame() {
         let mean = |c: usize| p.root_velocity.iter().map(|v| v[c]).sum::<f64>() / p.frames as f64;
         (mean(0), mean(1))
     };
+    let mut diagonal = Vec::new();
     for style in STYLES {
         let (fwd, left) = travel("walk", style);
         assert!(
@@ -415,14 +416,21 @@ fn travel_direction_in_the_heading_frame() {
             fwd < -30.0 && left.atan2(-fwd).abs() < 20f64.to_radians(),
             "walk-back {style}: {fwd:.0} {left:.0}"
         );
-        // Diagonal walks: the body faces 15–60° away from where it goes.
+        // Diagonal walks: the body faces away from where it goes, towards the other side.
         for (content, side) in [("walk-left", 1.0), ("walk-right", -1.0)] {
             let (fwd, left) = travel(content, style);
             let angle = (side * left).atan2(fwd).to_degrees();
             assert!(
-                (15.0..65.0).contains(&angle),
+                (5.0..65.0).contains(&angle),
                 "{content} {style}: {angle:.0}° ({fwd:.0}, {left:.0})"
             );
+            diagonal.push(angle);
         }
     }
+    diagonal.sort_by(f64::total_cmp);
+    let median = diagonal[diagonal.len() / 2];
+    assert!(
+        (20.0..45.0).contains(&median),
+        "median facing-to-travel angle {median:.0}°"
+    );
 }

@@ -62,10 +62,11 @@ fn track(motion: &Motion, joint: Canonical) -> Track {
 /// when either joint is. Gaps up to 0.07 s inside a contact are closed and contacts shorter than
 /// 0.05 s dropped. Two contacts with no swing between (the foot neither rose above the contact band
 /// nor moved a quarter leg length: a slide or a hesitation) are one contact. A strike is the start of
-/// a contact that follows a swing (a contact at the clip's first frame has no swing seen before it);
-/// its time is refined back to where the ankle (or, for a toe landing, the toe) came down through the
-/// height threshold, interpolated between frames — or, for a foot that shuffled without rising out
-/// of the band, to where its speed fell through the speed threshold.
+/// a contact that follows a swing (a contact at the clip's first frame has no swing seen before it):
+/// the moment the foot comes to rest on the ground, interpolated between frames (see [`onset`]).
+/// This is later than the first touch of a heel, but it is one well-defined event for heel, flat and
+/// toe landings, walking, running or shuffling, where first-touch heights are not (a heel bounces, a
+/// running foot skims the floor before it lands).
 pub(crate) fn detect(motion: &Motion, leg: f64, opts: &CycleOptions) -> FootContacts {
     let h = opts.contact_height * leg;
     let v = opts.contact_speed * leg;
@@ -99,16 +100,10 @@ pub(crate) fn detect(motion: &Motion, leg: f64, opts: &CycleOptions) -> FootCont
         for (start, end) in merged {
             contacts.push(Contact { foot, start, end });
             if start > 0 && swung(previous_end, start) {
-                // The ankle shows a heel landing; a toe-first landing (running on the forefoot,
-                // walking backwards) has the ankle still high, so the toe times it. A shuffling foot
-                // that never rose out of the contact band lands when it stops.
-                let timing = tracks
-                    .iter()
-                    .find(|t| t.low[start] < h)
-                    .unwrap_or(&tracks[0]);
-                let frame = descent_crossing(&timing.low, start, h, previous_end)
-                    .unwrap_or_else(|| speed_crossing(&timing.speed, start, v));
-                strikes.push(Strike { foot, frame });
+                strikes.push(Strike {
+                    foot,
+                    frame: onset(&tracks, start, h, v),
+                });
             }
             previous_end = end;
         }
@@ -118,30 +113,31 @@ pub(crate) fn detect(motion: &Motion, leg: f64, opts: &CycleOptions) -> FootCont
     FootContacts { contacts, strikes }
 }
 
-/// Returns the (fractional) frame where `low` last came down through `h` at or before `start`,
-/// searching no further back than `limit`; `None` when it stayed below `h` all the way (the foot was
-/// already down: no landing seen).
-fn descent_crossing(low: &[f64], start: usize, h: f64, limit: usize) -> Option<f64> {
-    if low[start] >= h {
-        return (start > limit).then_some(start as f64);
-    }
-    let mut f = start;
-    while f > limit && low[f - 1] < h {
-        f -= 1;
-    }
-    if f == limit {
-        return None;
-    }
-    let (a, b) = (low[f - 1], low[f]);
-    let u = if a > b { (a - h) / (a - b) } else { 1.0 };
-    Some((f - 1) as f64 + u.clamp(0.0, 1.0))
-}
-
-/// Returns the (fractional) frame between `start − 1` and `start` where `speed` fell through `v`.
-fn speed_crossing(speed: &[f64], start: usize, v: f64) -> f64 {
-    let (a, b) = (speed[start - 1], speed[start]);
-    let u = if a > b { (a - v) / (a - b) } else { 1.0 };
-    (start - 1) as f64 + u.clamp(0.0, 1.0)
+/// Returns when, between frames `start − 1` and `start`, the first foot joint came to rest: for each
+/// joint in contact at `start`, the interpolated time both its height and its speed were below their
+/// thresholds; the earliest of them.
+fn onset(tracks: &[Track], start: usize, h: f64, v: f64) -> f64 {
+    let cross = |a: f64, b: f64, limit: f64| {
+        if a < limit {
+            0.0
+        } else if a > b {
+            ((a - limit) / (a - b)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        }
+    };
+    tracks
+        .iter()
+        .filter(|t| t.low[start] < h && t.speed[start] < v)
+        .map(|t| {
+            let u = cross(t.low[start - 1], t.low[start], h).max(cross(
+                t.speed[start - 1],
+                t.speed[start],
+                v,
+            ));
+            (start - 1) as f64 + u
+        })
+        .fold(start as f64, f64::min)
 }
 
 /// Returns the `[start, end)` runs of `true`, after closing gaps of at most `max_gap` frames and
@@ -181,13 +177,17 @@ mod tests {
     }
 
     #[test]
-    fn descent_crossing_interpolates() {
-        let low = [9.0, 6.0, 2.0, 1.0, 0.0];
-        // Crossing h = 4 between frame 1 (6) and 2 (2): halfway.
-        let t = descent_crossing(&low, 4, 4.0, 0).unwrap();
-        assert!((t - 1.5).abs() < 1e-12);
-        assert_eq!(descent_crossing(&low, 1, 4.0, 0), Some(1.0));
-        // Already down since the search limit: no landing.
-        assert_eq!(descent_crossing(&[1.0, 1.0, 0.5], 2, 4.0, 0), None);
+    fn onset_is_when_the_first_joint_is_low_and_slow() {
+        // Ankle: low already, speed falls 100 → 20 through 50: 5/8 of the way. Toe: lands later.
+        let ankle = Track {
+            low: vec![1.0, 1.0],
+            speed: vec![100.0, 20.0],
+        };
+        let toe = Track {
+            low: vec![9.0, 1.0],
+            speed: vec![10.0, 10.0],
+        };
+        let t = onset(&[ankle, toe], 1, 4.0, 50.0);
+        assert!((t - 0.625).abs() < 1e-12, "{t}");
     }
 }

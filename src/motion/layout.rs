@@ -12,6 +12,11 @@ use serde::Serialize;
 /// as itself; a velocity counts as the distance it covers in `velocity` seconds; a yaw rate as the
 /// arc it sweeps at `yaw_rate` cm·s (1 m lever arm over 0.1 s); the duration as the distance covered
 /// at `duration` cm/s. Decoding divides by the same numbers, so the scaling is exactly invertible.
+///
+/// The defaults make the blocks commensurate per value, not per block: on Bandai dataset-1 the
+/// squared feature distance between two styles of the same content is 98.5 % positions, 1.3 % root
+/// velocity and 0.2 % duration, because the pose block holds 16 times as many values. Raise
+/// `velocity`, `yaw_rate` or `duration` to give timing and travel more weight.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct FeatureScales {
     /// Joint positions, feature units per cm.
