@@ -9,6 +9,9 @@
 //! - **Ground.** The lowest floor level (5 % height quantile) of the four foot joints.
 //! - **Body scale.** Contact thresholds are fractions of the median leg length (hip → knee → ankle), so
 //!   they hold for any unit the source used once [`Motion`] is in cm, and for small or tall bodies.
+//! - **Contacts and strikes.** A foot is on the ground when its ankle or toe is near its floor level
+//!   and nearly still (thresholds × leg length, see [`CycleOptions`]); a strike is the moment a foot
+//!   that swung comes to rest, interpolated between frames.
 //! - **Cycle.** From a left-foot strike to the next left-foot strike, with exactly one right-foot strike
 //!   between (a second landing of the same foot — a hop — is ignored as a strike). Spans that last
 //!   outside [`CycleOptions::min_cycle`]`..`[`CycleOptions::max_cycle`], that are mostly spent standing
@@ -17,12 +20,14 @@
 //!   [`CycleOptions::steady_tolerance`] (start and stop transients) are skipped, with the reason kept.
 //! - **Short clips.** A clip holding less than one complete cycle (Bandai's `normal` walk-back, run
 //!   and dash: 31, 24 and 20 frames) is read circularly from its one left strike when its last frame
-//!   flows into its first (the clip is itself a loop), as the reference implementation did; such a
-//!   cycle has [`Cycle::wrapped`] set. Otherwise the clip is an error saying why.
+//!   flows into its first (the clip is itself a loop), as the reference implementation did; the loop
+//!   period is the clip's length, or one frame less when its last frame nearly repeats its first
+//!   (walk_normal_002: 30 frames). Such a cycle has [`Cycle::wrapped`] set; a clip that neither holds
+//!   a cycle nor loops is an error saying why.
 //! - **Resampling.** Each cycle is resampled by phase to [`CycleOptions::frames`] samples at phases
 //!   `k / N` (`k = 0..N`, the end excluded: it is the next cycle's start) with Catmull-Rom
 //!   interpolation between frames; the residual mismatch between the cycle's end and start is spread
-//!   linearly over it so the cycle loops without a jump.
+//!   linearly over it (on bone directions, so no bone stretches) so the cycle loops without a jump.
 //! - **Representative.** The medoid of a clip's cycles: the one with the least summed MPJPE to the
 //!   others (ties: the one nearest the middle of the clip, farthest from the transients).
 
