@@ -236,3 +236,39 @@ fn export_parse_fk_round_trip() {
         std::fs::write(stem.with_extension("positions.json"), json).unwrap();
     }
 }
+
+#[test]
+fn metrics_measure_what_they_say() {
+    let f = features(&dataset1("walk", "proud", 1));
+    let g = features(&dataset1("run", "proud", 1));
+    let l = &f.layout;
+    let (a, b) = (f.representative_features(), g.representative_features());
+    let (pa, pb) = (l.decode(a).unwrap(), l.decode(b).unwrap());
+    assert!((l.duration_error(a, b) - (pa.duration - pb.duration).abs()).abs() < 1e-12);
+    assert!(l.duration_error(a, b) > 0.3, "walk vs run tempo");
+    let speed = |p: &motion_signatures::motion::CyclePose| {
+        p.root_velocity.iter().map(|v| v[0]).sum::<f64>() / p.frames as f64
+    };
+    let dv = l.root_velocity_error(a, b);
+    assert!(dv >= (speed(&pb) - speed(&pa)).abs() - 1e-9, "{dv}");
+    assert_eq!(l.root_velocity_error(a, a), 0.0);
+    assert!(l.mpjpe(a, b) > 5.0);
+    assert!((l.mpjpe(a, b) - pa.mpjpe(&pb).unwrap()).abs() < 1e-9);
+
+    // A planted foot does not slide in a real walk; the same poses walked in place slide it back at
+    // walking speed.
+    let real = l.foot_skating(a).unwrap();
+    let mut in_place = a.to_vec();
+    for k in 0..l.frames {
+        for c in 0..3 {
+            in_place[l.velocity_index(k, c)] = 0.0;
+        }
+    }
+    let sliding = l.foot_skating(&in_place).unwrap();
+    assert!(
+        real < 0.4 * speed(&pa),
+        "real skating {real:.1} cm/s at {:.0} cm/s",
+        speed(&pa)
+    );
+    assert!(sliding > 0.6 * speed(&pa), "in place {sliding:.1} cm/s");
+}
