@@ -1,7 +1,7 @@
 //! Tensor algebra, HOSVD and HOOI against the Kolda–Bader example and structural invariants.
 
 use motion_signatures::tensor::{
-    Hooi, HooiInit, HooiOptions, Hosvd, HosvdOptions, Tensor, TensorError,
+    Hooi, HooiInit, HooiOptions, Hosvd, HosvdOptions, ModeFactor, Tensor, TensorError,
 };
 use nalgebra::DMatrix;
 
@@ -723,4 +723,100 @@ fn option_errors_are_typed() {
         "{err:?}"
     );
     assert!(Hooi::new(&x, &[2, 2, 3], &HooiOptions::default()).is_err());
+}
+
+#[test]
+fn rank_caps_bound_the_tolerance_choice() {
+    let mut rng = Rng(31);
+    let clean = planted(&mut rng, &[8, 7, 30], &[4, 4, 6], 0.2);
+    let t = add_noise(&mut rng, &clean, 1e-4);
+    let free = Hosvd::new(
+        &t,
+        &HosvdOptions {
+            ranks: None,
+            tol: Some(1e-3),
+        },
+    )
+    .unwrap();
+    assert_eq!(free.ranks(), &[4, 4, 6]);
+    let caps = vec![3usize, 7, 5];
+    let capped = Hosvd::new(
+        &t,
+        &HosvdOptions {
+            ranks: Some(caps.clone()),
+            tol: Some(1e-3),
+        },
+    )
+    .unwrap();
+    assert!(
+        capped.ranks().iter().zip(&caps).all(|(r, c)| r <= c),
+        "{:?}",
+        capped.ranks()
+    );
+    let err = t.relative_error(&capped.reconstruct().unwrap()).unwrap();
+    assert_eq!(capped.relative_error, Some(err));
+    assert!(
+        err > 1e-3,
+        "the caps cut planted directions, so the tolerance cannot hold"
+    );
+}
+
+#[test]
+fn hooi_rank_above_the_other_ranks_product_is_completed() {
+    // Mode 2 asks for 3 directions while the other ranks allow only 1·1 = 1 non-zero one.
+    let t = Rng(41).tensor(&[2, 2, 5]);
+    let hooi = Hooi::new(&t, &[1, 1, 3], &HooiOptions::default()).unwrap();
+    assert_eq!(hooi.ranks(), &[1, 1, 3]);
+    hooi.factors
+        .iter()
+        .for_each(|u| assert_orthonormal(u, "completed factor"));
+    let h = Hosvd::new(
+        &t,
+        &HosvdOptions {
+            ranks: Some(vec![1, 1, 3]),
+            tol: None,
+        },
+    )
+    .unwrap();
+    let hosvd_err = t.relative_error(&h.reconstruct().unwrap()).unwrap();
+    assert!(hooi.relative_error <= hosvd_err);
+}
+
+#[test]
+fn mode_factor_matches_the_hosvd_factor() {
+    let t = Rng(51).tensor(&[15, 6, 200]);
+    let h = Hosvd::new(&t, &HosvdOptions::default()).unwrap();
+    for n in 0..3 {
+        let m = ModeFactor::new(&t, n, Some(3)).unwrap();
+        assert!(max_abs_diff(&m.factor, &h.factors[n].columns(0, 3).into_owned()) < 1e-12);
+        // Same values; HOSVD reads the small modes' Grams off the tall mode's, so rounding differs.
+        for (a, b) in m.singular_values.iter().zip(&h.singular_values[n]) {
+            assert!(
+                (a - b).abs() < 1e-12 * h.singular_values[n][0],
+                "mode {n}: {a} vs {b}"
+            );
+        }
+    }
+    // The paper's basis B = S ×2 A ×3 J equals D ×1 Pᵀ when A and J are full rank.
+    let p = ModeFactor::new(&t, 0, None).unwrap().factor;
+    let b = t.mode_product_transposed(0, &p).unwrap();
+    let from_core = h
+        .core
+        .mode_product(1, &h.factors[1])
+        .unwrap()
+        .mode_product(2, &h.factors[2])
+        .unwrap();
+    assert!(b.relative_error(&from_core).unwrap() < 1e-12);
+    assert!(matches!(
+        ModeFactor::new(&t, 3, None),
+        Err(TensorError::ModeOutOfRange { .. })
+    ));
+    assert!(matches!(
+        ModeFactor::new(&t, 1, Some(7)),
+        Err(TensorError::Rank {
+            mode: 1,
+            rank: 7,
+            max: 6
+        })
+    ));
 }
