@@ -17,7 +17,11 @@ use wasm_bindgen::prelude::*;
 
 use crate::bvh::{self, Bvh, BvhError};
 use crate::cycle::CycleOptions;
-use crate::motion::{ClipFeatures, Playback};
+use crate::eval::{EvalData, LeaveOneOut, Variant};
+use crate::model::{
+    Corpus, LabelPattern, Method, Repeats, Ridge, Sample, Signature, SignatureModel,
+};
+use crate::motion::{to_bvh, ClipFeatures, Layout, Playback};
 use crate::skeleton::{Canonical, Mapping, Motion};
 
 /// Sets a property on a JS object; a failure (frozen object) only loses that detail.
@@ -256,6 +260,49 @@ struct FileInfo<'a> {
     derived: Vec<&'static str>,
 }
 
+/// Method options from the page: `{ method, personRank, actionRank, ridge }` (nulls = the method's).
+#[derive(serde::Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct PageOptions {
+    method: Option<String>,
+    person_rank: Option<usize>,
+    action_rank: Option<usize>,
+    ridge: Option<f64>,
+}
+
+/// A synthesized motion kept for playback and export.
+struct Output {
+    features: Vec<f64>,
+    bone_lengths: Vec<f64>,
+}
+
+/// The current model and where its rows came from.
+struct Built {
+    model: SignatureModel,
+    /// Workspace file of every corpus sample.
+    files: Vec<usize>,
+    people: Vec<String>,
+    actions: Vec<String>,
+    layout: Layout,
+}
+
+/// Returns the element-wise mean of vectors of equal length (empty input: empty output).
+fn mean_of<'a>(rows: impl IntoIterator<Item = &'a [f64]>) -> Vec<f64> {
+    let mut sum: Vec<f64> = Vec::new();
+    let mut n = 0.0_f64;
+    for r in rows {
+        if sum.is_empty() {
+            sum = vec![0.0; r.len()];
+        }
+        for (s, v) in sum.iter_mut().zip(r) {
+            *s += v;
+        }
+        n += 1.0;
+    }
+    sum.iter_mut().for_each(|s| *s /= n.max(1.0));
+    sum
+}
+
 /// The page's working set: loaded clips with their cycle features, labels and (once built) the
 /// signature model, plus every synthesized motion (addressed by id) for playback and export.
 ///
@@ -264,6 +311,8 @@ struct FileInfo<'a> {
 pub struct Workspace {
     files: Vec<Entry>,
     options: CycleOptions,
+    built: Option<Built>,
+    outputs: Vec<Output>,
 }
 
 impl Workspace {
@@ -282,6 +331,111 @@ impl Workspace {
             .features
             .as_ref()
             .map_err(|e| core_error(e, Some(&entry.name)))
+    }
+
+    fn built(&self) -> Result<&Built, JsValue> {
+        self.built
+            .as_ref()
+            .ok_or_else(|| core_error(&"no model yet: build one first", None))
+    }
+
+    /// Returns a file's training vector (representative or mean cycle, as the model's options
+    /// say) and its features.
+    fn value(&self, index: usize, repeats: Repeats) -> Result<Vec<f64>, JsValue> {
+        let f = self.features(index)?;
+        let sample = Sample {
+            name: String::new(),
+            labels: BTreeMap::new(),
+            cycles: f.cycles.clone(),
+            representative: f.representative,
+        };
+        Ok(sample.value(repeats))
+    }
+
+    /// Returns the mean bone lengths of some workspace files (a person's skeleton).
+    fn bones_of(&self, files: &[usize]) -> Vec<f64> {
+        mean_of(
+            files
+                .iter()
+                .filter_map(|&i| self.features(i).ok())
+                .map(|f| f.bone_lengths.as_slice()),
+        )
+    }
+
+    /// Stores synthesized motions; returns their ids.
+    fn keep(&mut self, motions: Vec<Vec<f64>>, bone_lengths: &[Vec<f64>]) -> Vec<usize> {
+        motions
+            .into_iter()
+            .zip(bone_lengths)
+            .map(|(features, bones)| {
+                self.outputs.push(Output {
+                    features,
+                    bone_lengths: bones.clone(),
+                });
+                self.outputs.len() - 1
+            })
+            .collect()
+    }
+
+    fn output(&self, id: usize) -> Result<&Output, JsValue> {
+        self.outputs
+            .get(id)
+            .ok_or_else(|| core_error(&format!("no synthesized motion {id}"), None))
+    }
+
+    fn playback(&self, id: usize) -> Result<Playback, JsValue> {
+        let out = self.output(id)?;
+        let layout = &self.built()?.layout;
+        let bones = (!out.bone_lengths.is_empty()).then_some(out.bone_lengths.as_slice());
+        Playback::from_features(layout, &out.features, bones).map_err(|e| core_error(&e, None))
+    }
+
+    /// Returns the files of the model's people: person index → its files.
+    fn person_files(&self, built: &Built) -> Vec<Vec<usize>> {
+        built
+            .people
+            .iter()
+            .map(|p| {
+                built
+                    .files
+                    .iter()
+                    .copied()
+                    .filter(|&i| self.files.get(i).and_then(|e| e.labels.get("person")) == Some(p))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Builds a corpus of workspace files (each needs cycles and `person`/`action` labels).
+    fn corpus(&self, files: &[u32]) -> Result<(Corpus, Vec<usize>, Layout), JsValue> {
+        let mut corpus = Corpus::new();
+        let mut used = Vec::new();
+        let mut layout = None;
+        for &i in files {
+            let i = i as usize;
+            let entry = self.entry(i)?;
+            let f = self.features(i)?;
+            for field in ["person", "action"] {
+                if !entry.labels.contains_key(field) {
+                    return Err(core_error(
+                        &format!("no '{field}' label (set a pattern or edit the labels)"),
+                        Some(&entry.name),
+                    ));
+                }
+            }
+            corpus
+                .push(
+                    &entry.name,
+                    entry.labels.clone(),
+                    f.cycles.clone(),
+                    f.representative,
+                )
+                .map_err(|e| core_error(&e, Some(&entry.name)))?;
+            used.push(i);
+            layout.get_or_insert_with(|| f.layout.clone());
+        }
+        let layout = layout.ok_or_else(|| core_error(&"no files given for the model", None))?;
+        Ok((corpus, used, layout))
     }
 
     fn info(&self, index: usize) -> Result<JsValue, JsValue> {
@@ -323,6 +477,8 @@ impl Workspace {
         Workspace {
             files: Vec::new(),
             options: CycleOptions::default(),
+            built: None,
+            outputs: Vec::new(),
         }
     }
 
@@ -384,10 +540,401 @@ impl Workspace {
         .map_err(|e| core_error(&e, None))?;
         Ok(loop_object(&playback))
     }
+    /// Labels some files from their names through a pattern with named fields (e.g.
+    /// `dataset-1_{action}_{person}_{take}`; directories and the extension are ignored). Files
+    /// whose name does not match keep their labels. Returns, per file given, the reason it did not
+    /// match or null. A malformed pattern throws and changes nothing.
+    #[wasm_bindgen(js_name = applyPattern)]
+    pub fn apply_pattern(&mut self, pattern: &str, files: &[u32]) -> Result<Vec<JsValue>, JsValue> {
+        let parsed = LabelPattern::parse(pattern).map_err(|e| core_error(&e, None))?;
+        for &i in files {
+            self.entry(i as usize)?;
+        }
+        let mut out = Vec::with_capacity(files.len());
+        for &i in files {
+            let Some(entry) = self.files.get_mut(i as usize) else {
+                continue;
+            };
+            match parsed.apply(&entry.name) {
+                Ok(labels) => {
+                    entry.labels = labels;
+                    out.push(JsValue::NULL);
+                }
+                Err(e) => out.push(JsValue::from_str(&e.to_string())),
+            }
+        }
+        Ok(out)
+    }
+
+    /// Returns the model methods `[{ name, description }]`, `best` first.
+    pub fn methods(&self) -> JsValue {
+        #[derive(Serialize)]
+        struct Named {
+            name: &'static str,
+            description: &'static str,
+        }
+        let mut all = vec![Named {
+            name: "best",
+            description: Method::BEST.description(),
+        }];
+        all.extend(Method::ALL.iter().map(|m| Named {
+            name: m.name(),
+            description: m.description(),
+        }));
+        to_js(&all)
+    }
+
+    /// Builds the signature model of some files (`options` = `{ method, personRank, actionRank,
+    /// ridge }`, nulls for the method's own); returns `{ people, actions, method, description,
+    /// spectra: [{ name, values }], personCoords, actionCoords }` (coordinates: rows of the person
+    /// and action factors). On error the previous model stays.
+    pub fn build(&mut self, options: JsValue, files: &[u32]) -> Result<JsValue, JsValue> {
+        let page: PageOptions = serde_wasm_bindgen::from_value(options)
+            .map_err(|e| core_error(&format!("bad model options: {e}"), None))?;
+        let method = Method::parse(page.method.as_deref().unwrap_or("best"))
+            .map_err(|e| core_error(&e, None))?;
+        let mut opts = method.options();
+        if page.person_rank.is_some() {
+            opts.ranks.person = page.person_rank;
+        }
+        if page.action_rank.is_some() {
+            opts.ranks.action = page.action_rank;
+        }
+        if let Some(r) = page.ridge {
+            opts.ridge = Ridge::Fixed(r);
+        }
+        let (corpus, used, layout) = self.corpus(files)?;
+        let model =
+            SignatureModel::from_corpus(&corpus, &opts).map_err(|e| core_error(&e, None))?;
+        let level = |mode: usize| {
+            model
+                .data
+                .modes
+                .get(mode)
+                .map(|m| m.levels.clone())
+                .unwrap_or_default()
+        };
+        let (people, actions) = (level(model.person_mode), level(model.action_mode));
+        let hosvd = &model.people.hosvd;
+        let coords = |mode: usize| -> Vec<Vec<f64>> {
+            hosvd.factors.get(mode).map_or_else(Vec::new, |u| {
+                u.row_iter()
+                    .map(|r| r.iter().take(2).copied().collect())
+                    .collect()
+            })
+        };
+        let mut names: Vec<String> = model.data.modes.iter().map(|m| m.name.clone()).collect();
+        names.push("features".into());
+        #[derive(Serialize)]
+        struct Spectrum<'a> {
+            name: &'a str,
+            values: &'a [f64],
+        }
+        let spectra: Vec<Spectrum> = names
+            .iter()
+            .zip(&hosvd.singular_values)
+            .map(|(name, values)| Spectrum { name, values })
+            .collect();
+        #[derive(Serialize)]
+        #[serde(rename_all = "camelCase")]
+        struct Summary<'a> {
+            people: &'a [String],
+            actions: &'a [String],
+            method: &'static str,
+            description: &'static str,
+            spectra: Vec<Spectrum<'a>>,
+            person_coords: Vec<Vec<f64>>,
+            action_coords: Vec<Vec<f64>>,
+        }
+        let summary = to_js(&Summary {
+            people: &people,
+            actions: &actions,
+            method: method.name(),
+            description: method.description(),
+            spectra,
+            person_coords: coords(model.person_mode),
+            action_coords: coords(model.action_mode),
+        });
+        self.built = Some(Built {
+            model,
+            files: used,
+            people,
+            actions,
+            layout,
+        });
+        Ok(summary)
+    }
+
+    /// Solves a new person's signature from observed files (their `action` labels name the
+    /// model's actions; several = eq. 8) and synthesizes every action: `{ motions: [{ action, id }] }`.
+    #[wasm_bindgen(js_name = synthesizePerson)]
+    pub fn synthesize_person(&mut self, observed: &[u32]) -> Result<JsValue, JsValue> {
+        let built = self.built()?;
+        let repeats = built.model.options.repeats;
+        let mut pairs = Vec::new();
+        for &i in observed {
+            let i = i as usize;
+            let entry = self.entry(i)?;
+            let action = entry
+                .labels
+                .get("action")
+                .and_then(|a| built.actions.iter().position(|x| x == a));
+            let Some(action) = action else {
+                return Err(core_error(
+                    &format!(
+                        "its action {:?} is not one of the model's ({})",
+                        entry.labels.get("action").map_or("", String::as_str),
+                        built.actions.join(", ")
+                    ),
+                    Some(&entry.name),
+                ));
+            };
+            pairs.push((action, self.value(i, repeats)?));
+        }
+        let refs: Vec<(usize, &[f64])> = pairs.iter().map(|(a, v)| (*a, v.as_slice())).collect();
+        let signature = built
+            .model
+            .signature(&refs)
+            .map_err(|e| core_error(&e, None))?;
+        let motions = built
+            .model
+            .synthesize(&signature)
+            .map_err(|e| core_error(&e, None))?;
+        let actions = built.actions.clone();
+        let bones = self.bones_of(&observed.iter().map(|&i| i as usize).collect::<Vec<_>>());
+        let n = actions.len().min(motions.len());
+        let ids = self.keep(motions.into_iter().take(n).collect(), &vec![bones; n]);
+        Ok(named_motions("action", &actions, &ids))
+    }
+
+    /// Synthesizes a new action for every known person from observed files of known people
+    /// (basis C): `{ motions: [{ person, id }] }`.
+    #[wasm_bindgen(js_name = newAction)]
+    pub fn new_action(&mut self, observed: &[u32]) -> Result<JsValue, JsValue> {
+        let built = self.built()?;
+        let repeats = built.model.options.repeats;
+        let mut pairs = Vec::new();
+        for &i in observed {
+            let i = i as usize;
+            let entry = self.entry(i)?;
+            let person = entry
+                .labels
+                .get("person")
+                .and_then(|p| built.people.iter().position(|x| x == p));
+            let Some(person) = person else {
+                return Err(core_error(
+                    &format!(
+                        "its person is not one of the model's ({})",
+                        built.people.join(", ")
+                    ),
+                    Some(&entry.name),
+                ));
+            };
+            pairs.push((person, self.value(i, repeats)?));
+        }
+        let refs: Vec<(usize, &[f64])> = pairs.iter().map(|(p, v)| (*p, v.as_slice())).collect();
+        let (_, motions) = built
+            .model
+            .new_action(&refs)
+            .map_err(|e| core_error(&e, None))?;
+        let people = built.people.clone();
+        let bones: Vec<Vec<f64>> = self
+            .person_files(built)
+            .iter()
+            .map(|f| self.bones_of(f))
+            .collect();
+        let n = people.len().min(motions.len());
+        let ids = self.keep(motions.into_iter().take(n).collect(), &bones);
+        Ok(named_motions("person", &people, &ids))
+    }
+
+    /// Synthesizes every action of the signature `(1 − t)·a + t·b` of two known people (`t`
+    /// outside [0, 1] extrapolates): `{ motions: [{ action, id }] }`.
+    pub fn blend(&mut self, a: &str, b: &str, t: f64) -> Result<JsValue, JsValue> {
+        let built = self.built()?;
+        let find = |name: &str| {
+            built
+                .people
+                .iter()
+                .position(|p| p == name)
+                .ok_or_else(|| core_error(&format!("no person '{name}' in the model"), None))
+        };
+        let (ia, ib) = (find(a)?, find(b)?);
+        let m = &built.model;
+        let sa = m.person_signature(ia).map_err(|e| core_error(&e, None))?;
+        let sb = m.person_signature(ib).map_err(|e| core_error(&e, None))?;
+        let mixed = Signature::blend(&sa, &sb, t).map_err(|e| core_error(&e, None))?;
+        let motions = m.synthesize(&mixed).map_err(|e| core_error(&e, None))?;
+        let files = self.person_files(built);
+        let (ba, bb) = (self.bones_of(&files[ia]), self.bones_of(&files[ib]));
+        let bones: Vec<f64> = ba
+            .iter()
+            .zip(&bb)
+            .map(|(x, y)| (1.0 - t) * x + t * y)
+            .collect();
+        let actions = built.actions.clone();
+        let n = actions.len().min(motions.len());
+        let ids = self.keep(motions.into_iter().take(n).collect(), &vec![bones; n]);
+        Ok(named_motions("action", &actions, &ids))
+    }
+
+    /// Recognizes file `index`: `{ person, action, people, actions, distances, residuals }`
+    /// (distance of its signature to each known person; fit residual as each action).
+    pub fn recognize(&self, index: usize) -> Result<JsValue, JsValue> {
+        let built = self.built()?;
+        let features = self.value(index, built.model.options.repeats)?;
+        let r = built
+            .model
+            .recognize(&features)
+            .map_err(|e| core_error(&e, None))?;
+        #[derive(Serialize)]
+        struct Out<'a> {
+            person: &'a str,
+            action: &'a str,
+            people: &'a [String],
+            actions: &'a [String],
+            distances: &'a [f64],
+            residuals: &'a [f64],
+        }
+        Ok(to_js(&Out {
+            person: built.people.get(r.person).map_or("", String::as_str),
+            action: built.actions.get(r.action).map_or("", String::as_str),
+            people: &built.people,
+            actions: &built.actions,
+            distances: &r.distances,
+            residuals: &r.action_residuals,
+        }))
+    }
+
+    /// Returns the nearest of some files to synthesized motion `id` (plain Euclidean distance of
+    /// the representative-cycle feature vectors, the evaluation's NN rule): `{ file, distance }`.
+    pub fn nearest(&self, id: usize, candidates: &[u32]) -> Result<JsValue, JsValue> {
+        let out = self.output(id)?;
+        let mut best: Option<(usize, f64)> = None;
+        for &i in candidates {
+            let v = self.features(i as usize)?.representative_features();
+            let d = v
+                .iter()
+                .zip(&out.features)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            if best.map_or(true, |(_, bd)| d < bd) {
+                best = Some((i as usize, d));
+            }
+        }
+        let (file, distance) = best.ok_or_else(|| core_error(&"no candidate motions", None))?;
+        let o: JsValue = js_sys::Object::new().into();
+        set(&o, "file", JsValue::from_f64(file as f64));
+        set(&o, "distance", JsValue::from_f64(distance));
+        Ok(o)
+    }
+
+    /// Compares synthesized motion `id` with file `index`'s representative cycle: `{ mpjpe (cm),
+    /// rootVelocity (cm/s), duration (s) }`.
+    pub fn compare(&self, id: usize, index: usize) -> Result<JsValue, JsValue> {
+        let out = self.output(id)?;
+        let layout = &self.built()?.layout;
+        let real = self.features(index)?.representative_features();
+        let o: JsValue = js_sys::Object::new().into();
+        set(
+            &o,
+            "mpjpe",
+            JsValue::from_f64(layout.mpjpe(&out.features, real)),
+        );
+        set(
+            &o,
+            "rootVelocity",
+            JsValue::from_f64(layout.root_velocity_error(&out.features, real)),
+        );
+        set(
+            &o,
+            "duration",
+            JsValue::from_f64(layout.duration_error(&out.features, real)),
+        );
+        Ok(o)
+    }
+
+    /// Returns the playback loop of synthesized motion `id` (see [`Workspace::cycle`]).
+    pub fn motion(&self, id: usize) -> Result<JsValue, JsValue> {
+        Ok(loop_object(&self.playback(id)?))
+    }
+
+    /// Returns synthesized motion `id` as BVH text on the canonical skeleton.
+    #[wasm_bindgen(js_name = exportBvh)]
+    pub fn export_bvh(&self, id: usize) -> Result<String, JsValue> {
+        Ok(to_bvh(&self.playback(id)?))
+    }
+
+    /// Computes the leave-one-out table over files forming a full person × action grid (take
+    /// `001`, other takes as the noise floor): `{ columns, rows, cases, text }`.
+    #[wasm_bindgen(js_name = leaveOneOut)]
+    pub fn leave_one_out(&self, files: &[u32]) -> Result<JsValue, JsValue> {
+        let (corpus, _, layout) = self.corpus(files)?;
+        let data = EvalData::from_corpus(&corpus, &[], "001").map_err(|e| core_error(&e, None))?;
+        let loo = LeaveOneOut::new(&data, &layout).map_err(|e| core_error(&e, None))?;
+        let table = loo
+            .table(&Variant::standard())
+            .map_err(|e| core_error(&e, None))?;
+        let pct = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v:.1}"));
+        let rows: Vec<Vec<String>> = table
+            .rows
+            .iter()
+            .map(|r| {
+                vec![
+                    r.section.clone(),
+                    r.method.clone(),
+                    r.cases.to_string(),
+                    format!("{:.2}", r.mpjpe_cm),
+                    format!("{:.2}", r.root_velocity_error),
+                    format!("{:.3}", r.duration_error_s),
+                    pct(r.nn_all_pct),
+                    pct(r.nn_action_pct),
+                ]
+            })
+            .collect();
+        let columns = [
+            "section",
+            "method",
+            "cases",
+            "MPJPE cm",
+            "root vel. err",
+            "duration err s",
+            "NN-all %",
+            "NN-action %",
+        ];
+        #[derive(Serialize)]
+        struct Out<'a> {
+            columns: [&'a str; 8],
+            rows: Vec<Vec<String>>,
+            cases: usize,
+            text: String,
+        }
+        Ok(to_js(&Out {
+            columns,
+            rows,
+            cases: table.rows.iter().map(|r| r.cases).sum(),
+            text: table.to_string(),
+        }))
+    }
 }
 
 impl Default for Workspace {
     fn default() -> Self {
         Workspace::new()
     }
+}
+
+/// Returns `{ motions: [{ <key>: name, id }] }` pairing names with output ids.
+fn named_motions(key: &str, names: &[String], ids: &[usize]) -> JsValue {
+    let motions = js_sys::Array::new();
+    for (name, id) in names.iter().zip(ids) {
+        let m: JsValue = js_sys::Object::new().into();
+        set(&m, key, JsValue::from_str(name));
+        set(&m, "id", JsValue::from_f64(*id as f64));
+        motions.push(&m);
+    }
+    let out: JsValue = js_sys::Object::new().into();
+    set(&out, "motions", motions.into());
+    out
 }

@@ -1,88 +1,725 @@
-// The page: loads the wasm engine and the default data, then animates stick figures.
+// The page: default data → cycles → model, a grid of walking figures, and the panels.
+//
+// All computing happens in the wasm engine (motion-signatures.js); this module only moves
+// typed arrays to the renderer and text into the DOM (always as textContent).
 
-import { load, fetchBvh } from './motion-signatures.js';
+import { load, Workspace, canonicalSkeleton } from './motion-signatures.js';
 import { StickRenderer } from './render.js';
 import { OrbitCamera } from './camera.js';
 import { Figure, Scene } from './figures.js';
 import { Playback } from './playback.js';
+import { wireDropZone, ErrorList } from './drop.js';
+import { readState, writeState, list } from './state.js';
+import { spectrumPlot, scatterPlot, fillTable } from './plots.js';
 
 const $ = (id) => document.getElementById(id);
+const SPACING = 190; // between columns (actions), cm
+const ROW = 150; // between rows (people), cm
+const COLORS = {
+  real: [0.9, 0.75, 0.35],
+  observed: [0.45, 0.85, 0.5],
+  synth: [1.0, 0.45, 0.4],
+  blend: [0.75, 0.6, 1.0],
+  own: [0.45, 0.7, 1.0],
+};
 
-function setProgress(fraction, text) {
-  $('progress').value = fraction;
+/** Everything the page knows; the wasm workspace holds the numbers. */
+const app = {
+  ws: null,
+  manifest: null,
+  files: [],          // per workspace file: its info (labels, cycles, role)
+  model: null,        // info of the current model (people, actions, spectra, coordinates)
+  people: [],
+  actions: [],
+  grid: 'default',    // 'default' | 'own'
+  extraRows: [],      // [{ label, color, motions: [{ column, id, label }] }]
+  state: readState(),
+  timings: {},
+  bones: null,
+};
+
+// ---------------------------------------------------------------- figures and labels
+
+/** Returns a Figure looping an engine motion in place (treadmill: travel per loop removed). */
+function loopFigure(loop, color, offset, label) {
+  const { positions, frames } = loop;
+  const joints = positions.length / (3 * frames);
+  const inPlace = new Float32Array(positions.length);
+  // Subtract the travel linearly over the cycle so the loop closes on the same spot, and
+  // centre the root over its cell.
+  const [sx, , sz] = loop.shift;
+  let cx = 0;
+  let cz = 0;
+  for (let f = 0; f < frames; f++) {
+    cx += positions[f * joints * 3];
+    cz += positions[f * joints * 3 + 2];
+  }
+  cx /= frames;
+  cz /= frames;
+  for (let f = 0; f < frames; f++) {
+    const a = f / frames - 0.5;
+    for (let j = 0; j < joints; j++) {
+      const i = (f * joints + j) * 3;
+      inPlace[i] = positions[i] - sx * a - cx;
+      inPlace[i + 1] = positions[i + 1];
+      inPlace[i + 2] = positions[i + 2] - sz * a - cz;
+    }
+  }
+  return new Figure({ positions: inPlace, parents: app.skeleton.parents, frameTime: loop.frameTime, color, offset, label });
+}
+
+const scene = new Scene();
+const cells = new Map(); // "row:col" → figure, for the grid
+const labelNodes = [];
+
+function cellOffset(row, col) {
+  return [col * SPACING, 0, row * ROW];
+}
+
+function setFigure(row, col, figure) {
+  const key = `${row}:${col}`;
+  const old = cells.get(key);
+  if (old) scene.figures.splice(scene.figures.indexOf(old), 1);
+  if (figure) {
+    cells.set(key, figure);
+    scene.figures.push(figure);
+  } else cells.delete(key);
+}
+
+function clearRowsBelow(minRow) {
+  for (const key of [...cells.keys()]) if (Number(key.split(':')[0]) < minRow) setFigure(...key.split(':').map(Number), null);
+}
+
+/** Rebuilds the row/column header labels (DOM spans, text only) for the current grid. */
+function rebuildLabels() {
+  const host = $('labels');
+  host.replaceChildren();
+  labelNodes.length = 0;
+  const add = (text, pos, cls = '') => {
+    const span = document.createElement('span');
+    span.textContent = text;
+    if (cls) span.className = cls;
+    host.append(span);
+    labelNodes.push({ span, pos });
+  };
+  app.actions.forEach((a, c) => add(a, [c * SPACING, 200, -ROW * (0.6 + app.extraRows.length)]));
+  app.people.forEach((p, r) => add(p, [-SPACING * 0.85, 10, r * ROW]));
+  app.extraRows.forEach((row, k) => add(row.label, [-SPACING * 0.85, 10, -(k + 1) * ROW], 'synth'));
+}
+
+function placeLabels(viewProjection, width, height) {
+  for (const { span, pos } of labelNodes) {
+    const [x, y, z] = pos;
+    const m = viewProjection;
+    const w = m[3] * x + m[7] * y + m[11] * z + m[15];
+    if (w <= 0) {
+      span.hidden = true;
+      continue;
+    }
+    span.hidden = false;
+    const sx = ((m[0] * x + m[4] * y + m[8] * z + m[12]) / w + 1) / 2;
+    const sy = (1 - (m[1] * x + m[5] * y + m[9] * z + m[13]) / w) / 2;
+    span.style.left = `${(sx * width).toFixed(1)}px`;
+    span.style.top = `${(sy * height).toFixed(1)}px`;
+  }
+}
+
+function frameAll(camera) {
+  const rows = app.people.length + app.extraRows.length;
+  const cols = Math.max(1, app.actions.length);
+  const z0 = -app.extraRows.length * ROW;
+  const z1 = (app.people.length - 1) * ROW;
+  camera.target = [((cols - 1) * SPACING) / 2, 40, (z0 + z1) / 2];
+  camera.distance = Math.max(500, 1.2 * Math.max(cols * SPACING, rows * ROW));
+  camera.yaw = 0.1;
+  camera.pitch = 0.6;
+  app.renderer.setGrid([-SPACING, z0 - ROW, cols * SPACING, z1 + ROW], 50);
+}
+
+// ---------------------------------------------------------------- progress and messages
+
+function progress(step, text, fraction) {
+  $(`step-${step}`).querySelector('span').textContent = text;
+  if (fraction !== undefined) $('progress').value = fraction;
+}
+
+function status(text) {
   $('status').textContent = text;
 }
 
-function showError(error) {
-  const status = $('status');
-  status.classList.add('error');
-  status.textContent = error && error.message ? error.message : String(error);
-  console.error(error);
+const errors = new ErrorList($('errors'));
+
+/** Runs an action; any thrown error is listed next to the drop zone and nothing else changes. */
+function guarded(label, fn) {
+  try {
+    return fn();
+  } catch (e) {
+    errors.add(e, label);
+    return undefined;
+  }
 }
 
-/** Returns [minX, minZ, maxX, maxZ] of all positions, widened by `margin`. */
-function groundExtent(positions, margin) {
-  const box = [Infinity, Infinity, -Infinity, -Infinity];
-  for (let i = 0; i < positions.length; i += 3) {
-    box[0] = Math.min(box[0], positions[i]);
-    box[1] = Math.min(box[1], positions[i + 2]);
-    box[2] = Math.max(box[2], positions[i]);
-    box[3] = Math.max(box[3], positions[i + 2]);
+// ---------------------------------------------------------------- the model
+
+function options() {
+  const s = app.state;
+  const ranks = list(s.ranks).map(Number);
+  return {
+    method: s.method,
+    personRank: ranks[0] || null,
+    actionRank: ranks[1] || null,
+    ridge: s.ridge === '' ? null : Number(s.ridge),
+  };
+}
+
+/** Indices of the files forming the current grid's model, optionally leaving some out. */
+function modelFiles({ person = null, action = null, takes = false } = {}) {
+  return app.files
+    .filter((f) => f && f.grid === app.grid && f.labels && f.cycles > 0 && (takes || f.primary !== false))
+    .filter((f) => (person === null || f.labels.person !== person) && (action === null || f.labels.action !== action))
+    .map((f) => f.index);
+}
+
+/** Builds the model of the current grid (some rows or columns left out); reuses the last one when nothing changed. */
+function buildModel(exclude = {}) {
+  const files = modelFiles(exclude);
+  const key = JSON.stringify([options(), files]);
+  if (app.built && app.built.key === key) return app.built.info;
+  const t0 = performance.now();
+  const info = app.ws.build(options(), Uint32Array.from(files));
+  app.timings.lastBuildMs = performance.now() - t0;
+  app.built = { key, info };
+  return info;
+}
+
+function fileOf(person, action) {
+  return app.files.find((f) => f && f.primary !== false && f.grid === app.grid && f.labels && f.labels.person === person && f.labels.action === action && f.cycles > 0);
+}
+
+// ---------------------------------------------------------------- the grid
+
+function showGrid() {
+  clearRowsBelow(Infinity);
+  for (const f of app.files) {
+    if (f.grid !== app.grid || !f.labels || f.cycles === 0) continue;
+    const r = app.people.indexOf(f.labels.person);
+    const c = app.actions.indexOf(f.labels.action);
+    if (r < 0 || c < 0 || (cells.has(`${r}:${c}`) && f.primary === false)) continue;
+    setFigure(r, c, loopFigure(app.ws.cycle(f.index), app.grid === 'own' ? COLORS.own : COLORS.real, cellOffset(r, c), f.name));
   }
-  return [box[0] - margin, box[1] - margin, box[2] + margin, box[3] + margin];
+  showExtraRows();
+}
+
+function showExtraRows() {
+  clearRowsBelow(0);
+  app.extraRows.forEach((row, k) => {
+    for (const m of row.motions) {
+      const c = m.column ?? app.actions.indexOf(m.action);
+      if (c < 0) continue;
+      const loop = m.file !== undefined ? app.ws.cycle(m.file) : app.ws.motion(m.id);
+      setFigure(-(k + 1), c, loopFigure(loop, m.color || row.color, cellOffset(-(k + 1), c), m.label || ''));
+    }
+  });
+  rebuildLabels();
+}
+
+// ---------------------------------------------------------------- panels
+
+function fillSelect(select, values, selected, blank = null) {
+  select.replaceChildren();
+  if (blank !== null) select.append(new Option(blank, ''));
+  for (const v of values) select.append(new Option(v, v, false, v === selected));
+}
+
+function verdictCell(ok, text) {
+  return { text: `${ok ? '✓' : '✗'} ${text}`, cls: ok ? 'good' : 'bad' };
+}
+
+function fillResults(table, columns, rows) {
+  fillTable(table, columns, rows.map((r) => r.map((v) => (v && typeof v === 'object' && 'text' in v ? v.text : v))));
+  rows.forEach((r, i) => r.forEach((v, j) => {
+    if (v && typeof v === 'object' && v.cls) table.tBodies[0].rows[i].cells[j].classList.add(v.cls);
+  }));
+}
+
+function addDownload(cell, id, name) {
+  const button = document.createElement('button');
+  button.type = 'button';
+  button.textContent = 'BVH';
+  button.title = `Download ${name}`;
+  button.addEventListener('click', () => guarded(name, () => {
+    const text = app.ws.exportBvh(id);
+    const url = URL.createObjectURL(new Blob([text], { type: 'text/plain' }));
+    const a = document.createElement('a');
+    a.href = url;
+    a.download = name;
+    document.body.append(a);
+    a.click();
+    a.remove();
+    setTimeout(() => URL.revokeObjectURL(url), 1000);
+  }));
+  cell.replaceChildren(button);
+}
+
+/** Nearest real motion of a synthesized one: among all real motions and among one action's. */
+function nearestVerdicts(id, person, action, candidates) {
+  const all = app.ws.nearest(id, Uint32Array.from(candidates));
+  const sameAction = candidates.filter((i) => app.files[i].labels.action === action);
+  const inAction = app.ws.nearest(id, Uint32Array.from(sameAction));
+  const fa = app.files[all.file].labels;
+  const fb = app.files[inAction.file].labels;
+  return [
+    verdictCell(fa.person === person && fa.action === action, `${fa.person} ${fa.action}`),
+    verdictCell(fb.person === person, fb.person),
+  ];
+}
+
+/** New person: held-out style (or dropped files) → synthesized actions next to the real ones. */
+function runNewPerson() {
+  const person = app.state.person;
+  const table = $('person-table');
+  if (!person) {
+    app.extraRows = [];
+    showExtraRows();
+    table.replaceChildren();
+    return;
+  }
+  const dropped = person.startsWith('dropped:');
+  const t0 = performance.now();
+  const model = dropped ? buildModel() : buildModel({ person });
+  const mine = app.files.filter((f) => f && f.labels && f.cycles > 0 && f.primary !== false
+    && (dropped ? f.droppedAs === person : f.grid === app.grid && f.labels.person === person));
+  const wanted = list(app.state.observed);
+  const observed = mine.filter((f) => wanted.includes(f.labels.action));
+  const usable = observed.length ? observed : mine.slice(0, 1);
+  const result = app.ws.synthesizePerson(Uint32Array.from(usable.map((f) => f.index)));
+  app.timings.newPersonMs = performance.now() - t0;
+  const candidates = [...modelFiles({ person }), ...mine.map((f) => f.index)];
+  const rows = [];
+  const synthRow = { label: `${dropped ? person.slice(8) : person}: synthesized`, color: COLORS.synth, motions: [] };
+  const realRow = { label: `${dropped ? person.slice(8) : person}: recorded`, color: COLORS.real, motions: [] };
+  result.motions.forEach((m) => {
+    const real = mine.find((f) => f.labels.action === m.action && f.labels.take !== '002');
+    const isObserved = usable.some((f) => f.labels.action === m.action);
+    synthRow.motions.push({ action: m.action, id: m.id, color: isObserved ? COLORS.observed : COLORS.synth });
+    if (real) realRow.motions.push({ action: m.action, file: real.index });
+    const label = dropped ? person.slice(8) : person;
+    const metrics = real ? app.ws.compare(m.id, real.index) : null;
+    const verdicts = real || !dropped ? nearestVerdicts(m.id, label, m.action, candidates) : ['', ''];
+    rows.push([m.action, isObserved ? 'observed' : 'synthesized', metrics ? metrics.mpjpe : NaN,
+      metrics ? metrics.rootVelocity : NaN, metrics ? metrics.duration : NaN, ...verdicts, '']);
+  });
+  fillResults(table, ['action', '', 'MPJPE cm', 'root vel. err cm/s', 'duration err s', 'nearest of all real', 'nearest in action', 'download'], rows);
+  result.motions.forEach((m, i) => addDownload(table.tBodies[0].rows[i].cells[7], m.id, `synthesized_${m.action}_${person.replace(/[^\w-]+/g, '_')}.bvh`));
+  app.extraRows = [synthRow, realRow];
+  showExtraRows();
+  status(`${person}: signature from ${usable.map((f) => f.labels.action).join(' + ')} (${model.people.length} training people), ${app.timings.newPersonMs.toFixed(0)} ms`);
+}
+
+function runRecognize() {
+  const index = Number($('recognize-file').value);
+  if (!Number.isInteger(index) || !app.files[index]) return;
+  buildModel();
+  const r = app.ws.recognize(index);
+  const f = app.files[index];
+  $('recognize-verdict').textContent = `${f.name}: nearest person ${r.person}, action ${r.action}`
+    + (f.labels ? ` (labelled ${f.labels.person} ${f.labels.action})` : '');
+  const order = r.distances.map((d, i) => [i, d]).sort((a, b) => a[1] - b[1]);
+  fillResults($('recognize-table'), ['person', 'signature distance', 'action', 'fit residual'],
+    order.map(([i, d], k) => [r.people[i], d, r.actions[k] ?? '', r.residuals[k] ?? NaN]));
+}
+
+function runNewAction() {
+  const action = $('held-out-action').value;
+  const person = $('action-person').value;
+  if (!action || !person) return;
+  const observed = fileOf(person, action);
+  if (!observed) return;
+  buildModel({ action });
+  const result = app.ws.newAction(Uint32Array.from([observed.index]));
+  const rows = [];
+  const row = { label: `${action} via basis C`, color: COLORS.synth, motions: [] };
+  const column = app.actions.indexOf(action);
+  result.motions.forEach((m) => {
+    const real = fileOf(m.person, action);
+    const metrics = real ? app.ws.compare(m.id, real.index) : null;
+    rows.push([m.person, m.person === person ? 'observed' : 'synthesized', metrics ? metrics.mpjpe : NaN, metrics ? metrics.duration : NaN]);
+    const r = app.people.indexOf(m.person);
+    if (r >= 0) setFigure(r, column, loopFigure(app.ws.motion(m.id), m.person === person ? COLORS.observed : COLORS.synth, cellOffset(r, column), ''));
+  });
+  fillResults($('action-table'), ['person', '', 'MPJPE cm', 'duration err s'], rows);
+  status(`${action}: synthesized for ${result.motions.length} people from ${person}'s recording (the column shows basis C's synthesis)`);
+}
+
+function runBlend() {
+  const a = $('blend-a').value;
+  const b = $('blend-b').value;
+  const t = Number($('blend-t').value);
+  $('blend-t-value').textContent = t.toFixed(2);
+  if (!a || !b) return;
+  buildModel();
+  const result = app.ws.blend(a, b, t);
+  app.extraRows = [{ label: `${a} → ${b} @ ${t.toFixed(2)}`, color: COLORS.blend, motions: result.motions.map((m) => ({ action: m.action, id: m.id })) }];
+  showExtraRows();
+  app.state.blend = `${a},${b},${t}`;
+  writeState(app.state);
+}
+
+function runPlots() {
+  const m = app.model;
+  if (!m) return;
+  spectrumPlot($('plot-spectra'), m.spectra);
+  scatterPlot($('plot-people'), m.people.map((p, i) => ({ x: m.personCoords[i][0], y: m.personCoords[i][1] ?? 0, label: p })), 'People space (P, first two coordinates)');
+  scatterPlot($('plot-actions'), m.actions.map((a, i) => ({ x: m.actionCoords[i][0], y: m.actionCoords[i][1] ?? 0, label: a })), 'Action space (A, first two coordinates)');
+}
+
+function runLeaveOneOut() {
+  const t0 = performance.now();
+  const table = app.ws.leaveOneOut(Uint32Array.from(modelFiles({ takes: true })));
+  const ms = performance.now() - t0;
+  app.timings.leaveOneOutMs = ms;
+  fillTable($('loo-table'), table.columns, table.rows);
+  $('loo-time').textContent = `${table.cases} cases in ${ms.toFixed(0)} ms`;
+}
+
+// ---------------------------------------------------------------- files
+
+function addFiles(files, role) {
+  const added = [];
+  for (const { name, bytes } of files) {
+    if (!/\.bvh$/i.test(name)) {
+      errors.add({ file: name, problem: 'not a .bvh file; skipped' });
+      continue;
+    }
+    const info = guarded(name, () => app.ws.addFile(name, bytes));
+    if (!info) continue;
+    info.grid = role === 'dataset' ? 'own' : 'extra';
+    // Labels from the name when it follows the pattern (the default data's, unless changed).
+    app.ws.applyPattern($('pattern').value, Uint32Array.of(info.index));
+    info.labels = app.ws.fileInfo(info.index).labels;
+    info.droppedAs = role === 'person' ? `dropped:${files.length > 1 ? name.split('/')[0].replace(/\.bvh$/i, '') : name.replace(/\.bvh$/i, '')}` : null;
+    app.files[info.index] = info;
+    added.push(info);
+  }
+  return added;
+}
+
+function onDrop(files) {
+  errors.clear();
+  const role = $('drop-role').value;
+  const added = addFiles(files, role);
+  if (added.length === 0) {
+    status(files.length ? 'Nothing was added; the earlier state is unchanged.' : '');
+    return;
+  }
+  const noCycle = added.filter((f) => f.cycles === 0);
+  for (const f of noCycle) errors.add({ file: f.name, problem: f.cycleError || 'no complete motion cycle found' });
+  const good = added.filter((f) => f.cycles > 0);
+  if (good.length === 0) return;
+  if (role === 'person') {
+    // Dropped files get actions from their names when the pattern fits, else by recognition.
+    for (const f of good) {
+      if (!f.labels || !app.actions.includes(f.labels.action)) {
+        buildModel();
+        const r = app.ws.recognize(f.index);
+        f.labels = { ...(f.labels || {}), action: r.action, person: f.droppedAs };
+        app.ws.setLabels(f.index, f.labels);
+      } else {
+        f.labels = { ...f.labels, person: f.droppedAs };
+        app.ws.setLabels(f.index, f.labels);
+      }
+    }
+    const who = good[0].droppedAs;
+    refreshPersonChoices(who);
+    app.state.person = who;
+    app.state.observed = [...new Set(good.map((f) => f.labels.action))].join(',');
+    refreshObserved();
+    selectTab('person');
+    guarded(who, runNewPerson);
+  } else if (role === 'recognize') {
+    refreshRecognizeChoices(good[good.length - 1].index);
+    selectTab('recognize');
+    guarded(good[0].name, runRecognize);
+  } else if (role === 'action') {
+    status(`${good.length} clip(s) added; pick the observed person and action in "New action"`);
+    selectTab('action');
+  } else {
+    refreshDataTable();
+    selectTab('data');
+    status(`${good.length} files of your own added; check their labels, then "Build model from these files"`);
+  }
+}
+
+function refreshDataTable() {
+  const own = app.files.filter((f) => f && f.grid === 'own');
+  const fields = ['person', 'action', 'take'];
+  const table = $('data-table');
+  fillTable(table, ['file', ...fields, 'cycles'], own.map((f) => [f.name, '', '', '', f.cycles]));
+  own.forEach((f, i) => fields.forEach((field, k) => {
+    const input = document.createElement('input');
+    input.value = f.labels?.[field] ?? '';
+    input.setAttribute('aria-label', `${field} of ${f.name}`);
+    input.addEventListener('change', () => guarded(f.name, () => {
+      f.labels = { ...(f.labels || {}), [field]: input.value };
+      app.ws.setLabels(f.index, f.labels);
+    }));
+    table.tBodies[0].rows[i].cells[k + 1].replaceChildren(input);
+  }));
+}
+
+// ---------------------------------------------------------------- choices and state
+
+function refreshPersonChoices(selected = app.state.person) {
+  const dropped = [...new Set(app.files.filter((f) => f && f.droppedAs).map((f) => f.droppedAs))];
+  const select = $('held-out');
+  fillSelect(select, app.people, selected, '(none)');
+  for (const d of dropped) select.append(new Option(`${d.slice(8)} (dropped)`, d, false, d === selected));
+}
+
+function refreshObserved() {
+  const box = $('observed');
+  const legend = box.querySelector('legend');
+  box.replaceChildren(legend);
+  const wanted = list(app.state.observed);
+  for (const a of app.actions) {
+    const label = document.createElement('label');
+    const input = document.createElement('input');
+    input.type = 'checkbox';
+    input.value = a;
+    input.checked = wanted.includes(a);
+    input.addEventListener('change', () => {
+      app.state.observed = [...box.querySelectorAll('input:checked')].map((i) => i.value).join(',');
+      writeState(app.state);
+      guarded('new person', runNewPerson);
+    });
+    label.append(input, document.createTextNode(` ${a}`));
+    box.append(label);
+  }
+}
+
+function refreshRecognizeChoices(selected) {
+  const select = $('recognize-file');
+  select.replaceChildren();
+  for (const f of app.files) if (f && f.cycles > 0) select.append(new Option(f.name, String(f.index), false, f.index === selected));
+}
+
+function refreshChoices() {
+  refreshPersonChoices();
+  refreshObserved();
+  refreshRecognizeChoices();
+  fillSelect($('held-out-action'), app.actions, app.actions[app.actions.length - 1]);
+  fillSelect($('action-person'), app.people, app.people[0]);
+  const [a, b, t] = list(app.state.blend);
+  fillSelect($('blend-a'), app.people, a || app.people[0]);
+  fillSelect($('blend-b'), app.people, b || app.people[1]);
+  if (t !== undefined) $('blend-t').value = t;
+}
+
+function selectTab(name) {
+  for (const b of document.querySelectorAll('#tabs button')) b.setAttribute('aria-selected', String(b.dataset.tab === name));
+  for (const p of document.querySelectorAll('.panel')) p.hidden = p.id !== `panel-${name}`;
+  app.state.view = name;
+  writeState(app.state);
+  if (name === 'plots') runPlots();
+  if (name === 'blend') guarded('blend', runBlend);
+}
+
+function rebuild() {
+  app.model = guarded('model', () => buildModel());
+  if (!app.model) return;
+  app.people = app.model.people;
+  app.actions = app.model.actions;
+  $('method-description').textContent = app.model.description;
+  writeState(app.state);
+  if (app.state.view === 'plots') runPlots();
+  if (app.state.person) guarded('new person', runNewPerson);
+  else if (app.state.view === 'blend') guarded('blend', runBlend);
+}
+
+function wireUi(camera) {
+  for (const b of document.querySelectorAll('#tabs button')) b.addEventListener('click', () => selectTab(b.dataset.tab));
+  $('held-out').addEventListener('change', () => {
+    app.state.person = $('held-out').value;
+    writeState(app.state);
+    guarded('new person', runNewPerson);
+  });
+  $('recognize-file').addEventListener('change', () => guarded('recognition', runRecognize));
+  $('held-out-action').addEventListener('change', () => guarded('new action', runNewAction));
+  $('action-person').addEventListener('change', () => guarded('new action', runNewAction));
+  for (const id of ['blend-a', 'blend-b', 'blend-t']) $(id).addEventListener('input', () => guarded('blend', runBlend));
+  const methods = app.ws.methods();
+  fillSelect($('method'), methods.map((m) => m.name), app.state.method);
+  $('method').addEventListener('change', () => { app.state.method = $('method').value; rebuild(); });
+  const ranks = list(app.state.ranks);
+  $('rank-person').value = ranks[0] || '';
+  $('rank-action').value = ranks[1] || '';
+  $('ridge').value = app.state.ridge;
+  const onRanks = () => {
+    app.state.ranks = [$('rank-person').value, $('rank-action').value].some(Boolean) ? `${$('rank-person').value},${$('rank-action').value}` : '';
+    app.state.ridge = $('ridge').value;
+    rebuild();
+  };
+  for (const id of ['rank-person', 'rank-action', 'ridge']) $(id).addEventListener('change', onRanks);
+  $('run-loo').addEventListener('click', () => guarded('leave-one-out', runLeaveOneOut));
+  $('apply-pattern').addEventListener('click', () => guarded('pattern', () => {
+    const own = app.files.filter((f) => f && f.grid === 'own');
+    const misses = app.ws.applyPattern($('pattern').value, Uint32Array.from(own.map((f) => f.index)));
+    own.forEach((f, k) => {
+      f.labels = app.ws.fileInfo(f.index).labels;
+      if (misses[k]) errors.add({ file: f.name, problem: misses[k] });
+    });
+    refreshDataTable();
+  }));
+  $('build-own').addEventListener('click', () => guarded('your data', () => {
+    const previous = app.grid;
+    app.grid = 'own';
+    const model = guarded('your data', () => buildModel());
+    if (!model) {
+      app.grid = previous;
+      return;
+    }
+    app.model = model;
+    app.people = model.people;
+    app.actions = model.actions;
+    app.extraRows = [];
+    app.state.person = '';
+    refreshChoices();
+    showGrid();
+    frameAll(camera);
+    status(`Model of your data: ${model.people.length} people × ${model.actions.length} actions`);
+  }));
+  $('back-default').addEventListener('click', () => {
+    app.grid = 'default';
+    rebuild();
+    refreshChoices();
+    showGrid();
+    frameAll(camera);
+  });
+  $('reset-view').addEventListener('click', () => frameAll(camera));
+  window.addEventListener('keydown', (e) => {
+    if ((e.key === 'f' || e.key === 'F') && !(e.target instanceof HTMLInputElement)) frameAll(camera);
+  });
+  wireDropZone($('drop-zone'), [$('pick-files'), $('pick-folder')], (files) => guarded('drop', () => onDrop(files)));
+}
+
+// ---------------------------------------------------------------- start
+
+async function fetchAll(manifest, onFile) {
+  // A few requests in flight; files are handed over in manifest order.
+  const urls = manifest.files.map((f) => `data/${encodeURIComponent(f.file)}`);
+  const pending = urls.map(() => null);
+  let next = 0;
+  const start = () => {
+    const i = next++;
+    if (i < urls.length) pending[i] = fetch(urls[i]).then((r) => (r.ok ? r.arrayBuffer() : Promise.reject(new Error(`${urls[i]}: HTTP ${r.status}`))));
+  };
+  for (let k = 0; k < 8; k++) start();
+  for (let i = 0; i < urls.length; i++) {
+    const tWait = performance.now();
+    const buffer = await pending[i];
+    app.timings.fetchWaitMs = (app.timings.fetchWaitMs || 0) + performance.now() - tWait;
+    start();
+    await onFile(manifest.files[i], new Uint8Array(buffer), i);
+  }
 }
 
 async function main() {
+  performance.mark('mosig-start');
   const canvas = $('view');
-  const renderer = new StickRenderer(canvas);
-  const camera = new OrbitCamera({ target: [0, 90, 0], distance: 420, yaw: 0.9, pitch: 0.22 });
+  app.renderer = new StickRenderer(canvas);
+  const camera = new OrbitCamera();
   camera.attach(canvas);
-  const scene = new Scene();
   const playback = new Playback();
   playback.bind({
     play: $('play'), stepBack: $('step-back'), stepForward: $('step-forward'),
-    speed: $('speed'), speedValue: $('speed-value'), scrub: $('scrub'),
+    speed: $('speed'), speedValue: $('speed-value'), scrub: $('scrub'), loop: $('loop'),
   });
+  playback.setSpeed(Number(app.state.speed) || 1);
 
-  const version = await load();
-  setProgress(0.2, `Engine ${version} ready; reading the data manifest…`);
-  const manifest = await (await fetch('data/manifest.json')).json();
-  const first = manifest.files.find((f) => f.action === manifest.default.action && f.person === manifest.default.person && f.take === manifest.default.take)
-    || manifest.files[0];
-  setProgress(0.5, `Parsing ${first.file}…`);
-  const clip = await fetchBvh(`data/${encodeURIComponent(first.file)}`);
-  if (!clip.canonical) throw clip.canonicalError;
-  const figure = new Figure({
-    positions: clip.canonical.positions,
-    parents: clip.canonical.parents,
-    frameTime: clip.frameTime,
-    label: `${first.person} ${first.action}`,
-  });
-  scene.figures.push(figure);
-  renderer.setGrid(groundExtent(figure.positions, 100), 50);
-  playback.setDuration(figure.duration, figure.frameTime);
-  $('status').textContent = `${first.file}: ${clip.frames} frames, ${clip.parents.length} joints, ${(1 / clip.frameTime).toFixed(0)} fps, mapped from ${clip.canonical.mapping.units.kind ?? ''} units onto the canonical skeleton`;
-  $('progress').value = 1;
-  $('loading').classList.add('done');
-
-  const hips = 0; // canonical pelvis
-  const follow = new Float32Array(3);
-  let frames = 0;
+  const frameTimes = [];
+  let firstFigure = false;
+  let lastDraw = -Infinity;
   const frame = (now) => {
-    const t = playback.tick(now);
-    // Keep the walking figure in view: the camera target follows the hips over the ground.
-    figure.jointAt(figure.frameAt(t), hips, follow, 0);
-    camera.target[0] += (follow[0] - camera.target[0]) * 0.1;
-    camera.target[2] += (follow[2] - camera.target[2]) * 0.1;
-    renderer.draw(camera, ...scene.pack(t));
-    frames += 1;
-    if (frames === 2) document.body.dataset.state = 'ready';
     requestAnimationFrame(frame);
+    // While files stream in, draw at ~10 fps so parsing and fetching keep the CPU.
+    if (app.loading && now - lastDraw < 100) return;
+    lastDraw = now;
+    const t = playback.tick(now);
+    const t0 = performance.now();
+    const packed = scene.pack(t);
+    app.renderer.draw(camera, ...packed);
+    const { width, height } = canvas.getBoundingClientRect();
+    placeLabels(camera.viewProjection(canvas.width / canvas.height), width, height);
+    frameTimes.push(performance.now() - t0);
+    if (frameTimes.length > 240) frameTimes.shift();
+    if (!firstFigure && packed[1] > 0) {
+      firstFigure = true;
+      performance.mark('mosig-first-figures');
+      app.timings.firstFiguresMs = performance.measure('first', 'mosig-start', 'mosig-first-figures').duration;
+      document.body.dataset.figures = 'walking';
+    }
   };
   requestAnimationFrame(frame);
+
+  await load();
+  app.ws = new Workspace();
+  app.skeleton = canonicalSkeleton();
+  app.manifest = await (await fetch('data/manifest.json')).json();
+  app.people = app.manifest.people;
+  app.actions = app.manifest.actions;
+  frameAll(camera);
+  rebuildLabels();
+  playback.setDuration(2, 1 / 30);
+
+  let cycles = 0;
+  const total = app.manifest.files.length;
+  app.loading = true;
+  await fetchAll(app.manifest, async (entry, bytes, i) => {
+    const tAdd = performance.now();
+    const info = guarded(entry.file, () => app.ws.addFile(entry.file, bytes));
+    app.timings.engineMs = (app.timings.engineMs || 0) + performance.now() - tAdd;
+    if (info) {
+      info.labels = { person: entry.person, action: entry.action, take: entry.take };
+      app.ws.setLabels(info.index, info.labels);
+      info.grid = 'default';
+      info.primary = entry.take === '001';
+      app.files[info.index] = info;
+      cycles += info.cycles;
+      if (info.cycles > 0 && info.primary) {
+        const r = app.people.indexOf(info.labels.person);
+        const c = app.actions.indexOf(info.labels.action);
+        if (r >= 0 && c >= 0) setFigure(r, c, loopFigure(app.ws.cycle(info.index), COLORS.real, cellOffset(r, c), entry.file));
+      } else if (info.cycles === 0) console.warn(`${entry.file}: ${info.cycleError}`);
+    }
+    progress('files', `${i + 1}/${total}`, (0.9 * (i + 1)) / total);
+    progress('cycles', String(cycles));
+    // Awaiting the next file lets the browser paint progress and the figures so far; when it
+    // has already arrived, yield now and then anyway.
+    if (i % 12 === 11) await new Promise((r) => setTimeout(r, 0));
+  });
+  app.loading = false;
+  app.timings.loadMs = performance.now() - performance.getEntriesByName('mosig-start')[0].startTime;
+
+  progress('model', 'building…');
+  await new Promise((r) => setTimeout(r, 0));
+  const t0 = performance.now();
+  rebuild();
+  app.timings.modelMs = performance.now() - t0;
+  progress('model', app.model ? `${app.model.people.length} × ${app.model.actions.length}, ${app.timings.modelMs.toFixed(0)} ms` : 'failed', 1);
+  performance.mark('mosig-ready');
+  app.timings.readyMs = performance.measure('ready', 'mosig-start', 'mosig-ready').duration;
+  $('loading').classList.add('done');
+  refreshChoices();
+  wireUi(camera);
+  showGrid();
+  if (app.state.view !== 'grid') selectTab(app.state.view);
+  status(`${app.files.filter(Boolean).length} clips, ${cycles} cycles; model built in ${app.timings.modelMs.toFixed(0)} ms. Data: Bandai Namco Research Motion Dataset (CC BY-NC 4.0).`);
+  window.mosig = { app, scene, frameTimes, timings: app.timings, runLeaveOneOut };
+  document.body.dataset.state = 'ready';
 }
 
 main().catch((e) => {
   document.body.dataset.state = 'failed';
-  showError(e);
+  errors.add(e, 'page');
+  console.error(e);
 });

@@ -8,10 +8,12 @@ import assert from 'node:assert/strict';
 import { serve } from './server.mjs';
 import { launch } from './browser.mjs';
 import { decodePng, countPixels } from './png.mjs';
+import { initSync, Clip } from '../../www/pkg/motion_signatures.js';
 
 const HERE = path.dirname(fileURLToPath(import.meta.url));
 const SHOTS = path.join(HERE, 'screenshots');
 fs.mkdirSync(SHOTS, { recursive: true });
+initSync({ module: fs.readFileSync(path.join(HERE, '../../www/pkg/motion_signatures_bg.wasm')) });
 
 /** Pixels in the figures' warm colour (bones and joints), not the grid or the background. */
 const figurePixel = (r, g, b) => r > 110 && g > 80 && r - b > 50;
@@ -94,6 +96,192 @@ test('embed.html shows <motion-figure> elements', async (ctx) => {
     const lit = countPixels(shot, (r, g, b) => Math.max(r, g, b) > 120 && Math.max(r, g, b) - Math.min(r, g, b) > 50);
     assert.ok(lit > 200, `#${id} shows a figure (${lit} coloured pixels)`);
   }
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+/** Drops files `[{ name, text }]` on the drop zone through a real DataTransfer, as a given role. */
+async function drop(page, files, role) {
+  await page.selectOption('#drop-role', role);
+  await page.evaluate(async (list) => {
+    const dt = new DataTransfer();
+    for (const f of list) {
+      const body = f.url ? await (await fetch(f.url)).text() : f.text;
+      dt.items.add(new File([body], f.name, { type: 'text/plain' }));
+    }
+    const zone = document.getElementById('drop-zone');
+    zone.dispatchEvent(new DragEvent('dragenter', { dataTransfer: dt, bubbles: true }));
+    zone.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true }));
+  }, files);
+}
+
+/** Waits until the person table lists every action with numbers. */
+async function waitPersonTable(page) {
+  await page.waitForFunction(() => document.querySelectorAll('#person-table tbody tr').length >= 6, null, { timeout: 60000 });
+  return page.$$eval('#person-table tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
+}
+
+const figureCount = (page) => page.evaluate(() => window.mosig.scene.figures.length);
+
+test('a BVH dropped via DataTransfer becomes a new person with synthesized actions; its BVH downloads and parses again', async (ctx) => {
+  const { page, problems } = await open(ctx, ctx.url);
+  await waitReady(page);
+  const before = await figureCount(page);
+  await drop(page, [{ name: 'my walk.bvh', url: 'data/dataset-1_walk_old_001.bvh' }], 'person');
+  const rows = await waitPersonTable(page);
+  assert.equal(rows.length, 6, 'one row per action');
+  assert.ok(rows.some((r) => r[1] === 'observed' && r[0] === 'walk'), 'the dropped walk is the observed action');
+  assert.ok(rows.filter((r) => r[1] === 'synthesized').length === 5);
+  assert.ok(await figureCount(page) >= before + 6, 'a synthesized row of six figures joins the grid');
+  assert.match(await page.inputValue('#held-out'), /^dropped:/);
+  await canvasShot(page, 'new-person-dropped');
+  // Download the synthesized run and parse it with the engine again.
+  const run = rows.findIndex((r) => r[0] === 'run');
+  const [download] = await Promise.all([
+    page.waitForEvent('download'),
+    page.click(`#person-table tbody tr:nth-child(${run + 1}) button`),
+  ]);
+  const text = fs.readFileSync(await download.path(), 'utf8');
+  const clip = Clip.parse(text, download.suggestedFilename());
+  assert.ok(clip.frameCount >= 20, `downloaded BVH has ${clip.frameCount} frames`);
+  assert.equal(clip.canonical().positions.length, clip.frameCount * 21 * 3, 'it maps onto the canonical skeleton again');
+  clip.free();
+  assert.match(download.suggestedFilename(), /^synthesized_run_.*\.bvh$/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('a broken file shows file, line and problem next to the drop zone and the earlier state stays', async (ctx) => {
+  const { page, problems } = await open(ctx, `${ctx.url}#person=old&observed=walk`);
+  await waitReady(page);
+  const rowsBefore = await waitPersonTable(page);
+  const figures = await figureCount(page);
+  const good = await page.evaluate(async () => (await fetch('data/dataset-1_walk_sad_001.bvh')).text());
+  const broken = good.replace(/OFFSET[^\n]*\n/, 'OFFSET 0 x 0\n');
+  for (let k = 0; k < 3; k++) await drop(page, [{ name: 'broken.bvh', text: broken }, { name: 'notes.txt', text: 'hello' }], 'person');
+  await page.waitForFunction(() => document.getElementById('errors').children.length >= 2);
+  const errors = await page.$$eval('#errors li', (li) => li.map((l) => l.textContent));
+  assert.ok(errors.some((e) => /broken\.bvh line \d+.*not a number: 'x'/.test(e)), errors.join('\n'));
+  assert.ok(errors.some((e) => /notes\.txt.*not a \.bvh file/.test(e)), errors.join('\n'));
+  assert.equal(await figureCount(page), figures, 'no figure lost or added');
+  assert.deepEqual(await waitPersonTable(page), rowsBefore, 'the new-person results are intact');
+  assert.equal(await page.evaluate(() => document.body.dataset.state), 'ready');
+  await page.screenshot({ path: path.join(SHOTS, 'broken-drop.png') });
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('a joint name with HTML renders as text, never as markup', async (ctx) => {
+  const { page, problems } = await open(ctx, ctx.url);
+  await waitReady(page);
+  const xss = '<img src=x onerror="window.__xss=1">';
+  const text = `HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n JOINT ${xss}\n {\n  OFFSET 0 10 0\n  CHANNELS 3 Zrotation Xrotation Yrotation bogus\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.03\n0 0 0 0 0 0 0 0 0\n`;
+  await drop(page, [{ name: `${xss}.bvh`, text }], 'recognize');
+  await page.waitForFunction(() => document.getElementById('errors').children.length >= 1);
+  const shown = await page.textContent('#errors');
+  assert.ok(shown.includes('<img src=x'), `the name is shown as text: ${shown}`);
+  assert.equal(await page.$$eval('#errors img, #labels img, table img', (n) => n.length), 0, 'no element was made from file text');
+  assert.equal(await page.evaluate(() => window.__xss), undefined);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('held-out person from the URL: synthesized vs real with errors and NN verdicts; state goes back to the URL', async (ctx) => {
+  const { page, problems } = await open(ctx, `${ctx.url}#person=childish&observed=walk,run&method=centred`);
+  await waitReady(page);
+  const rows = await waitPersonTable(page);
+  assert.equal(await page.inputValue('#held-out'), 'childish');
+  assert.equal(await page.inputValue('#method'), 'centred');
+  assert.deepEqual(rows.filter((r) => r[1] === 'observed').map((r) => r[0]).sort(), ['run', 'walk']);
+  for (const r of rows) {
+    assert.ok(Number(r[2]) > 0 && Number(r[2]) < 60, `MPJPE of ${r[0]}: ${r[2]} cm`);
+    assert.match(r[5], /^[✓✗] \S+ \S+/, 'NN verdict among all real motions');
+  }
+  await page.selectOption('#held-out', 'old');
+  await page.waitForFunction(() => location.hash.includes('person=old'));
+  assert.match(await page.evaluate(() => location.hash), /method=centred/);
+  await canvasShot(page, 'held-out-old');
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('recognition, new action (basis C), style blend and method options work in the page', async (ctx) => {
+  const { page, problems } = await open(ctx, ctx.url);
+  await waitReady(page);
+  await page.click('[data-tab=recognize]');
+  const walkSad = await page.$eval('#recognize-file', (s) => [...s.options].find((o) => o.textContent.includes('walk_sad_001')).value);
+  await page.selectOption('#recognize-file', walkSad);
+  assert.match(await page.textContent('#recognize-verdict'), /nearest person sad, action walk/);
+  assert.ok((await page.$$('#recognize-table tbody tr')).length === 15);
+
+  await page.click('[data-tab=action]');
+  await page.selectOption('#held-out-action', 'dash');
+  await page.selectOption('#action-person', 'happy');
+  await page.waitForFunction(() => document.querySelectorAll('#action-table tbody tr').length === 15);
+  const action = await page.$$eval('#action-table tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
+  assert.ok(action.every((r) => Number(r[2]) >= 0), 'MPJPE for every person');
+
+  await page.click('[data-tab=blend]');
+  const before = await figureCount(page);
+  await page.selectOption('#blend-a', 'old');
+  await page.selectOption('#blend-b', 'active');
+  await page.fill('#blend-t', '0.25');
+  await page.dispatchEvent('#blend-t', 'input');
+  await page.waitForFunction(() => location.hash.includes('blend=old%2Cactive%2C0.25'));
+  assert.ok(await figureCount(page) >= before, 'the blended row is shown');
+  await canvasShot(page, 'blend');
+
+  await page.click('[data-tab=method]');
+  await page.selectOption('#method', 'plain');
+  assert.match(await page.textContent('#method-description'), /paper/);
+  assert.match(await page.evaluate(() => location.hash), /method=plain/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('plots and the leave-one-out table are computed in the browser', async (ctx) => {
+  const { page, problems } = await open(ctx, `${ctx.url}#view=plots`);
+  await waitReady(page);
+  assert.ok((await page.$$('#plot-spectra polyline')).length >= 3, 'one spectrum per mode');
+  assert.equal((await page.$$('#plot-people circle')).length, 15);
+  assert.equal((await page.$$('#plot-actions circle')).length, 6);
+  await page.click('#run-loo');
+  await page.waitForFunction(() => document.querySelectorAll('#loo-table tbody tr').length > 5, null, { timeout: 120000 });
+  const table = await page.$$eval('#loo-table tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
+  assert.ok(table.some((r) => r[1] === 'plain'), 'the paper method is a row');
+  assert.ok(table.some((r) => /noise floor/.test(r[0])), 'the noise floor is a row');
+  assert.match(await page.textContent('#loo-time'), /\d+ cases in \d+ ms/);
+  await page.screenshot({ path: path.join(SHOTS, 'plots.png'), fullPage: true });
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('a dropped folder of files with labels builds a model of its own', async (ctx) => {
+  const { page, problems } = await open(ctx, ctx.url);
+  await waitReady(page);
+  const people = ['happy', 'sad', 'angry'];
+  const actions = ['walk', 'run'];
+  const files = people.flatMap((p) => actions.map((a) => ({ name: `mine/${p}-${a}.bvh`, url: `data/dataset-1_${a}_${p}_001.bvh` })));
+  await drop(page, files, 'dataset');
+  await page.waitForFunction(() => document.querySelectorAll('#data-table tbody tr').length === 6);
+  await page.fill('#pattern', '{person}-{action}');
+  await page.click('#apply-pattern');
+  // Files are listed by name: mine/angry-run.bvh first.
+  await page.waitForFunction(() => document.querySelector('#data-table tbody tr input').value === 'angry');
+  // Rename that person by hand in both of their rows.
+  for (const row of [1, 2]) {
+    const input = page.locator(`#data-table tbody tr:nth-child(${row}) input`).first();
+    await input.fill('furious');
+    await input.dispatchEvent('change');
+  }
+  await page.click('#build-own');
+  await page.waitForFunction(() => /your data: 3 people × 2 actions/.test(document.getElementById('status').textContent));
+  assert.equal(await figureCount(page), 6);
+  const labels = await page.$$eval('#labels span', (s) => s.map((x) => x.textContent));
+  assert.ok(labels.includes('furious') && labels.includes('run') && !labels.includes('angry'), labels.join(','));
+  await canvasShot(page, 'own-data');
+  await page.click('#back-default');
+  assert.ok(await figureCount(page) >= 90, `${await figureCount(page)} figures; ${await page.textContent('#errors')}`);
   assert.deepEqual(problems, []);
   await page.close();
 });
