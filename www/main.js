@@ -3,7 +3,7 @@
 // All computing happens in the wasm engine (motion-signatures.js); this module only moves
 // typed arrays to the renderer and text into the DOM (always as textContent).
 
-import { load, Workspace, canonicalSkeleton } from './motion-signatures.js';
+import { load, Workspace, canonicalSkeleton, inPlace } from './motion-signatures.js';
 import { StickRenderer } from './render.js';
 import { OrbitCamera } from './camera.js';
 import { Figure, Scene } from './figures.js';
@@ -42,30 +42,7 @@ const app = {
 
 /** Returns a Figure looping an engine motion in place (treadmill: travel per loop removed). */
 function loopFigure(loop, color, offset, label) {
-  const { positions, frames } = loop;
-  const joints = positions.length / (3 * frames);
-  const inPlace = new Float32Array(positions.length);
-  // Subtract the travel linearly over the cycle so the loop closes on the same spot, and
-  // centre the root over its cell.
-  const [sx, , sz] = loop.shift;
-  let cx = 0;
-  let cz = 0;
-  for (let f = 0; f < frames; f++) {
-    cx += positions[f * joints * 3];
-    cz += positions[f * joints * 3 + 2];
-  }
-  cx /= frames;
-  cz /= frames;
-  for (let f = 0; f < frames; f++) {
-    const a = f / frames - 0.5;
-    for (let j = 0; j < joints; j++) {
-      const i = (f * joints + j) * 3;
-      inPlace[i] = positions[i] - sx * a - cx;
-      inPlace[i + 1] = positions[i + 1];
-      inPlace[i + 2] = positions[i + 2] - sz * a - cz;
-    }
-  }
-  return new Figure({ positions: inPlace, parents: app.skeleton.parents, frameTime: loop.frameTime, color, offset, label });
+  return new Figure({ positions: inPlace(loop), parents: app.skeleton.parents, frameTime: loop.frameTime, color, offset, label });
 }
 
 const scene = new Scene();
@@ -86,9 +63,12 @@ function setFigure(row, col, figure) {
   } else cells.delete(key);
 }
 
-function clearRowsBelow(minRow) {
-  for (const key of [...cells.keys()]) if (Number(key.split(':')[0]) < minRow) setFigure(...key.split(':').map(Number), null);
+function clearRows(keep) {
+  for (const key of [...cells.keys()]) if (!keep(Number(key.split(':')[0]))) setFigure(...key.split(':').map(Number), null);
 }
+
+/** Grid row of extra row `k` (synthesized, blended...): in front of the people, nearest the camera. */
+const extraRow = (k) => app.people.length + 0.6 + k;
 
 /** Rebuilds the row/column header labels (DOM spans, text only) for the current grid. */
 function rebuildLabels() {
@@ -102,9 +82,9 @@ function rebuildLabels() {
     host.append(span);
     labelNodes.push({ span, pos });
   };
-  app.actions.forEach((a, c) => add(a, [c * SPACING, 200, -ROW * (0.6 + app.extraRows.length)]));
+  app.actions.forEach((a, c) => add(a, [c * SPACING, 200, -ROW * 0.6]));
   app.people.forEach((p, r) => add(p, [-SPACING * 0.85, 10, r * ROW]));
-  app.extraRows.forEach((row, k) => add(row.label, [-SPACING * 0.85, 10, -(k + 1) * ROW], 'synth'));
+  app.extraRows.forEach((row, k) => add(row.label, [-SPACING * 0.85, 10, extraRow(k) * ROW], 'synth'));
 }
 
 function placeLabels(viewProjection, width, height) {
@@ -124,13 +104,14 @@ function placeLabels(viewProjection, width, height) {
   }
 }
 
+/** Points the camera at the whole grid, room for two extra rows in front included. */
 function frameAll(camera) {
-  const rows = app.people.length + app.extraRows.length;
+  const rows = app.people.length + 2;
   const cols = Math.max(1, app.actions.length);
-  const z0 = -app.extraRows.length * ROW;
-  const z1 = (app.people.length - 1) * ROW;
-  camera.target = [((cols - 1) * SPACING) / 2, 40, (z0 + z1) / 2];
-  camera.distance = Math.max(500, 1.2 * Math.max(cols * SPACING, rows * ROW));
+  const z0 = 0;
+  const z1 = (rows - 1) * ROW;
+  camera.target = [((cols - 1) * SPACING) / 2, 40, z0 + 0.6 * (z1 - z0)];
+  camera.distance = Math.max(500, 1.3 * Math.max(cols * SPACING, rows * ROW));
   camera.yaw = 0.1;
   camera.pitch = 0.6;
   app.renderer.setGrid([-SPACING, z0 - ROW, cols * SPACING, z1 + ROW], 50);
@@ -199,7 +180,7 @@ function fileOf(person, action) {
 // ---------------------------------------------------------------- the grid
 
 function showGrid() {
-  clearRowsBelow(Infinity);
+  clearRows(() => false);
   for (const f of app.files) {
     if (f.grid !== app.grid || !f.labels || f.cycles === 0) continue;
     const r = app.people.indexOf(f.labels.person);
@@ -211,13 +192,13 @@ function showGrid() {
 }
 
 function showExtraRows() {
-  clearRowsBelow(0);
+  clearRows((r) => r < app.people.length);
   app.extraRows.forEach((row, k) => {
     for (const m of row.motions) {
       const c = m.column ?? app.actions.indexOf(m.action);
       if (c < 0) continue;
       const loop = m.file !== undefined ? app.ws.cycle(m.file) : app.ws.motion(m.id);
-      setFigure(-(k + 1), c, loopFigure(loop, m.color || row.color, cellOffset(-(k + 1), c), m.label || ''));
+      setFigure(extraRow(k), c, loopFigure(loop, m.color || row.color, cellOffset(extraRow(k), c), m.label || ''));
     }
   });
   rebuildLabels();

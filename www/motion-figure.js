@@ -3,12 +3,13 @@
 //   <script type="module" src="motion-figure.js"></script>
 //   <motion-figure src="data/dataset-1_walk_happy_001.bvh" speed="1"></motion-figure>
 //
-// Attributes: `src` (BVH URL), `speed` (playback rate, default 1), `color` (CSS hex, #rrggbb).
+// Attributes: `src` (BVH URL), `speed` (playback rate, default 1), `color` (CSS hex, #rrggbb),
+// `cycle` (present: loop the clip's representative gait cycle on the spot instead of the clip).
 // Property: `figure = { positions, parents, frameTime }` shows motion computed elsewhere (for
 // example a synthesized one from motion-signatures.js). Drag to orbit, wheel to zoom. Fires
 // `load` when the motion is shown and `error` (detail: the Error) when it cannot be.
 
-import { fetchBvh } from './motion-signatures.js';
+import { fetchBvh, load, Workspace, canonicalSkeleton, inPlace } from './motion-signatures.js';
 import { StickRenderer } from './render.js';
 import { OrbitCamera } from './camera.js';
 import { Figure, Scene, visibleBones } from './figures.js';
@@ -25,7 +26,7 @@ function hexColor(text) {
 }
 
 export class MotionFigure extends HTMLElement {
-  static observedAttributes = ['src', 'speed', 'color'];
+  static observedAttributes = ['src', 'speed', 'color', 'cycle'];
 
   constructor() {
     super();
@@ -66,13 +67,28 @@ export class MotionFigure extends HTMLElement {
   }
 
   attributeChangedCallback(name) {
-    if (name === 'src' && this.getAttribute('src')) this.load(this.getAttribute('src'));
+    if ((name === 'src' || name === 'cycle') && this.getAttribute('src')) this.load(this.getAttribute('src'));
     if (name === 'color') for (const f of this.scene.figures) f.color = hexColor(this.getAttribute('color'));
   }
 
   async load(url) {
     try {
-      const clip = await fetchBvh(new URL(url, document.baseURI).href);
+      const href = new URL(url, document.baseURI).href;
+      if (this.hasAttribute('cycle')) {
+        await load();
+        const bytes = new Uint8Array(await (await fetch(href)).arrayBuffer());
+        const ws = new Workspace();
+        try {
+          const info = ws.addFile(decodeURIComponent(href.split('/').pop()), bytes);
+          if (info.cycles === 0) throw new Error(`${info.name}: ${info.cycleError}`);
+          const loop = ws.cycle(info.index);
+          this.figure = { positions: inPlace(loop), parents: canonicalSkeleton().parents, frameTime: loop.frameTime };
+        } finally {
+          ws.free();
+        }
+        return;
+      }
+      const clip = await fetchBvh(href);
       // The canonical skeleton when the rig maps onto it, else the file's own joints.
       const shown = clip.canonical || clip;
       this.figure = { positions: shown.positions, parents: shown.parents, frameTime: clip.frameTime };

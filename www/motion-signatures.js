@@ -1,12 +1,26 @@
 // motion-signatures: a small ES-module API over the wasm package, for this page and for tutorials.
 //
-//   import { load, parseBvh } from './motion-signatures.js';
+//   import { load, parseBvh, Workspace, inPlace } from './motion-signatures.js';
 //   await load();                                  // fetches and instantiates the wasm once
 //   const clip = await parseBvh(text, 'walk.bvh');  // throws a located Error on bad input
-//   clip.positions                                 // Float32Array, (frame * joints + joint) * 3
+//   clip.canonical.positions                       // Float32Array, (frame * 21 + joint) * 3, cm, Y up
 //
-// Positions of a parsed clip are in the file's units and axes. Errors thrown by the parser carry
-// `file`, `line`, `column`, `joint` and `problem` properties besides `message`.
+// A Workspace holds clips, their gait cycles and the signature model (all numbers stay in wasm):
+//
+//   const ws = new Workspace();
+//   const a = ws.addFile('walk_old.bvh', bytes);   // { index, cycles, cycleSeconds, ... } or throws
+//   ws.setLabels(a.index, { person: 'old', action: 'walk' });
+//   ws.applyPattern('{action}_{person}', Uint32Array.of(a.index));   // or labels from names
+//   ws.build({ method: 'best' }, Uint32Array.from(indices));        // people × actions model
+//   const { motions } = ws.synthesizePerson(Uint32Array.of(a.index)); // [{ action, id }]
+//   const loop = ws.motion(motions[0].id);          // { positions, frames, frameTime, shift, yaw }
+//   inPlace(loop)                                   // positions looping on the spot
+//   ws.exportBvh(motions[0].id)                     // BVH text on the canonical skeleton
+//
+// Also: ws.cycle(i) (a clip's own representative cycle), ws.recognize(i), ws.newAction(files),
+// ws.blend(personA, personB, t), ws.compare(id, i), ws.nearest(id, files), ws.leaveOneOut(files),
+// ws.methods(). Positions of a parsed clip's `positions` are in the file's units and axes.
+// Errors carry `file`, `line`, `column`, `joint` and `problem` properties besides `message`.
 
 import init, { Clip, Workspace, version, canonicalSkeleton as skeleton } from './pkg/motion_signatures.js';
 
@@ -72,3 +86,31 @@ export async function fetchBvh(url) {
 }
 
 export { Workspace };
+
+/**
+ * Returns a loop's positions with its travel removed (the root's displacement over one loop,
+ * spread linearly over the frames) and centred on the origin: a figure walking on the spot
+ * whose last frame runs seamlessly into its first.
+ */
+export function inPlace(loop) {
+  const { positions, frames } = loop;
+  const joints = positions.length / (3 * frames);
+  const [sx, , sz] = loop.shift;
+  let cx = 0;
+  let cz = 0;
+  for (let f = 0; f < frames; f++) {
+    cx += positions[f * joints * 3] / frames;
+    cz += positions[f * joints * 3 + 2] / frames;
+  }
+  const out = new Float32Array(positions.length);
+  for (let f = 0; f < frames; f++) {
+    const a = f / frames - 0.5;
+    for (let j = 0; j < joints; j++) {
+      const i = (f * joints + j) * 3;
+      out[i] = positions[i] - sx * a - cx;
+      out[i + 1] = positions[i + 1];
+      out[i + 2] = positions[i + 2] - sz * a - cz;
+    }
+  }
+  return out;
+}
