@@ -59,7 +59,10 @@ impl Signature {
             });
         }
         let mix = |x: &[f64], y: &[f64]| -> Vec<f64> {
-            x.iter().zip(y).map(|(u, v)| (1.0 - t) * u + t * v).collect()
+            x.iter()
+                .zip(y)
+                .map(|(u, v)| (1.0 - t) * u + t * v)
+                .collect()
         };
         Ok(Signature {
             p: mix(&a.p, &b.p),
@@ -132,6 +135,7 @@ impl Direction {
         options: &ModelOptions,
         person_mode: usize,
         gram: Option<&DMatrix<f64>>,
+        shared: Option<&Hosvd>,
     ) -> Result<Direction, ModelError> {
         let t = &data.tensor;
         let (ncells, g) = cell_count(t);
@@ -164,39 +168,10 @@ impl Direction {
                 mean.iter_mut().for_each(|m| *m /= rows as f64);
             }
         }
-        let mut centred_data = t.data.clone();
-        if centred {
-            for row in &ids {
-                for (c, &flat) in row.iter().enumerate() {
-                    for k in 0..g {
-                        centred_data[flat + ncells * k] -= means[c][k];
-                    }
-                }
-            }
-        }
-        let d = Tensor::new(t.shape.clone(), centred_data).map_err(tensor_err)?;
-        let order = t.shape.len();
-        let ranks: Vec<usize> = (0..order)
-            .map(|n| {
-                let full = t.shape[n].min(t.data.len() / t.shape[n]);
-                let wanted = if n == order - 1 {
-                    options.ranks.features
-                } else if n == person_mode {
-                    options.ranks.person
-                } else {
-                    options.ranks.action
-                };
-                wanted.map_or(full, |r| r.min(full))
-            })
-            .collect();
-        let hosvd = Hosvd::new(
-            &d,
-            &HosvdOptions {
-                ranks: Some(ranks),
-                ..HosvdOptions::default()
-            },
-        )
-        .map_err(tensor_err)?;
+        let hosvd = match shared {
+            Some(h) if !centred => h.clone(),
+            _ => Self::decompose(t, &ids, &means, centred, options, person_mode)?,
+        };
         let mut basis = hosvd.core.clone();
         for (n, u) in hosvd.factors.iter().enumerate() {
             if n != mode {
@@ -224,6 +199,51 @@ impl Direction {
             blocks,
             inner,
         })
+    }
+
+    /// Returns the HOSVD of the data, centred by `means` (per cell, over the solved mode) if asked.
+    fn decompose(
+        t: &Tensor,
+        ids: &[Vec<usize>],
+        means: &[Vec<f64>],
+        centred: bool,
+        options: &ModelOptions,
+        person_mode: usize,
+    ) -> Result<Hosvd, ModelError> {
+        let (ncells, g) = cell_count(t);
+        let mut centred_data = t.data.clone();
+        if centred {
+            for row in ids {
+                for (c, &flat) in row.iter().enumerate() {
+                    for k in 0..g {
+                        centred_data[flat + ncells * k] -= means[c][k];
+                    }
+                }
+            }
+        }
+        let d = Tensor::new(t.shape.clone(), centred_data).map_err(tensor_err)?;
+        let order = t.shape.len();
+        let ranks: Vec<usize> = (0..order)
+            .map(|n| {
+                let full = t.shape[n].min(t.data.len() / t.shape[n]);
+                let wanted = if n == order - 1 {
+                    options.ranks.features
+                } else if n == person_mode {
+                    options.ranks.person
+                } else {
+                    options.ranks.action
+                };
+                wanted.map_or(full, |r| r.min(full))
+            })
+            .collect();
+        Hosvd::new(
+            &d,
+            &HosvdOptions {
+                ranks: Some(ranks),
+                ..HosvdOptions::default()
+            },
+        )
+        .map_err(tensor_err)
     }
 
     /// Returns the number of cells (other label modes flattened).
@@ -382,7 +402,11 @@ impl SignatureModel {
         options.validate()?;
         let person_mode = data.mode_index(&options.person_mode)?;
         let action_mode = data.mode_index(&options.action_mode)?;
-        if let Some(m) = data.modes.iter().find(|m| m.levels.len() < 2 && m.name != "repeat") {
+        if let Some(m) = data
+            .modes
+            .iter()
+            .find(|m| m.levels.len() < 2 && m.name != "repeat")
+        {
             return Err(ModelError::Corpus(format!(
                 "mode '{}' has only {} level(s); a model needs at least two",
                 m.name,
@@ -390,8 +414,16 @@ impl SignatureModel {
             )));
         }
         let gram = needs_selection(options).then(|| cell_gram(&data.tensor));
-        let people = Direction::new(data, person_mode, options, person_mode, gram.as_ref())?;
-        let actions = Direction::new(data, action_mode, options, person_mode, gram.as_ref())?;
+        let people = Direction::new(data, person_mode, options, person_mode, gram.as_ref(), None)?;
+        // Uncentred, both directions decompose the same tensor.
+        let actions = Direction::new(
+            data,
+            action_mode,
+            options,
+            person_mode,
+            gram.as_ref(),
+            Some(&people.hosvd),
+        )?;
         Ok(SignatureModel {
             data: data.clone(),
             options: options.clone(),
@@ -404,7 +436,10 @@ impl SignatureModel {
     }
 
     /// Builds the person × action tensor of a corpus (repeats as the options say) and its model.
-    pub fn from_corpus(corpus: &Corpus, options: &ModelOptions) -> Result<SignatureModel, ModelError> {
+    pub fn from_corpus(
+        corpus: &Corpus,
+        options: &ModelOptions,
+    ) -> Result<SignatureModel, ModelError> {
         let data = corpus.tensor_with(
             &[options.person_mode.as_str(), options.action_mode.as_str()],
             options.repeats,
@@ -425,7 +460,8 @@ impl SignatureModel {
     /// Solves a new person's signature from observed `(cell, features)` pairs; for a person ×
     /// action tensor the cell is the action index (eq. 7 for one, eq. 8 for several).
     pub fn signature(&self, observed: &[(usize, &[f64])]) -> Result<Signature, ModelError> {
-        self.people.solve(observed, &self.options, self.gram.as_ref())
+        self.people
+            .solve(observed, &self.options, self.gram.as_ref())
     }
 
     /// Returns the signature of known person `h` (row `h` of the person factor, no residual).
@@ -460,7 +496,9 @@ impl SignatureModel {
         &self,
         observed: &[(usize, &[f64])],
     ) -> Result<(Signature, Vec<Vec<f64>>), ModelError> {
-        let a = self.actions.solve(observed, &self.options, self.gram.as_ref())?;
+        let a = self
+            .actions
+            .solve(observed, &self.options, self.gram.as_ref())?;
         let motions = self.actions.synthesize(&a)?;
         Ok((a, motions))
     }
@@ -470,13 +508,20 @@ impl SignatureModel {
     pub fn recognize(&self, features: &[f64]) -> Result<Recognition, ModelError> {
         let mut best: Option<(usize, f64, Vec<f64>)> = None;
         let mut residuals = Vec::with_capacity(self.people.cells());
-        let norm = features.iter().map(|v| v * v).sum::<f64>().sqrt().max(f64::MIN_POSITIVE);
+        let norm = features
+            .iter()
+            .map(|v| v * v)
+            .sum::<f64>()
+            .sqrt()
+            .max(f64::MIN_POSITIVE);
         let plain = ModelOptions {
             transfer: Transfer::None,
             ..self.options.clone()
         };
         for c in 0..self.people.cells() {
-            let sig = self.people.solve(&[(c, features)], &plain, self.gram.as_ref())?;
+            let sig = self
+                .people
+                .solve(&[(c, features)], &plain, self.gram.as_ref())?;
             let p = DVector::from_column_slice(&sig.p);
             let fit = self.people.blocks[c].transpose() * &p;
             let res = features
@@ -487,7 +532,7 @@ impl SignatureModel {
                 .sqrt()
                 / norm;
             residuals.push(res);
-            if best.as_ref().is_none_or(|(_, r, _)| res < *r) {
+            if best.as_ref().map_or(true, |(_, r, _)| res < *r) {
                 best = Some((c, res, sig.p));
             }
         }
