@@ -82,8 +82,9 @@ pub struct ClipFeatures {
     pub cycles: Vec<Vec<f64>>,
     /// Index of the representative cycle in `cycles` (the medoid by MPJPE).
     pub representative: usize,
-    /// How the file's joints were mapped onto the canonical skeleton.
-    pub mapping: Mapping,
+    /// How the file's joints were mapped onto the canonical skeleton; `None` when the features were
+    /// built from an already mapped [`Motion`] ([`ClipFeatures::from_motion`]), whose caller holds it.
+    pub mapping: Option<Mapping>,
     /// The person's bone lengths in cm, median over the clip, in [`bones`] order.
     pub bone_lengths: Vec<f64>,
     /// The cycle analysis the vectors came from (strikes, contacts, timing).
@@ -94,15 +95,13 @@ impl ClipFeatures {
     /// Maps a BVH clip onto the canonical skeleton, extracts its cycles and encodes each.
     pub fn from_bvh(bvh: &Bvh, opts: &CycleOptions) -> Result<ClipFeatures, MotionError> {
         let (motion, mapping) = Motion::from_bvh(bvh)?;
-        ClipFeatures::from_motion(&motion, mapping, opts)
+        let mut features = ClipFeatures::from_motion(&motion, opts)?;
+        features.mapping = Some(mapping);
+        Ok(features)
     }
 
     /// Extracts the cycles of an already mapped motion and encodes each as a feature vector.
-    pub fn from_motion(
-        motion: &Motion,
-        mapping: Mapping,
-        opts: &CycleOptions,
-    ) -> Result<ClipFeatures, MotionError> {
+    pub fn from_motion(motion: &Motion, opts: &CycleOptions) -> Result<ClipFeatures, MotionError> {
         let extraction = Cycles::extract(motion, opts)?;
         let layout = Layout::from_options(opts);
         let cycles = extraction
@@ -114,7 +113,7 @@ impl ClipFeatures {
             layout,
             cycles,
             representative: extraction.representative,
-            mapping,
+            mapping: None,
             bone_lengths: bone_lengths(motion),
             extraction,
         })

@@ -76,9 +76,9 @@ pub fn run(args: &[String]) -> Result<(), String> {
         map_ms.push(t.elapsed().as_secs_f64() * 1e3);
         let t = Instant::now();
         cycles = 0;
-        for ((m, mapping), f) in motions.into_iter().zip(&files) {
-            let features = ClipFeatures::from_motion(&m, mapping, &opts)
-                .map_err(|e| format!("{}: {e}", f.display()))?;
+        for ((m, _), f) in motions.iter().zip(&files) {
+            let features =
+                ClipFeatures::from_motion(m, &opts).map_err(|e| format!("{}: {e}", f.display()))?;
             cycles += features.cycles.len();
         }
         cycle_ms.push(t.elapsed().as_secs_f64() * 1e3);
