@@ -434,3 +434,20 @@ fn travel_direction_in_the_heading_frame() {
         "median facing-to-travel angle {median:.0}°"
     );
 }
+
+#[test]
+fn extreme_frame_times_do_not_blow_up() {
+    let w = Walker::default();
+    for frame_time in [1e-9, 1e6] {
+        let mut m = w.motion(40, 0.0);
+        m.frame_time = frame_time;
+        // Whatever the verdict, it comes back quickly and without a panic.
+        let _ = Cycles::extract(&m, &CycleOptions::default());
+    }
+    let mut m = w.motion(40, 0.0);
+    m.frame_time = 0.0;
+    assert!(matches!(
+        Cycles::extract(&m, &CycleOptions::default()),
+        Err(CycleError::Malformed { .. })
+    ));
+}

@@ -272,3 +272,28 @@ fn metrics_measure_what_they_say() {
     );
     assert!(sliding > 0.6 * speed(&pa), "in place {sliding:.1} cm/s");
 }
+
+#[test]
+fn repeated_loops_follow_a_turning_walk() {
+    let f = features(&dataset1("walk-left", "chimpira", 1));
+    let p = Playback::from_features(
+        &f.layout,
+        f.representative_features(),
+        Some(&f.bone_lengths),
+    )
+    .unwrap();
+    assert!(p.loop_yaw.abs() > 0.05, "this walk turns: {}", p.loop_yaw);
+    // Loop l + 1 starts where loop l would have continued: one more frame after its last.
+    let n = p.frames;
+    for l in [1usize, 2, 7, 40] {
+        let end = p.pose_at(l * n - 1)[0];
+        let start = p.pose_at(l * n)[0];
+        let step = ((end[0] - start[0]).powi(2) + (end[2] - start[2]).powi(2)).sqrt();
+        assert!(step < 5.0, "loop {l}: pelvis jumps {step:.2} cm");
+    }
+    // A far-away frame costs no more than a near one and stays finite.
+    assert!(p
+        .pose_at(usize::MAX)
+        .iter()
+        .all(|q| q.iter().all(|v| v.is_finite())));
+}

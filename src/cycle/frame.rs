@@ -79,7 +79,9 @@ fn smooth(x: &[f64], sigma: f64) -> Vec<f64> {
     if sigma < 0.5 {
         return x.to_vec();
     }
-    let radius = (3.0 * sigma).ceil() as isize;
+    // Capped at the clip length: a wider kernel adds nothing (and a tiny frame time must not
+    // allocate by its claimed width).
+    let radius = (3.0 * sigma).ceil().min(x.len() as f64) as isize;
     let weights: Vec<f64> = (-radius..=radius)
         .map(|k| (-0.5 * (k as f64 / sigma).powi(2)).exp())
         .collect();

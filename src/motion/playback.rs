@@ -113,15 +113,35 @@ impl Playback {
     /// frame `t % frames`, carried on along the re-integrated root trajectory.
     pub fn pose_at(&self, t: usize) -> Vec<[f64; 3]> {
         let (lp, f) = (t / self.frames.max(1), t % self.frames.max(1));
-        let mut origin = [0.0; 3];
-        for l in 0..lp {
-            origin = add(origin, yaw_apply(l as f64 * self.loop_yaw, self.loop_shift));
-        }
+        let origin = self.loop_origin(lp);
         let yaw = lp as f64 * self.loop_yaw;
         self.positions[f * JOINT_COUNT..(f + 1) * JOINT_COUNT]
             .iter()
             .map(|&p| add(yaw_apply(yaw, p), origin))
             .collect()
+    }
+
+    /// Returns where loop `l` starts: `Σ_{i<l} R(i · loop_yaw) · loop_shift`, in closed form (a
+    /// geometric series of turns; horizontal vectors as complex numbers `z + i x`).
+    fn loop_origin(&self, l: usize) -> [f64; 3] {
+        let (x, z) = (self.loop_shift[0], self.loop_shift[2]);
+        let n = l as f64;
+        let (s1, c1) = self.loop_yaw.sin_cos();
+        let (sn, cn) = (n * self.loop_yaw).sin_cos();
+        // (1 − e^{inΘ}) / (1 − e^{iΘ}), or n when the loop does not turn.
+        let (den_re, den_im) = (1.0 - c1, -s1);
+        let den = den_re * den_re + den_im * den_im;
+        let (g_re, g_im) = if den < 1e-18 {
+            (n, 0.0)
+        } else {
+            let (num_re, num_im) = (1.0 - cn, -sn);
+            (
+                (num_re * den_re + num_im * den_im) / den,
+                (num_im * den_re - num_re * den_im) / den,
+            )
+        };
+        // (z + i x) · g
+        [x * g_re + z * g_im, 0.0, z * g_re - x * g_im]
     }
 
     /// Measures foot skating, cm/s: the mean horizontal toe speed weighted by closeness to the
