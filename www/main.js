@@ -83,6 +83,7 @@ function rebuildLabels() {
     labelNodes.push({ span, pos });
   };
   app.actions.forEach((a, c) => add(a, [c * SPACING, 200, -ROW * 0.6]));
+  if (app.extraColumn) add(app.extraColumn, [app.actions.length * SPACING, 200, -ROW * 0.6], 'synth');
   app.people.forEach((p, r) => add(p, [-SPACING * 0.85, 10, r * ROW]));
   app.extraRows.forEach((row, k) => add(row.label, [-SPACING * 0.85, 10, extraRow(k) * ROW], 'synth'));
 }
@@ -181,6 +182,7 @@ function fileOf(person, action) {
 
 function showGrid() {
   clearRows(() => false);
+  app.extraColumn = null;
   for (const f of app.files) {
     if (f.grid !== app.grid || !f.labels || f.cycles === 0) continue;
     const r = app.people.indexOf(f.labels.person);
@@ -310,26 +312,38 @@ function runRecognize() {
     order.map(([i, d], k) => [r.people[i], d, r.actions[k] ?? '', r.residuals[k] ?? NaN]));
 }
 
+/**
+ * New action through basis C: observed files of known people → the action for everyone, drawn in
+ * `column` (a held-out action's own, or a new one right of the grid), compared with the real
+ * recordings of `compareAction` when there are any.
+ */
+function showNewAction({ label, column, files, exclude = {}, compareAction = null }) {
+  buildModel(exclude);
+  const result = app.ws.newAction(Uint32Array.from(files.map((f) => f.index)));
+  const observedPeople = files.map((f) => f.labels.person);
+  const rows = [];
+  result.motions.forEach((m) => {
+    const real = compareAction ? fileOf(m.person, compareAction) : null;
+    const metrics = real ? app.ws.compare(m.id, real.index) : null;
+    const observed = observedPeople.includes(m.person);
+    rows.push([m.person, observed ? 'observed' : 'synthesized', metrics ? metrics.mpjpe : NaN, metrics ? metrics.duration : NaN, '']);
+    const r = app.people.indexOf(m.person);
+    if (r >= 0) setFigure(r, column, loopFigure(app.ws.motion(m.id), observed ? COLORS.observed : COLORS.synth, cellOffset(r, column), ''));
+  });
+  const table = $('action-table');
+  fillResults(table, ['person', '', 'MPJPE cm', 'duration err s', 'download'], rows);
+  result.motions.forEach((m, i) => addDownload(table.tBodies[0].rows[i].cells[4], m.id, `new-action_${label.replace(/[^\w-]+/g, '_')}_${m.person}.bvh`));
+  app.extraColumn = column >= app.actions.length ? label : null;
+  rebuildLabels();
+  status(`${label}: synthesized for ${result.motions.length} people from ${observedPeople.join(', ')} (basis C)`);
+}
+
 function runNewAction() {
   const action = $('held-out-action').value;
   const person = $('action-person').value;
-  if (!action || !person) return;
-  const observed = fileOf(person, action);
+  const observed = action && person ? fileOf(person, action) : null;
   if (!observed) return;
-  buildModel({ action });
-  const result = app.ws.newAction(Uint32Array.from([observed.index]));
-  const rows = [];
-  const row = { label: `${action} via basis C`, color: COLORS.synth, motions: [] };
-  const column = app.actions.indexOf(action);
-  result.motions.forEach((m) => {
-    const real = fileOf(m.person, action);
-    const metrics = real ? app.ws.compare(m.id, real.index) : null;
-    rows.push([m.person, m.person === person ? 'observed' : 'synthesized', metrics ? metrics.mpjpe : NaN, metrics ? metrics.duration : NaN]);
-    const r = app.people.indexOf(m.person);
-    if (r >= 0) setFigure(r, column, loopFigure(app.ws.motion(m.id), m.person === person ? COLORS.observed : COLORS.synth, cellOffset(r, column), ''));
-  });
-  fillResults($('action-table'), ['person', '', 'MPJPE cm', 'duration err s'], rows);
-  status(`${action}: synthesized for ${result.motions.length} people from ${person}'s recording (the column shows basis C's synthesis)`);
+  showNewAction({ label: action, column: app.actions.indexOf(action), files: [observed], exclude: { action }, compareAction: action });
 }
 
 function runBlend() {
@@ -422,8 +436,17 @@ function onDrop(files) {
     selectTab('recognize');
     guarded(good[0].name, runRecognize);
   } else if (role === 'action') {
-    status(`${good.length} clip(s) added; pick the observed person and action in "New action"`);
+    // The performer comes from the name when it follows the pattern, else by recognition.
+    buildModel();
+    for (const f of good) {
+      if (!f.labels || !app.people.includes(f.labels.person)) {
+        f.labels = { ...(f.labels || {}), person: app.ws.recognize(f.index).person };
+      }
+      f.labels = { ...f.labels, action: `new:${good[0].name}` };
+      app.ws.setLabels(f.index, f.labels);
+    }
     selectTab('action');
+    showNewAction({ label: good[0].name.replace(/\.bvh$/i, ''), column: app.actions.length, files: good });
   } else {
     refreshDataTable();
     selectTab('data');

@@ -239,6 +239,21 @@ test('recognition, new action (basis C), style blend and method options work in 
   await page.close();
 });
 
+test('a dropped clip of a known person becomes a new action synthesized for everyone (basis C)', async (ctx) => {
+  const { page, problems } = await open(ctx, ctx.url);
+  await waitReady(page);
+  const before = await figureCount(page);
+  await drop(page, [{ name: 'mystery.bvh', url: 'data/dataset-1_walk_happy_002.bvh' }], 'action');
+  await page.waitForFunction(() => document.querySelectorAll('#action-table tbody tr').length === 15, null, { timeout: 60000 });
+  const rows = await page.$$eval('#action-table tbody tr', (r) => r.map((x) => [...x.cells].map((c) => c.textContent)));
+  assert.deepEqual(rows.filter((r) => r[1] === 'observed').map((r) => r[0]), ['happy'], 'its performer is recognized from the motion');
+  assert.equal(await figureCount(page), before + 15, 'a new column of 15 figures');
+  assert.ok((await page.$$eval('#labels span', (s) => s.map((x) => x.textContent))).includes('mystery'));
+  await canvasShot(page, 'new-action-dropped');
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
 test('plots and the leave-one-out table are computed in the browser', async (ctx) => {
   const { page, problems } = await open(ctx, `${ctx.url}#view=plots`);
   await waitReady(page);

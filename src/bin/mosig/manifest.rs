@@ -11,15 +11,8 @@ use std::path::{Path, PathBuf};
 
 use serde_json::json;
 
-/// Locomotion contents ("actions") in the page's column order.
-pub const ACTIONS: [&str; 6] = [
-    "walk",
-    "walk-back",
-    "walk-left",
-    "walk-right",
-    "run",
-    "dash",
-];
+// The six locomotion contents, in the page's column order.
+use super::eval::DEFAULT_ACTIONS as ACTIONS;
 
 /// Bandai styles ("people") in the page's row order.
 pub const PEOPLE: [&str; 15] = [
