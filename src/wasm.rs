@@ -380,7 +380,13 @@ impl Workspace {
     fn output(&self, id: usize) -> Result<&Output, JsValue> {
         self.outputs
             .get(id)
-            .ok_or_else(|| core_error(&format!("no synthesized motion {id}"), None))
+            .filter(|o| !o.features.is_empty())
+            .ok_or_else(|| {
+                core_error(
+                    &format!("no synthesized motion {id} (or it was forgotten)"),
+                    None,
+                )
+            })
     }
 
     fn playback(&self, id: usize) -> Result<Playback, JsValue> {
@@ -853,6 +859,18 @@ impl Workspace {
             JsValue::from_f64(layout.duration_error(&out.features, real)),
         );
         Ok(o)
+    }
+
+    /// Frees synthesized motions the page no longer shows; their ids stay taken (and unusable).
+    pub fn forget(&mut self, ids: &[u32]) {
+        for &id in ids {
+            if let Some(out) = self.outputs.get_mut(id as usize) {
+                *out = Output {
+                    features: Vec::new(),
+                    bone_lengths: Vec::new(),
+                };
+            }
+        }
     }
 
     /// Returns the playback loop of synthesized motion `id` (see [`Workspace::cycle`]).

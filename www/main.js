@@ -199,7 +199,9 @@ function showExtraRows() {
     for (const m of row.motions) {
       const c = m.column ?? app.actions.indexOf(m.action);
       if (c < 0) continue;
-      const loop = m.file !== undefined ? app.ws.cycle(m.file) : app.ws.motion(m.id);
+      // Kept with the row, so redrawing never needs the engine's (possibly freed) copy.
+      m.loop = m.loop || (m.file !== undefined ? app.ws.cycle(m.file) : app.ws.motion(m.id));
+      const { loop } = m;
       setFigure(extraRow(k), c, loopFigure(loop, m.color || row.color, cellOffset(extraRow(k), c), m.label || ''));
     }
   });
@@ -244,6 +246,13 @@ function addDownload(cell, id, name) {
   cell.replaceChildren(button);
 }
 
+/** Frees the engine's copies of the synthesized motions a view showed before (`kind`: its slot). */
+function replaceMotions(kind, ids) {
+  app.owned = app.owned || {};
+  if (app.owned[kind]) app.ws.forget(Uint32Array.from(app.owned[kind]));
+  app.owned[kind] = ids;
+}
+
 /** Nearest real motion of a synthesized one: among all real motions and among one action's. */
 function nearestVerdicts(id, person, action, candidates) {
   const all = app.ws.nearest(id, Uint32Array.from(candidates));
@@ -275,7 +284,12 @@ function runNewPerson() {
   const wanted = list(app.state.observed);
   const observed = mine.filter((f) => wanted.includes(f.labels.action));
   const usable = observed.length ? observed : mine.slice(0, 1);
+  if (usable.length === 0) {
+    status(`${person}: no recording to observe (dropped files are not kept across reloads)`);
+    return;
+  }
   const result = app.ws.synthesizePerson(Uint32Array.from(usable.map((f) => f.index)));
+  replaceMotions('person', result.motions.map((m) => m.id));
   app.timings.newPersonMs = performance.now() - t0;
   const candidates = [...modelFiles({ person }), ...mine.map((f) => f.index)];
   const rows = [];
@@ -320,6 +334,7 @@ function runRecognize() {
 function showNewAction({ label, column, files, exclude = {}, compareAction = null }) {
   buildModel(exclude);
   const result = app.ws.newAction(Uint32Array.from(files.map((f) => f.index)));
+  replaceMotions('action', result.motions.map((m) => m.id));
   const observedPeople = files.map((f) => f.labels.person);
   const rows = [];
   result.motions.forEach((m) => {
@@ -356,6 +371,8 @@ function runBlend() {
   const result = app.ws.blend(a, b, t);
   app.extraRows = [{ label: `${a} → ${b} @ ${t.toFixed(2)}`, color: COLORS.blend, motions: result.motions.map((m) => ({ action: m.action, id: m.id })) }];
   showExtraRows();
+  // The figures hold their own positions; the engine's copies are not needed for a blend.
+  replaceMotions('blend', result.motions.map((m) => m.id));
   app.state.blend = `${a},${b},${t}`;
   writeState(app.state);
 }
