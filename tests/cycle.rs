@@ -404,6 +404,7 @@ fn travel_direction_in_the_heading_frame() {
         let mean = |c: usize| p.root_velocity.iter().map(|v| v[c]).sum::<f64>() / p.frames as f64;
         (mean(0), mean(1))
     };
+    let mut diagonal = Vec::new();
     for style in STYLES {
         let (fwd, left) = travel("walk", style);
         assert!(
@@ -415,14 +416,38 @@ fn travel_direction_in_the_heading_frame() {
             fwd < -30.0 && left.atan2(-fwd).abs() < 20f64.to_radians(),
             "walk-back {style}: {fwd:.0} {left:.0}"
         );
-        // Diagonal walks: the body faces 15–60° away from where it goes.
+        // Diagonal walks: the body faces away from where it goes, towards the other side.
         for (content, side) in [("walk-left", 1.0), ("walk-right", -1.0)] {
             let (fwd, left) = travel(content, style);
             let angle = (side * left).atan2(fwd).to_degrees();
             assert!(
-                (15.0..65.0).contains(&angle),
+                (5.0..65.0).contains(&angle),
                 "{content} {style}: {angle:.0}° ({fwd:.0}, {left:.0})"
             );
+            diagonal.push(angle);
         }
     }
+    diagonal.sort_by(f64::total_cmp);
+    let median = diagonal[diagonal.len() / 2];
+    assert!(
+        (20.0..45.0).contains(&median),
+        "median facing-to-travel angle {median:.0}°"
+    );
+}
+
+#[test]
+fn extreme_frame_times_do_not_blow_up() {
+    let w = Walker::default();
+    for frame_time in [1e-9, 1e6] {
+        let mut m = w.motion(40, 0.0);
+        m.frame_time = frame_time;
+        // Whatever the verdict, it comes back quickly and without a panic.
+        let _ = Cycles::extract(&m, &CycleOptions::default());
+    }
+    let mut m = w.motion(40, 0.0);
+    m.frame_time = 0.0;
+    assert!(matches!(
+        Cycles::extract(&m, &CycleOptions::default()),
+        Err(CycleError::Malformed { .. })
+    ));
 }

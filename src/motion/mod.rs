@@ -82,8 +82,8 @@ pub struct ClipFeatures {
     pub cycles: Vec<Vec<f64>>,
     /// Index of the representative cycle in `cycles` (the medoid by MPJPE).
     pub representative: usize,
-    /// How the file's joints were mapped onto the canonical skeleton (`None` when built from a
-    /// canonical [`Motion`] directly).
+    /// How the file's joints were mapped onto the canonical skeleton; `None` when the features were
+    /// built from an already mapped [`Motion`] ([`ClipFeatures::from_motion`]), whose caller holds it.
     pub mapping: Option<Mapping>,
     /// The person's bone lengths in cm, median over the clip, in [`bones`] order.
     pub bone_lengths: Vec<f64>,
@@ -100,7 +100,7 @@ impl ClipFeatures {
         Ok(features)
     }
 
-    /// Extracts the cycles of a canonical motion and encodes each as a feature vector.
+    /// Extracts the cycles of an already mapped motion and encodes each as a feature vector.
     pub fn from_motion(motion: &Motion, opts: &CycleOptions) -> Result<ClipFeatures, MotionError> {
         let extraction = Cycles::extract(motion, opts)?;
         let layout = Layout::from_options(opts);
