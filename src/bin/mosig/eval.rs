@@ -19,6 +19,9 @@ const USAGE: &str = "usage: mosig eval --data DIR [--labels PATTERN] [--actions 
   DIR holds dataset-1 BVH files (or bandai-namco/dataset-1, or dataset-1, inside it)
   default labels: '{*}_{action}_{person}_{take}'; default actions: walk,walk-back,walk-left,walk-right,run,dash";
 
+/// The six locomotion contents of Bandai dataset-1 (other subcommands share this list).
+pub use motion_signatures::eval::LOCOMOTION as DEFAULT_ACTIONS;
+
 struct Args {
     data: PathBuf,
     labels: LabelPattern,
