@@ -503,8 +503,7 @@ impl Workspace {
         let clip = Clip::from_bytes(bytes, Some(name.clone()))?;
         let (motion, mapping) =
             Motion::from_bvh(&clip.bvh).map_err(|e| core_error(&e, Some(&name)))?;
-        let features = ClipFeatures::from_motion(&motion, mapping.clone(), &self.options)
-            .map_err(|e| e.to_string());
+        let features = ClipFeatures::from_motion(&motion, &self.options).map_err(|e| e.to_string());
         self.files.push(Entry {
             labels: BTreeMap::new(),
             frames: motion.frames,

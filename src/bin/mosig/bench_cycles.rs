@@ -4,7 +4,7 @@
 //! DIR is the dataset-1 folder or a folder holding it (`bandai-namco/`). Prints the median and best
 //! of several rounds in ms, split into mapping (canonical positions) and cycles + features.
 
-use crate::manifest::ACTIONS;
+use crate::eval::DEFAULT_ACTIONS as ACTIONS;
 use motion_signatures::bvh;
 use motion_signatures::cycle::CycleOptions;
 use motion_signatures::motion::ClipFeatures;
