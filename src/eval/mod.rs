@@ -15,8 +15,8 @@
 //! ([`crate::model::align`]), so every row, the noise floors included, is measured in the same
 //! aligned representation. A sample's template never contains its own person, but the training
 //! people's templates do contain the held-out person once in fourteen; re-aligning per fold
-//! (templates from the training people only) changes the best method's 1 → 5 MPJPE on dataset-1
-//! from 6.559 to 6.567 cm, so the table keeps the single alignment.
+//! (templates from the training people only) was measured to change the best method's 1 → 5
+//! MPJPE on dataset-1 by 0.008 cm (6.559 → 6.567), so the table keeps the single alignment.
 
 mod data;
 mod load;
