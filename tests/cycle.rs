@@ -181,31 +181,7 @@ fn clips_without_a_cycle_say_why() {
 
 // ---- real data ----
 
-const CONTENTS: [&str; 6] = [
-    "walk",
-    "walk-back",
-    "walk-left",
-    "walk-right",
-    "run",
-    "dash",
-];
-const STYLES: [&str; 15] = [
-    "normal",
-    "happy",
-    "sad",
-    "angry",
-    "proud",
-    "not-confident",
-    "masculinity",
-    "feminine",
-    "childish",
-    "old",
-    "tired",
-    "active",
-    "musical",
-    "giant",
-    "chimpira",
-];
+use motion_signatures::eval::{BANDAI_STYLES as STYLES, LOCOMOTION as CONTENTS};
 
 fn clip(path: &std::path::Path) -> ClipFeatures {
     let b = bvh::parse(&common::read(path)).unwrap();

@@ -45,6 +45,25 @@ pub const LOCOMOTION: [&str; 6] = [
     "dash",
 ];
 
+/// The fifteen styles of Bandai dataset-1 (the evaluation's "people"), in the page's row order.
+pub const BANDAI_STYLES: [&str; 15] = [
+    "normal",
+    "happy",
+    "sad",
+    "angry",
+    "proud",
+    "not-confident",
+    "masculinity",
+    "feminine",
+    "childish",
+    "old",
+    "tired",
+    "active",
+    "musical",
+    "giant",
+    "chimpira",
+];
+
 /// The error measures of two feature vectors of the same layout.
 pub trait Metrics {
     /// Returns the mean per-joint position error (cm) between two cycles.

@@ -14,24 +14,7 @@ use serde_json::json;
 // The six locomotion contents, in the page's column order.
 use super::eval::DEFAULT_ACTIONS as ACTIONS;
 
-/// Bandai styles ("people") in the page's row order.
-pub const PEOPLE: [&str; 15] = [
-    "normal",
-    "happy",
-    "sad",
-    "angry",
-    "proud",
-    "not-confident",
-    "masculinity",
-    "feminine",
-    "childish",
-    "old",
-    "tired",
-    "active",
-    "musical",
-    "giant",
-    "chimpira",
-];
+use motion_signatures::eval::BANDAI_STYLES as PEOPLE;
 
 const LICENSE_FILE: &str = "LICENSE-CC-BY-NC-4.0.txt";
 
