@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 
 use serde_json::json;
 
-// The six locomotion contents, in the page's column order.
-use super::eval::DEFAULT_ACTIONS as ACTIONS;
+/// The six locomotion contents ("actions"), in the page's column order.
+pub use super::eval::DEFAULT_ACTIONS as ACTIONS;
 
 /// Bandai styles ("people") in the page's row order.
 pub const PEOPLE: [&str; 15] = [
