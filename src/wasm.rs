@@ -352,6 +352,35 @@ impl Workspace {
         Ok(sample.value(repeats))
     }
 
+    /// Returns each observed file's level index (its `field` label looked up in `levels`) and the
+    /// features it contributes under `repeats`; a label the model does not know is an error.
+    fn observed_values(
+        &self,
+        observed: &[u32],
+        field: &str,
+        levels: &[String],
+        repeats: Repeats,
+    ) -> Result<Vec<(usize, Vec<f64>)>, JsValue> {
+        let mut pairs = Vec::with_capacity(observed.len());
+        for &i in observed {
+            let i = i as usize;
+            let entry = self.entry(i)?;
+            let label = entry.labels.get(field);
+            let Some(level) = label.and_then(|l| levels.iter().position(|x| x == l)) else {
+                return Err(core_error(
+                    &format!(
+                        "its {field} {:?} is not one of the model's ({})",
+                        label.map_or("", String::as_str),
+                        levels.join(", ")
+                    ),
+                    Some(&entry.name),
+                ));
+            };
+            pairs.push((level, self.value(i, repeats)?));
+        }
+        Ok(pairs)
+    }
+
     /// Returns the mean bone lengths of some workspace files (a person's skeleton).
     fn bones_of(&self, files: &[usize]) -> Vec<f64> {
         mean_of(
@@ -677,26 +706,7 @@ impl Workspace {
     pub fn synthesize_person(&mut self, observed: &[u32]) -> Result<JsValue, JsValue> {
         let built = self.built()?;
         let repeats = built.model.options.repeats;
-        let mut pairs = Vec::new();
-        for &i in observed {
-            let i = i as usize;
-            let entry = self.entry(i)?;
-            let action = entry
-                .labels
-                .get("action")
-                .and_then(|a| built.actions.iter().position(|x| x == a));
-            let Some(action) = action else {
-                return Err(core_error(
-                    &format!(
-                        "its action {:?} is not one of the model's ({})",
-                        entry.labels.get("action").map_or("", String::as_str),
-                        built.actions.join(", ")
-                    ),
-                    Some(&entry.name),
-                ));
-            };
-            pairs.push((action, self.value(i, repeats)?));
-        }
+        let pairs = self.observed_values(observed, "action", &built.actions, repeats)?;
         let refs: Vec<(usize, &[f64])> = pairs.iter().map(|(a, v)| (*a, v.as_slice())).collect();
         let signature = built
             .model
@@ -719,25 +729,7 @@ impl Workspace {
     pub fn new_action(&mut self, observed: &[u32]) -> Result<JsValue, JsValue> {
         let built = self.built()?;
         let repeats = built.model.options.repeats;
-        let mut pairs = Vec::new();
-        for &i in observed {
-            let i = i as usize;
-            let entry = self.entry(i)?;
-            let person = entry
-                .labels
-                .get("person")
-                .and_then(|p| built.people.iter().position(|x| x == p));
-            let Some(person) = person else {
-                return Err(core_error(
-                    &format!(
-                        "its person is not one of the model's ({})",
-                        built.people.join(", ")
-                    ),
-                    Some(&entry.name),
-                ));
-            };
-            pairs.push((person, self.value(i, repeats)?));
-        }
+        let pairs = self.observed_values(observed, "person", &built.people, repeats)?;
         let refs: Vec<(usize, &[f64])> = pairs.iter().map(|(p, v)| (*p, v.as_slice())).collect();
         let (_, motions) = built
             .model
