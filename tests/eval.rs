@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::Rng;
+
 use std::collections::BTreeMap;
 
 use motion_signatures::cycle::CycleOptions;
@@ -32,16 +34,6 @@ impl Metrics for Triples {
     }
     fn duration_error(&self, a: &[f64], b: &[f64]) -> f64 {
         (a[0] - b[0]).abs()
-    }
-}
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
     }
 }
 

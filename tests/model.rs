@@ -3,7 +3,11 @@
 // Index loops mirror the planted equations.
 #![allow(clippy::needless_range_loop)]
 
+mod common;
+
 use std::collections::BTreeMap;
+
+use common::Rng;
 
 use motion_signatures::model::gram::{Fold, FoldOptions};
 use motion_signatures::model::{
@@ -13,19 +17,9 @@ use motion_signatures::model::{
 use motion_signatures::tensor::Tensor;
 use nalgebra::{DMatrix, DVector};
 
-/// Deterministic pseudo-random numbers in [-1, 1) (xorshift64*).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let v = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d);
-        (v >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-    fn matrix(&mut self, r: usize, c: usize) -> DMatrix<f64> {
-        DMatrix::from_fn(r, c, |_, _| self.next())
-    }
+/// A matrix of numbers from `rng`, filled column by column.
+fn matrix(rng: &mut Rng, r: usize, c: usize) -> DMatrix<f64> {
+    DMatrix::from_fn(r, c, |_, _| rng.next())
 }
 
 /// A planted model: core (rp × ra × rj), factors P (people × rp), A (actions × ra), J (g × rj).
@@ -41,9 +35,9 @@ impl Planted {
         let core = Tensor::from_fn(r.to_vec(), |_| rng.next()).unwrap();
         Planted {
             core,
-            p: rng.matrix(people, r[0]),
-            a: rng.matrix(actions, r[1]),
-            j: rng.matrix(g, r[2]),
+            p: matrix(rng, people, r[0]),
+            a: matrix(rng, actions, r[1]),
+            j: matrix(rng, g, r[2]),
         }
     }
 

@@ -16,6 +16,16 @@ fn features(path: &std::path::Path) -> ClipFeatures {
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
+/// Plays a clip's representative cycle on the clip's own bone lengths.
+fn restored(f: &ClipFeatures) -> Playback {
+    Playback::from_features(
+        &f.layout,
+        f.representative_features(),
+        Some(&f.bone_lengths),
+    )
+    .unwrap()
+}
+
 fn dataset1(content: &str, style: &str, take: u32) -> std::path::PathBuf {
     common::data_root().join(format!(
         "bandai-namco/dataset-1/dataset-1_{content}_{style}_{take:03}.bvh"
@@ -108,12 +118,7 @@ fn playback_loops_seamlessly() {
         ("dash", "normal"),
     ] {
         let f = features(&dataset1(content, style, 1));
-        let p = Playback::from_features(
-            &f.layout,
-            f.representative_features(),
-            Some(&f.bone_lengths),
-        )
-        .unwrap();
+        let p = restored(&f);
         let n = p.frames;
         let step = |a: &[[f64; 3]], b: &[[f64; 3]]| {
             a.iter()
@@ -199,12 +204,7 @@ fn export_parse_fk_round_trip() {
         ("dash", "childish"),
     ] {
         let f = features(&dataset1(content, style, 1));
-        let p = Playback::from_features(
-            &f.layout,
-            f.representative_features(),
-            Some(&f.bone_lengths),
-        )
-        .unwrap();
+        let p = restored(&f);
         let export = BvhExport::new(&p);
         let text = export.text();
         let parsed = bvh::parse(&text).unwrap();
@@ -276,12 +276,7 @@ fn metrics_measure_what_they_say() {
 #[test]
 fn repeated_loops_follow_a_turning_walk() {
     let f = features(&dataset1("walk-left", "chimpira", 1));
-    let p = Playback::from_features(
-        &f.layout,
-        f.representative_features(),
-        Some(&f.bone_lengths),
-    )
-    .unwrap();
+    let p = restored(&f);
     assert!(p.loop_yaw.abs() > 0.05, "this walk turns: {}", p.loop_yaw);
     // Loop l + 1 starts where loop l would have continued: one more frame after its last.
     let n = p.frames;

@@ -33,3 +33,17 @@ pub fn bvh_files(sub: &str) -> Vec<PathBuf> {
 pub fn read(path: &std::path::Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()))
 }
+
+/// Deterministic pseudo-random numbers in [-1, 1) (xorshift64*), for planted test data.
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// Returns the next number in [-1, 1).
+    pub fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let v = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d);
+        (v >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
