@@ -70,8 +70,9 @@ build_wasm() {
   log "building wasm package into www/pkg"
   wasm-pack build --target web --release --out-dir www/pkg --no-typescript --no-pack
   local wasm=www/pkg/motion_signatures_bg.wasm
-  # wasm-opt from npm binaryen (Debian's binaryen writes broken modules); features Rust enables by default.
-  wasm-opt -O3 --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext --enable-mutable-globals "$wasm" -o "$wasm.opt"
+  # wasm-opt from npm binaryen (Debian's binaryen writes broken modules); features Rust enables by
+  # default, plus SIMD (.cargo/config.toml).
+  wasm-opt -O3 --enable-simd --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext --enable-mutable-globals "$wasm" -o "$wasm.opt"
   mv "$wasm.opt" "$wasm"
   rm -f www/pkg/.gitignore
   log "wasm: $(wc -c <"$wasm") bytes raw, $(gzip -9c "$wasm" | wc -c) bytes gzipped"

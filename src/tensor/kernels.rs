@@ -5,8 +5,9 @@
 //! matrix when `L = 1` (it is the storage) or `R = 1` (it is the storage transposed); otherwise it is
 //! gathered in cache-sized chunks of whole slabs, never as one big copy.
 //!
-//! Products go straight to `matrixmultiply` (nalgebra's own gemm uses it too, but its fallback for
-//! small dimensions mis-handles views whose row stride is not 1, which transposed views need).
+//! Products go natively straight to `matrixmultiply` (nalgebra's own gemm uses it too, but its
+//! fallback for small dimensions mis-handles views whose row stride is not 1, which transposed views
+//! need), and in WebAssembly with SIMD to the f64x2 kernel of `super::simd`.
 
 use nalgebra::DMatrix;
 
@@ -173,6 +174,31 @@ pub(crate) fn gemm(alpha: f64, a: Strided<'_>, b: Strided<'_>, beta: f64, c: Str
         }
         return;
     }
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    {
+        fn view(x: Strided<'_>) -> super::simd::View<'_> {
+            super::simd::View {
+                data: &x.data[x.offset..],
+                rs: x.rs,
+                cs: x.cs,
+            }
+        }
+        let (rows, cols, rs, cs) = (c.rows, c.cols, c.rs, c.cs);
+        let out = &mut c.data[c.offset..];
+        super::simd::gemm(
+            rows,
+            a.cols,
+            cols,
+            alpha,
+            view(a),
+            view(b),
+            beta,
+            out,
+            rs,
+            cs,
+        );
+    }
+    #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
     // SAFETY: shapes agree and every view was checked to lie inside its slice; `c` is borrowed
     // mutably, so it cannot alias `a` or `b`; strides are element strides as matrixmultiply expects.
     unsafe {

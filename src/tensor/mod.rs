@@ -49,6 +49,8 @@ mod hooi;
 mod hosvd;
 mod kernels;
 mod modesvd;
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+mod simd;
 
 pub use dense::Tensor;
 pub use error::TensorError;
