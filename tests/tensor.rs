@@ -820,3 +820,54 @@ fn mode_factor_matches_the_hosvd_factor() {
         })
     ));
 }
+
+/// A tall tensor like the motion data: every cell vector shares a large mean and the rest decays
+/// to `floor`, so the feature factor needs re-orthonormalisation (once or twice).
+fn motion_like(rng: &mut Rng, shape: &[usize], floor: f64) -> Tensor {
+    let (cells, g) = (shape[0] * shape[1], shape[2]);
+    let mean: Vec<f64> = (0..g).map(|_| 10.0 + rng.normal()).collect();
+    let basis = orthonormal(rng, g, cells);
+    let mut data = vec![0.0; cells * g];
+    for c in 0..cells {
+        for k in 0..cells {
+            let w = rng.normal() * floor.powf(k as f64 / (cells - 1) as f64);
+            for f in 0..g {
+                data[c + cells * f] += w * basis[(f, k)];
+            }
+        }
+        for f in 0..g {
+            data[c + cells * f] += mean[f];
+        }
+    }
+    Tensor::new(shape.to_vec(), data).unwrap()
+}
+
+#[test]
+fn tall_mode_core_from_the_gram_matches_the_direct_projection() {
+    let mut rng = Rng(17);
+    for (shape, floor) in [
+        (vec![5usize, 3, 200], 1e-2),
+        (vec![6, 4, 150], 1e-6),
+        (vec![4, 3, 300], 1.0),
+    ] {
+        let t = motion_like(&mut rng, &shape, floor);
+        let h = Hosvd::new(&t, &HosvdOptions::default()).unwrap();
+        assert_hosvd_invariants(&t, &h);
+        let mut direct = t.clone();
+        for (n, u) in h.factors.iter().enumerate() {
+            direct = direct.mode_product_transposed(n, u).unwrap();
+        }
+        let diff = direct
+            .data
+            .iter()
+            .zip(&h.core.data)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(
+            diff <= 1e-13 * t.norm(),
+            "shape {shape:?} floor {floor:e}: core differs by {diff:e} (‖D‖ = {:e})",
+            t.norm()
+        );
+        let err = t.relative_error(&h.reconstruct().unwrap()).unwrap();
+        assert!(err <= 1e-14, "shape {shape:?} floor {floor:e}: {err:e}");
+    }
+}

@@ -165,12 +165,25 @@ pub(crate) fn check_finite(t: &Tensor) -> Result<(), TensorError> {
 
 /// Builds the decomposition at the given ranks from the per-mode SVDs.
 fn build(t: &Tensor, svds: &[ModeSvd], ranks: &[usize]) -> Result<Hosvd, TensorError> {
-    let factors: Vec<DMatrix<f64>> = svds
-        .iter()
-        .zip(ranks)
-        .map(|(s, &k)| s.factor(&t.data, k))
-        .collect();
-    let core = project(t, &factors, &[])?;
+    // A tall mode at full rank hands over its projection `Uᵀ X(n)` from its Gram matrix: the core
+    // then needs only the small modes' products on the already reduced tensor.
+    let mut tall = None;
+    let mut factors = Vec::with_capacity(svds.len());
+    for (n, (s, &k)) in svds.iter().zip(ranks).enumerate() {
+        let (u, w) = s.factor_and_projection(&t.data, k);
+        if let Some(w) = w {
+            tall = Some((n, w));
+        }
+        factors.push(u);
+    }
+    let core = match tall {
+        Some((n, w)) => {
+            let mut shape = t.shape.clone();
+            shape[n] = w.nrows();
+            project(&Tensor::fold(n, &w, &shape)?, &factors, &[n])?
+        }
+        None => project(t, &factors, &[])?,
+    };
     let singular_values: Vec<Vec<f64>> = svds.iter().map(|s| s.sigma.clone()).collect();
     let error_bound = bound(&singular_values, ranks, t.norm());
     Ok(Hosvd {

@@ -9,8 +9,8 @@ use super::kernels::{self, Split};
 enum Basis {
     /// `I_n ≤ rest`: eigenvectors of `X Xᵀ` are the left singular vectors.
     Left(DMatrix<f64>),
-    /// `I_n > rest`: eigenvectors `V` of `Xᵀ X`; left vectors are `X V Σ⁻¹`.
-    Right(DMatrix<f64>),
+    /// `I_n > rest`: eigenvectors `V` of `K = Xᵀ X` (and `K`); left vectors are `X V Σ⁻¹`.
+    Right(DMatrix<f64>, DMatrix<f64>),
 }
 
 /// The singular values of one unfolding and the means to build its leading left singular vectors.
@@ -38,11 +38,12 @@ impl ModeSvd {
 
     /// Decomposes an already computed Gram matrix: `X Xᵀ` if `I_n ≤ rest`, else `Xᵀ X`.
     fn from_gram(gram: DMatrix<f64>, split: Split) -> ModeSvd {
-        let (sigma, vectors) = sorted_eigen(gram);
-        let basis = if split.size <= split.rest() {
-            Basis::Left(vectors)
+        let (sigma, basis) = if split.size <= split.rest() {
+            let (sigma, vectors) = sorted_eigen(gram);
+            (sigma, Basis::Left(vectors))
         } else {
-            Basis::Right(vectors)
+            let (sigma, vectors) = sorted_eigen(gram.clone());
+            (sigma, Basis::Right(vectors, gram))
         };
         ModeSvd {
             sigma,
@@ -85,18 +86,79 @@ impl ModeSvd {
     /// `k ≤ I_n`; columns beyond the unfolding's rank are an orthonormal completion. `data` must be
     /// the tensor the decomposition was computed from.
     pub fn factor(&self, data: &[f64], k: usize) -> DMatrix<f64> {
+        self.factor_and_projection(data, k).0
+    }
+
+    /// Returns [`ModeSvd::factor`] and, when it can be had without a pass over the data, the
+    /// projection `Uᵀ X(n)` (`k × rest`) for the core.
+    ///
+    /// That is the case for a tall mode at full rank whose columns were all trusted: there
+    /// `X = Y Vᵀ` with `Y = X V` and `V` square orthogonal, and orthonormalisation wrote the
+    /// normalised `Y D⁻¹` as `U M` with `M = [[I, C], [0, R]]` (head, Gram–Schmidt, Cholesky-QR). The
+    /// head rows are `D⁻¹ V_hᵀ K` (exact up to the Gram's rounding, which the head's
+    /// `σ_1/σ_j ≤ 8` keeps at the level of a direct product); the tail rows are `R D_t V_tᵀ`, since
+    /// the tail is orthonormal and orthogonal to the head to rounding. This saves the mode's
+    /// `rest² · I_n` product, the largest part of the core.
+    pub fn factor_and_projection(
+        &self,
+        data: &[f64],
+        k: usize,
+    ) -> (DMatrix<f64>, Option<DMatrix<f64>>) {
         let k = k.min(self.split.size);
-        let mut u = match &self.basis {
-            Basis::Left(vectors) => vectors.columns(0, k).into_owned(),
-            Basis::Right(vectors) => {
+        let (mut u, mut w) = match &self.basis {
+            Basis::Left(vectors) => (vectors.columns(0, k).into_owned(), None),
+            Basis::Right(vectors, gram) => {
                 let v = vectors.columns(0, k.min(vectors.ncols())).into_owned();
                 let y = kernels::unfolding_times(data, self.split, &v);
                 let y = y.resize_horizontally(k, 0.0);
-                orthonormalize(y, self.sigma.first().copied().unwrap_or(0.0))
+                let (u, shape) = orthonormalize(y, self.sigma.first().copied().unwrap_or(0.0));
+                let w = shape
+                    .filter(|_| k == vectors.ncols())
+                    .map(|t| t.projection(vectors, gram));
+                (u, w)
             }
         };
-        apply_sign_rule(&mut u);
-        u
+        for (j, flipped) in apply_sign_rule(&mut u).into_iter().enumerate() {
+            if let (true, Some(w)) = (flipped, w.as_mut()) {
+                w.row_mut(j).neg_mut();
+            }
+        }
+        (u, w)
+    }
+}
+
+/// How [`orthonormalize`] turned `Y` into `U` when every column was trusted: `Y = U M D` with
+/// `D = diag(norms)`, `M = [[I, C], [0, R]]` and `R` (`tail × tail`, upper triangular) the product
+/// of the Cholesky-QR factors.
+struct Orthonormalized {
+    norms: Vec<f64>,
+    head: usize,
+    r: DMatrix<f64>,
+}
+
+impl Orthonormalized {
+    /// Returns `Uᵀ X` for `X = Y Vᵀ` (see [`ModeSvd::factor_and_projection`]).
+    fn projection(&self, v: &DMatrix<f64>, gram: &DMatrix<f64>) -> DMatrix<f64> {
+        let k = self.norms.len();
+        let h = self.head;
+        let vs = kernels::Strided::of(v);
+        let mut w = DMatrix::zeros(k, v.nrows());
+        // Head rows: D_h⁻¹ V_hᵀ K.
+        let mut head = kernels::matmul(vs.t().rows_range(0, h), kernels::Strided::of(gram));
+        for (i, &n) in self.norms[..h].iter().enumerate() {
+            head.row_mut(i).unscale_mut(n);
+        }
+        w.rows_mut(0, h).copy_from(&head);
+        // Tail rows: R D_t V_tᵀ.
+        if k > h {
+            let mut rd = self.r.clone();
+            for (j, &n) in self.norms[h..].iter().enumerate() {
+                rd.column_mut(j).scale_mut(n);
+            }
+            let tail = kernels::matmul(kernels::Strided::of(&rd), vs.t().rows_range(h, k));
+            w.rows_mut(h, k - h).copy_from(&tail);
+        }
+        w
     }
 }
 
@@ -128,7 +190,9 @@ const ORTHO_LOSS: f64 = 1e-13;
 /// head and then orthonormalised by Cholesky-QR (twice when badly conditioned), whose triangular
 /// factor keeps every leading subspace. Untrusted columns (rank deficiency) are replaced by what is
 /// left of them after Gram–Schmidt, or by a unit vector when nothing is left.
-fn orthonormalize(mut y: DMatrix<f64>, sigma_max: f64) -> DMatrix<f64> {
+///
+/// Also returns how `Y` maps to the result when every column was trusted and Cholesky-QR held.
+fn orthonormalize(mut y: DMatrix<f64>, sigma_max: f64) -> (DMatrix<f64>, Option<Orthonormalized>) {
     let (rows, k) = y.shape();
     let floor = sigma_max * TRUST;
     let mut norms = Vec::with_capacity(k);
@@ -143,6 +207,7 @@ fn orthonormalize(mut y: DMatrix<f64>, sigma_max: f64) -> DMatrix<f64> {
     let trusted = norms.len();
     let loss = |n: f64| 8.0 * f64::EPSILON * (sigma_max / n).powi(2);
     let head = norms.iter().take_while(|&&n| loss(n) <= ORTHO_LOSS).count();
+    let mut r = Some(DMatrix::identity(trusted - head, trusted - head));
     if trusted > head {
         orthogonalize_against_head(&mut y, head, trusted);
         let passes = if loss(norms[trusted - 1]) > 1e-4 {
@@ -151,7 +216,10 @@ fn orthonormalize(mut y: DMatrix<f64>, sigma_max: f64) -> DMatrix<f64> {
             1
         };
         for _ in 0..passes {
-            if !cholesky_qr(&mut y, head, trusted) {
+            if let Some(pass) = cholesky_qr(&mut y, head, trusted) {
+                r = r.map(|r| pass * r);
+            } else {
+                r = None;
                 for j in head..trusted {
                     let c = y.column(j).into_owned();
                     let norm = c.norm();
@@ -175,7 +243,10 @@ fn orthonormalize(mut y: DMatrix<f64>, sigma_max: f64) -> DMatrix<f64> {
             accepted = place_orthogonal(&mut y, j, &e);
         }
     }
-    y
+    let shape = r
+        .filter(|_| trusted == k)
+        .map(|r| Orthonormalized { norms, head, r });
+    (y, shape)
 }
 
 /// Removes from columns `head..end` of `y` their components along columns `0..head` (twice).
@@ -212,9 +283,10 @@ fn place_orthogonal(y: &mut DMatrix<f64>, j: usize, c: &nalgebra::DVector<f64>) 
     true
 }
 
-/// Orthonormalises columns `a..b` of `y` in place (`T ← T R⁻¹` with `TᵀT = RᵀR`); false when the
-/// Cholesky factorisation fails (columns too close to dependent).
-fn cholesky_qr(y: &mut DMatrix<f64>, a: usize, b: usize) -> bool {
+/// Orthonormalises columns `a..b` of `y` in place (`T ← T R⁻¹` with `TᵀT = RᵀR`) and returns the
+/// `R` applied (the identity when already orthonormal); `None` when the Cholesky factorisation
+/// fails (columns too close to dependent).
+fn cholesky_qr(y: &mut DMatrix<f64>, a: usize, b: usize) -> Option<DMatrix<f64>> {
     let rows = y.nrows();
     let k = b - a;
     let block = &mut y.as_mut_slice()[rows * a..rows * b];
@@ -226,16 +298,13 @@ fn cholesky_qr(y: &mut DMatrix<f64>, a: usize, b: usize) -> bool {
         .map(|(i, j)| (c[(i, j)] - if i == j { 1.0 } else { 0.0 }).abs())
         .fold(0.0f64, f64::max);
     if worst <= ORTHO_LOSS {
-        return true;
+        return Some(DMatrix::identity(k, k));
     }
-    let Some(chol) = nalgebra::Cholesky::new(c) else {
-        return false;
-    };
-    let Some(linv) = chol.l().solve_lower_triangular(&DMatrix::identity(k, k)) else {
-        return false;
-    };
+    let chol = nalgebra::Cholesky::new(c)?;
+    let l = chol.l();
+    let linv = l.solve_lower_triangular(&DMatrix::identity(k, k))?;
     if linv.iter().any(|v| !v.is_finite()) {
-        return false;
+        return None;
     }
     let rinv = linv.transpose();
     let fixed = kernels::matmul(
@@ -243,18 +312,22 @@ fn cholesky_qr(y: &mut DMatrix<f64>, a: usize, b: usize) -> bool {
         kernels::Strided::of(&rinv),
     );
     block.copy_from_slice(fixed.as_slice());
-    true
+    Some(l.transpose())
 }
 
-/// Flips each column so that its entry of largest magnitude is positive (first one on near-ties).
-pub(crate) fn apply_sign_rule(u: &mut DMatrix<f64>) {
+/// Flips each column so that its entry of largest magnitude is positive (first one on near-ties);
+/// returns which columns were flipped.
+pub(crate) fn apply_sign_rule(u: &mut DMatrix<f64>) -> Vec<bool> {
     let rows = u.nrows().max(1);
-    for col in u.as_mut_slice().chunks_exact_mut(rows) {
+    let mut flipped = vec![false; u.ncols()];
+    for (col, f) in u.as_mut_slice().chunks_exact_mut(rows).zip(&mut flipped) {
         let max = col.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         if let Some(&lead) = col.iter().find(|v| v.abs() >= max * (1.0 - 1e-9)) {
             if lead < 0.0 {
                 col.iter_mut().for_each(|v| *v = -*v);
+                *f = true;
             }
         }
     }
+    flipped
 }
