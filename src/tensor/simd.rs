@@ -54,7 +54,7 @@ pub(crate) fn gemm(
         return;
     }
     let mut apack = vec![0.0; MC.min(m.div_ceil(MR) * MR) * KC.min(k)];
-    let mut bpack = vec![0.0; NC.min(n.div_ceil(NR) * NR) * KC.min(k)];
+    let mut bpack = vec![0.0; 2 * NC.min(n.div_ceil(NR) * NR) * KC.min(k)];
     for jc in (0..n).step_by(NC) {
         let nc = NC.min(n - jc);
         for pc in (0..k).step_by(KC) {
@@ -64,7 +64,7 @@ pub(crate) fn gemm(
                 let mc = MC.min(m - ic);
                 pack_a(a, ic, mc, pc, kc, &mut apack);
                 for jr in (0..nc).step_by(NR) {
-                    let bp = &bpack[jr * kc..(jr + NR) * kc];
+                    let bp = &bpack[2 * jr * kc..2 * (jr + NR) * kc];
                     for ir in (0..mc).step_by(MR) {
                         let ap = &apack[ir * kc..(ir + MR) * kc];
                         let acc = tile(kc, ap, bp);
@@ -84,19 +84,22 @@ pub(crate) fn gemm(
     }
 }
 
-/// Packs `B[p0..p0+kc, j0..j0+nc]` as consecutive `kc × NR` panels, row by row, zero-padded.
+/// Packs `B[p0..p0+kc, j0..j0+nc]` as consecutive `kc × NR` panels, row by row, zero-padded, each
+/// value twice (a ready `f64x2` splat: the tile loads it instead of broadcasting a scalar).
 fn pack_b(b: View<'_>, p0: usize, kc: usize, j0: usize, nc: usize, out: &mut [f64]) {
     for (panel, jp) in (0..nc).step_by(NR).enumerate() {
-        let dst = &mut out[panel * NR * kc..(panel + 1) * NR * kc];
+        let dst = &mut out[2 * panel * NR * kc..2 * (panel + 1) * NR * kc];
         let w = NR.min(nc - jp);
         for p in 0..kc {
             let row = (p0 + p) * b.rs;
             for jj in 0..NR {
-                dst[p * NR + jj] = if jj < w {
+                let v = if jj < w {
                     b.data[row + (j0 + jp + jj) * b.cs]
                 } else {
                     0.0
                 };
+                dst[2 * (p * NR + jj)] = v;
+                dst[2 * (p * NR + jj) + 1] = v;
             }
         }
     }
@@ -124,23 +127,21 @@ fn pack_a(a: View<'_>, i0: usize, mc: usize, p0: usize, kc: usize, out: &mut [f6
 /// column `j`.
 #[inline(always)]
 fn tile(kc: usize, ap: &[f64], bp: &[f64]) -> [v128; 8] {
-    assert!(ap.len() >= MR * kc && bp.len() >= NR * kc);
+    assert!(ap.len() >= MR * kc && bp.len() >= 2 * NR * kc);
     let zero = f64x2_splat(0.0);
     let mut acc = [zero; 8];
-    let pa = ap.as_ptr();
+    let (pa, pb) = (ap.as_ptr(), bp.as_ptr());
     for p in 0..kc {
-        // SAFETY: p < kc and the A panel holds at least MR·kc values (asserted above);
+        // SAFETY: p < kc, the A panel holds MR·kc values and the B panel 2·NR·kc (asserted above);
         // v128_load has no alignment requirement.
-        let (a0, a1) = unsafe {
-            (
-                v128_load(pa.add(p * MR).cast()),
-                v128_load(pa.add(p * MR + 2).cast()),
-            )
-        };
-        for (j, &bj) in bp[p * NR..p * NR + NR].iter().enumerate() {
-            let s = f64x2_splat(bj);
-            acc[2 * j] = f64x2_add(acc[2 * j], f64x2_mul(a0, s));
-            acc[2 * j + 1] = f64x2_add(acc[2 * j + 1], f64x2_mul(a1, s));
+        unsafe {
+            let a0 = v128_load(pa.add(p * MR).cast());
+            let a1 = v128_load(pa.add(p * MR + 2).cast());
+            for j in 0..NR {
+                let s = v128_load(pb.add(2 * (p * NR + j)).cast());
+                acc[2 * j] = f64x2_add(acc[2 * j], f64x2_mul(a0, s));
+                acc[2 * j + 1] = f64x2_add(acc[2 * j + 1], f64x2_mul(a1, s));
+            }
         }
     }
     acc
