@@ -13,8 +13,8 @@ use nalgebra::DMatrix;
 
 /// Target size of a gathered chunk, in values (256 KiB: stays in L2 together with its product).
 const CHUNK_VALUES: usize = 32 * 1024;
-/// Row-block size for the symmetric rank-k update.
-const SYRK_BLOCK: usize = 64;
+/// Row-block size for the symmetric rank-k update (32: about two thirds of a 90 × 90 Gram computed).
+const SYRK_BLOCK: usize = 32;
 
 /// The `(L, I_n, R)` split of a shape along mode `n`.
 #[derive(Debug, Clone, Copy)]

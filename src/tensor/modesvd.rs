@@ -306,13 +306,35 @@ fn cholesky_qr(y: &mut DMatrix<f64>, a: usize, b: usize) -> Option<DMatrix<f64>>
     if linv.iter().any(|v| !v.is_finite()) {
         return None;
     }
-    let rinv = linv.transpose();
-    let fixed = kernels::matmul(
-        kernels::Strided::col_major(block, rows, k),
-        kernels::Strided::of(&rinv),
-    );
-    block.copy_from_slice(fixed.as_slice());
+    times_upper(block, rows, &linv.transpose());
     Some(l.transpose())
+}
+
+/// Column-block width of [`times_upper`]: narrow enough to skip most of the zero triangle.
+const TRIANGLE_BLOCK: usize = 16;
+
+/// Replaces `T` (`rows × k`, column-major in `block`) by `T W` for upper triangular `W`: about half
+/// the work of a dense product. Column blocks go right to left, so each reads only columns of `T`
+/// not yet replaced.
+fn times_upper(block: &mut [f64], rows: usize, w: &DMatrix<f64>) {
+    let k = w.nrows();
+    let mut tmp = vec![0.0; rows * TRIANGLE_BLOCK.min(k)];
+    let mut j1 = k;
+    while j1 > 0 {
+        let j0 = j1.saturating_sub(TRIANGLE_BLOCK);
+        let width = j1 - j0;
+        let wb = w.view((0, j0), (j1, width)).into_owned();
+        let out = &mut tmp[..rows * width];
+        kernels::gemm(
+            1.0,
+            kernels::Strided::col_major(block, rows, j1),
+            kernels::Strided::of(&wb),
+            0.0,
+            kernels::StridedMut::col_major(out, rows, width),
+        );
+        block[rows * j0..rows * j1].copy_from_slice(out);
+        j1 = j0;
+    }
 }
 
 /// Flips each column so that its entry of largest magnitude is positive (first one on near-ties);
