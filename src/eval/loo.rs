@@ -299,8 +299,10 @@ impl<'a> LeaveOneOut<'a> {
                 for q in quads.by_ref() {
                     let (s0, s1, s2, s3) = (col(q[0].0), col(q[1].0), col(q[2].0), col(q[3].0));
                     let (w0, w1, w2, w3) = (q[0].1, q[1].1, q[2].1, q[3].1);
-                    for (i, d) in dst.iter_mut().enumerate() {
-                        *d += w0 * s0[i] + w1 * s1[i] + w2 * s2[i] + w3 * s3[i];
+                    // Zipped, not indexed: no bounds checks, so the loop vectorises (f64x2 in wasm).
+                    let sources = s0.iter().zip(s1).zip(s2.iter().zip(s3));
+                    for (d, ((a, b), (c, e))) in dst.iter_mut().zip(sources) {
+                        *d += w0 * a + w1 * b + w2 * c + w3 * e;
                     }
                 }
                 for &(j, w) in quads.remainder() {
