@@ -448,15 +448,14 @@ fn check_index(what: &str, i: usize, len: usize) -> Result<(), ModelError> {
 
 /// `p^T M p` without allocating.
 fn quad(m: &DMatrix<f64>, p: &DVector<f64>) -> f64 {
-    let r = p.len();
+    let p = p.as_slice();
     let mut sum = 0.0;
-    for j in 0..r {
-        let col = m.column(j);
+    for (col, pj) in m.as_slice().chunks_exact(p.len().max(1)).zip(p) {
         let mut inner = 0.0;
-        for i in 0..r {
-            inner += col[i] * p[i];
+        for (c, pi) in col.iter().zip(p) {
+            inner += c * pi;
         }
-        sum += inner * p[j];
+        sum += inner * pj;
     }
     sum
 }
@@ -531,12 +530,22 @@ impl CaseTerms {
 
     /// Returns `(‖u‖², ⟨u, v⟩, ‖v‖²)` of target `t` for signature `p`.
     fn eval(&self, p: &DVector<f64>, t: usize) -> (f64, f64, f64) {
+        let (uu, uv) = self.target(p, t);
+        (uu, uv, self.vv(p))
+    }
+
+    /// Returns `‖v‖²` for signature `p` (the same for every target).
+    fn vv(&self, p: &DVector<f64>) -> f64 {
         let (vv0, vv1, vv2) = &self.vv;
-        let vv = vv0 - p.dot(vv1) + quad(vv2, p);
+        vv0 - p.dot(vv1) + quad(vv2, p)
+    }
+
+    /// Returns `(‖u‖², ⟨u, v⟩)` of target `t` for signature `p`.
+    fn target(&self, p: &DVector<f64>, t: usize) -> (f64, f64) {
         let (uu0, uu1, uu2, uv0, uv1, uv2) = &self.targets[t];
         let uu = quad(uu2, p) - 2.0 * p.dot(uu1) + uu0;
         let uv = p.dot(uv1) + quad(uv2, p) + uv0;
-        (uu, uv, vv)
+        (uu, uv)
     }
 }
 
@@ -616,8 +625,9 @@ impl InnerFolds {
             let pairs: Vec<(usize, &Query)> = targets.iter().map(|&e| (e, &queries[e])).collect();
             let terms = CaseTerms::new(fold, k, &obs, &pairs);
             for (ri, sol) in fold.solve_many(&obs, &rhos)?.iter().enumerate() {
+                let vv = terms.vv(&sol.p);
                 for (t, &e) in targets.iter().enumerate() {
-                    let (uu, uv, vv) = terms.eval(&sol.p, t);
+                    let (uu, uv) = terms.target(&sol.p, t);
                     let a = &mut acc[ri][e];
                     a.0 += uu;
                     a.1 += uv;
