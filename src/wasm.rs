@@ -18,6 +18,7 @@ use wasm_bindgen::prelude::*;
 use crate::bvh::{self, Bvh, BvhError};
 use crate::cycle::CycleOptions;
 use crate::eval::{EvalData, LeaveOneOut, Variant};
+use crate::model::align::PhaseAlignment;
 use crate::model::{
     Corpus, LabelPattern, Method, Repeats, Ridge, Sample, Signature, SignatureModel,
 };
@@ -284,6 +285,8 @@ struct Built {
     people: Vec<String>,
     actions: Vec<String>,
     layout: Layout,
+    /// How the training cycles were phase-aligned; new clips are aligned to the same templates.
+    alignment: PhaseAlignment,
 }
 
 /// Returns the element-wise mean of vectors of equal length (empty input: empty output).
@@ -339,17 +342,31 @@ impl Workspace {
             .ok_or_else(|| core_error(&"no model yet: build one first", None))
     }
 
-    /// Returns a file's training vector (representative or mean cycle, as the model's options
-    /// say) and its features.
-    fn value(&self, index: usize, repeats: Repeats) -> Result<Vec<f64>, JsValue> {
+    /// Returns a file's cycles as a sample, phase-aligned to the built model's template of its
+    /// action (as the training cycles were) when there is a model that knows the action.
+    fn aligned(&self, index: usize) -> Result<Sample, JsValue> {
+        let entry = self.entry(index)?;
         let f = self.features(index)?;
-        let sample = Sample {
+        let cycles = match &self.built {
+            Some(b) => b.alignment.align_all(
+                &b.layout,
+                entry.labels.get(&b.alignment.field).map(String::as_str),
+                &f.cycles,
+            ),
+            None => f.cycles.clone(),
+        };
+        Ok(Sample {
             name: String::new(),
             labels: BTreeMap::new(),
-            cycles: f.cycles.clone(),
+            cycles,
             representative: f.representative,
-        };
-        Ok(sample.value(repeats))
+        })
+    }
+
+    /// Returns a file's aligned training vector (representative or mean cycle, as the model's
+    /// options say).
+    fn value(&self, index: usize, repeats: Repeats) -> Result<Vec<f64>, JsValue> {
+        Ok(self.aligned(index)?.value(repeats))
     }
 
     /// Returns each observed file's level index (its `field` label looked up in `levels`) and the
@@ -441,8 +458,12 @@ impl Workspace {
             .collect()
     }
 
-    /// Builds a corpus of workspace files (each needs cycles and `person`/`action` labels).
-    fn corpus(&self, files: &[u32]) -> Result<(Corpus, Vec<usize>, Layout), JsValue> {
+    /// Builds a corpus of workspace files (each needs cycles and `person`/`action` labels), its
+    /// cycles phase-aligned per action as `mosig eval` aligns them.
+    fn corpus(
+        &self,
+        files: &[u32],
+    ) -> Result<(Corpus, Vec<usize>, Layout, PhaseAlignment), JsValue> {
         let mut corpus = Corpus::new();
         let mut used = Vec::new();
         let mut layout = None;
@@ -470,7 +491,8 @@ impl Workspace {
             layout.get_or_insert_with(|| f.layout.clone());
         }
         let layout = layout.ok_or_else(|| core_error(&"no files given for the model", None))?;
-        Ok((corpus, used, layout))
+        let alignment = PhaseAlignment::fit(&mut corpus, &layout, "action");
+        Ok((corpus, used, layout, alignment))
     }
 
     fn info(&self, index: usize) -> Result<JsValue, JsValue> {
@@ -638,7 +660,7 @@ impl Workspace {
         if let Some(r) = page.ridge {
             opts.ridge = Ridge::Fixed(r);
         }
-        let (corpus, used, layout) = self.corpus(files)?;
+        let (corpus, used, layout, alignment) = self.corpus(files)?;
         let model =
             SignatureModel::from_corpus(&corpus, &opts).map_err(|e| core_error(&e, None))?;
         let level = |mode: usize| {
@@ -696,6 +718,7 @@ impl Workspace {
             people,
             actions,
             layout,
+            alignment,
         });
         Ok(summary)
     }
@@ -810,8 +833,9 @@ impl Workspace {
         let out = self.output(id)?;
         let mut best: Option<(usize, f64)> = None;
         for &i in candidates {
-            let v = self.features(i as usize)?.representative_features();
-            let d = v
+            let sample = self.aligned(i as usize)?;
+            let d = sample
+                .features()
                 .iter()
                 .zip(&out.features)
                 .map(|(a, b)| (a - b).powi(2))
@@ -833,7 +857,8 @@ impl Workspace {
     pub fn compare(&self, id: usize, index: usize) -> Result<JsValue, JsValue> {
         let out = self.output(id)?;
         let layout = &self.built()?.layout;
-        let real = self.features(index)?.representative_features();
+        let sample = self.aligned(index)?;
+        let real = sample.features();
         let o: JsValue = js_sys::Object::new().into();
         set(
             &o,
@@ -880,7 +905,7 @@ impl Workspace {
     /// `001`, other takes as the noise floor): `{ columns, rows, cases, text }`.
     #[wasm_bindgen(js_name = leaveOneOut)]
     pub fn leave_one_out(&self, files: &[u32]) -> Result<JsValue, JsValue> {
-        let (corpus, _, layout) = self.corpus(files)?;
+        let (corpus, _, layout, _) = self.corpus(files)?;
         let data = EvalData::from_corpus(&corpus, &[], "001").map_err(|e| core_error(&e, None))?;
         let loo = LeaveOneOut::new(&data, &layout).map_err(|e| core_error(&e, None))?;
         let table = loo

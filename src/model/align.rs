@@ -160,6 +160,23 @@ impl PhaseAlignment {
             None => cycle.to_vec(),
         }
     }
+
+    /// Aligns every cycle of a clip whose `field` label is `level` (see [`PhaseAlignment::align`]);
+    /// with no level (an unlabelled clip) the cycles stay as they are.
+    pub fn align_all(
+        &self,
+        layout: &Layout,
+        level: Option<&str>,
+        cycles: &[Vec<f64>],
+    ) -> Vec<Vec<f64>> {
+        match level {
+            Some(level) => cycles
+                .iter()
+                .map(|c| self.align(layout, level, c))
+                .collect(),
+            None => cycles.to_vec(),
+        }
+    }
 }
 
 fn mean(vectors: &[&[f64]]) -> Option<Vec<f64>> {

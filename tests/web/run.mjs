@@ -5,6 +5,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
 import { serve } from './server.mjs';
 import { launch } from './browser.mjs';
 import { decodePng, countPixels } from './png.mjs';
@@ -266,6 +267,16 @@ test('plots and the leave-one-out table are computed in the browser', async (ctx
   assert.ok(table.some((r) => r[1] === 'plain'), 'the paper method is a row');
   assert.ok(table.some((r) => /noise floor/.test(r[0])), 'the noise floor is a row');
   assert.match(await page.textContent('#loo-time'), /\d+ cases in \d+ ms/);
+  // The browser's table is the CLI's: same data, same phase alignment, same numbers.
+  const cli = JSON.parse(execFileSync('cargo', ['run', '--release', '--quiet', '--bin', 'mosig', '--', 'eval', '--data', path.join(HERE, '../../www/data'), '--json'], { maxBuffer: 64 << 20 }));
+  let compared = 0;
+  for (const row of cli.table.rows) {
+    const mine = table.find((r) => r[0] === row.section && r[1] === row.method);
+    assert.ok(mine, `the page's table has the CLI's row ${row.section} / ${row.method}`);
+    assert.equal(mine[3], row.mpjpe_cm.toFixed(2), `MPJPE of ${row.section} / ${row.method}`);
+    compared++;
+  }
+  assert.ok(compared > 10, `compared ${compared} rows with mosig eval`);
   await page.screenshot({ path: path.join(SHOTS, 'plots.png'), fullPage: true });
   assert.deepEqual(problems, []);
   await page.close();
