@@ -654,3 +654,73 @@ fn bad_label_patterns_and_names_give_clear_errors() {
         .to_string();
     assert!(e.contains("does not match"), "{e}");
 }
+
+#[test]
+fn a_fourth_label_mode_makes_an_n_order_model_person_gait_style() {
+    // D = S ×1 P ×2 G ×3 T ×4 J, planted at ranks 3 × 2 × 2 × 12: a new person seen in one
+    // (gait, style) cell is synthesized exactly in every other cell.
+    let mut rng = Rng(23);
+    let (people, gaits, styles, g) = (5, 2, 3, 30);
+    let core = Tensor::from_fn(vec![3, 2, 2, 12], |_| rng.next()).unwrap();
+    let p = matrix(&mut rng, people, 3);
+    let gm = matrix(&mut rng, gaits, 2);
+    let tm = matrix(&mut rng, styles, 2);
+    let j = matrix(&mut rng, g, 12);
+    let motion = |pv: &[f64], gi: usize, si: usize| -> Vec<f64> {
+        let mut z = DVector::zeros(12);
+        for a in 0..3 {
+            for b in 0..2 {
+                for c in 0..2 {
+                    let w = pv[a] * gm[(gi, b)] * tm[(si, c)];
+                    for l in 0..12 {
+                        z[l] += core.get(&[a, b, c, l]).unwrap() * w;
+                    }
+                }
+            }
+        }
+        (&j * z).iter().copied().collect()
+    };
+    let mut corpus = Corpus::new();
+    for h in 0..people {
+        let pv: Vec<f64> = p.row(h).iter().copied().collect();
+        for gi in 0..gaits {
+            for si in 0..styles {
+                let labels = BTreeMap::from([
+                    ("person".to_string(), format!("p{h}")),
+                    ("gait".to_string(), format!("g{gi}")),
+                    ("style".to_string(), format!("s{si}")),
+                ]);
+                let name = format!("p{h}_g{gi}_s{si}");
+                corpus
+                    .push(&name, labels, vec![motion(&pv, gi, si)], 0)
+                    .unwrap();
+            }
+        }
+    }
+    let data = corpus.tensor(&["person", "gait", "style"]).unwrap();
+    assert_eq!(data.tensor.shape, vec![people, gaits, styles, g]);
+    let options = ModelOptions {
+        action_mode: "gait".into(),
+        ..Method::Plain.options()
+    };
+    let m = SignatureModel::new(&data, &options).unwrap();
+    assert_eq!(m.people.cells(), gaits * styles, "cells = gait × style");
+    let new_p = [0.4, -0.7, 0.2];
+    // Cells flatten the non-person modes first index fastest: cell = gait + gaits · style.
+    let truth: Vec<Vec<f64>> = (0..gaits * styles)
+        .map(|c| motion(&new_p, c % gaits, c / gaits))
+        .collect();
+    let observed = 1 + gaits; // gait 1, style 1
+    let sig = m.signature(&[(observed, &truth[observed])]).unwrap();
+    let synth = m.synthesize(&sig).unwrap();
+    assert_eq!(synth.len(), gaits * styles);
+    for (c, (s, t)) in synth.iter().zip(&truth).enumerate() {
+        let err = max_rel_diff(s, t);
+        assert!(
+            err < 1e-8,
+            "cell {c} (gait {}, style {}): rel err {err}",
+            c % gaits,
+            c / gaits
+        );
+    }
+}
