@@ -273,12 +273,21 @@ impl<'a> LeaveOneOut<'a> {
 
     /// Builds the explicit vectors of several coefficient vectors at once (`G × k`, one column
     /// each), in feature chunks that stay in cache while every coefficient vector is applied.
+    /// A repeated coefficient vector (a baseline's target mean, the same in every case) is copied,
+    /// not recomputed.
     fn explicit_many(&self, coefs: &[&[f64]]) -> DMatrix<f64> {
         let g = self.data.feature_len;
         let mut out = DMatrix::zeros(g, coefs.len());
+        let first: Vec<usize> = (0..coefs.len())
+            .map(|p| (0..p).find(|&q| coefs[q] == coefs[p]).unwrap_or(p))
+            .collect();
         let terms: Vec<Vec<(usize, f64)>> = coefs
             .iter()
-            .map(|c| {
+            .zip(first.iter().enumerate())
+            .map(|(c, (p, &q))| {
+                if q != p {
+                    return Vec::new();
+                }
                 c.iter()
                     .copied()
                     .enumerate()
@@ -309,6 +318,9 @@ impl<'a> LeaveOneOut<'a> {
                     dst.iter_mut().zip(col(j)).for_each(|(d, s)| *d += w * s);
                 }
             }
+        }
+        for (p, &q) in first.iter().enumerate().filter(|(p, q)| p != *q) {
+            o.copy_within(q * g..(q + 1) * g, p * g);
         }
         out
     }
