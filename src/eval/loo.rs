@@ -184,6 +184,9 @@ struct Pred {
 struct Case {
     residual: Option<Vec<f64>>,
     targets: Vec<(usize, Vec<f64>, f64)>,
+    /// For a projected fold, the basis parts `z_a` with `base_e = m_e + Σ_a Π[e,a] z_a` (see
+    /// [`Fold::basis_parts`]): the targets' explicit vectors then cost one product per case.
+    parts: Option<Vec<Vec<f64>>>,
 }
 
 /// The leave-one-out evaluation of a data grid: shared vectors and Gram matrix.
@@ -402,6 +405,16 @@ impl<'a> LeaveOneOut<'a> {
             };
             let mut residuals: Vec<Vec<f64>> = Vec::new();
             let mut preds: Vec<Pred> = Vec::new();
+            // A projected fold's every base mixes all cells: build the cell means once per row.
+            let means = match &model {
+                Some((_, fold, _)) if fold.is_projected() => {
+                    let coefs: Vec<Vec<f64>> =
+                        (0..cells).map(|e| fold.mean_coefficients(e)).collect();
+                    let refs: Vec<&[f64]> = coefs.iter().map(Vec::as_slice).collect();
+                    Some(self.explicit_many(&refs))
+                }
+                _ => None,
+            };
             for (scheme, observe) in [Observe::One, Observe::AllButOne].into_iter().enumerate() {
                 for (obs, targets) in observe.sets(cells) {
                     let case = match &model {
@@ -418,6 +431,12 @@ impl<'a> LeaveOneOut<'a> {
                             repeats,
                         ),
                     };
+                    if let (Some(parts), Some((_, fold, _)), Some(mx)) =
+                        (&case.parts, &model, &means)
+                    {
+                        self.score_low_rank(roles, r, &case, parts, fold, mx, &mut accs[scheme]);
+                        continue;
+                    }
                     let resid = case.residual.map(|c| {
                         residuals.push(c);
                         residuals.len() - 1
@@ -455,6 +474,45 @@ impl<'a> LeaveOneOut<'a> {
             }
         }
         Ok(accs)
+    }
+
+    /// Scores a projected fold's case from its basis parts: `base_e = m_e + Σ_a Π[e,a] z_a`, so
+    /// the explicit vectors cost one product for the parts and a few column sums per target.
+    #[allow(clippy::too_many_arguments)]
+    fn score_low_rank(
+        &self,
+        roles: Roles,
+        r: usize,
+        case: &Case,
+        parts: &[Vec<f64>],
+        fold: &Fold,
+        means: &DMatrix<f64>,
+        acc: &mut Acc,
+    ) {
+        let g = self.data.feature_len;
+        let refs: Vec<&[f64]> = parts.iter().map(Vec::as_slice).collect();
+        let zx = self.explicit_many(&refs);
+        let rx = case
+            .residual
+            .as_ref()
+            .map(|c| self.explicit_many(&[c.as_slice()]));
+        for (e, base, lambda) in &case.targets {
+            let mut v = means.column(*e).iter().copied().collect::<Vec<f64>>();
+            for (a, z) in zx.as_slice().chunks_exact(g).enumerate() {
+                let pa = fold.pi[(*e, a)];
+                if pa != 0.0 {
+                    v.iter_mut().zip(z).for_each(|(d, s)| *d += pa * s);
+                }
+            }
+            let mut coef = base.clone();
+            if let (Some(rc), Some(rx), true) = (&case.residual, &rx, *lambda != 0.0) {
+                coef.iter_mut().zip(rc).for_each(|(c, x)| *c += lambda * x);
+                v.iter_mut()
+                    .zip(rx.as_slice())
+                    .for_each(|(d, x)| *d += lambda * x);
+            }
+            self.score(&coef, &v, self.id(roles, r, *e), acc);
+        }
     }
 
     /// Synthesizes the targets of one case with the model.
@@ -506,7 +564,16 @@ impl<'a> LeaveOneOut<'a> {
                 Ok((e, fold.base_coefficients(&sol, e)?, lambda))
             })
             .collect::<Result<_, EvalError>>()?;
-        Ok(Case { residual, targets })
+        let parts = if fold.is_projected() {
+            Some(fold.basis_parts(&sol)?)
+        } else {
+            None
+        };
+        Ok(Case {
+            residual,
+            targets,
+            parts,
+        })
     }
 
     /// Synthesizes the targets of one case with a baseline.
@@ -563,7 +630,11 @@ impl<'a> LeaveOneOut<'a> {
                 (e, coef, if residual.is_some() { 1.0 } else { 0.0 })
             })
             .collect();
-        Case { residual, targets }
+        Case {
+            residual,
+            targets,
+            parts: None,
+        }
     }
 
     /// Computes the noise-floor rows: second takes, other cycles of the same clip, and the

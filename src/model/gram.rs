@@ -384,6 +384,38 @@ impl Fold {
         Ok(coef)
     }
 
+    /// Returns whether the cell projection is a proper projection (a truncated cell rank).
+    pub fn is_projected(&self) -> bool {
+        self.projected
+    }
+
+    /// Returns the basis parts of a solution as coefficients: per cell `a`,
+    /// `z_a = Σ_t (w_t − w̄) x_{t,a}` (`w = P p`, `w̄` its mean when centred, else 0), so that the
+    /// basis term of target `e` is `B_eᵀ p = Σ_a Π[e,a] z_a`.
+    pub fn basis_parts(&self, sol: &Solution) -> Result<Vec<Vec<f64>>, ModelError> {
+        self.check_solution(sol, 0)?;
+        let w = &self.p * &sol.p;
+        let wbar = if self.centred { w.mean() } else { 0.0 };
+        Ok((0..self.cells())
+            .map(|a| {
+                let mut coef = vec![0.0; self.m];
+                for (t, r) in self.ids.iter().enumerate() {
+                    coef[r[a]] += w[t] - wbar;
+                }
+                coef
+            })
+            .collect())
+    }
+
+    /// Returns the training mean `m_e` of cell `e` as coefficients (zero when not centred).
+    pub fn mean_coefficients(&self, e: usize) -> Vec<f64> {
+        let mut coef = vec![0.0; self.m];
+        if e < self.cells() {
+            self.add_mean(&mut coef, e, 1.0);
+        }
+        coef
+    }
+
     /// Returns the mean residual of the observed motions, `mean_O (ȳ_c − B_cᵀ p)`, as coefficients.
     pub fn residual_coefficients(
         &self,
