@@ -208,29 +208,38 @@ impl Fold {
             fold.pi = aq * aq.transpose();
             fold.projected = true;
         }
-        // W_{c,c'} = Σ_{a,b} Π[c,a] Π[c',b] kc[a][b];  bb = Pᵀ W P.
-        let project = fold.projected;
+        // bb[c][c'] = Pᵀ W_{c,c'} P with W_{c,c'} = Σ_{a,b} Π[c,a] Π[c',b] kc[a][b]: project every
+        // block to r × r first, then mix the cells one index at a time (separable, in place).
         let pt = fold.p.transpose();
-        fold.bb = (0..cells * cells)
-            .map(|cc| {
-                let (c, d) = (cc / cells, cc % cells);
-                let w = if project {
-                    let mut w = DMatrix::zeros(rows, rows);
-                    for a in 0..cells {
-                        for b in 0..cells {
-                            let f = fold.pi[(c, a)] * fold.pi[(d, b)];
+        let kp: Vec<DMatrix<f64>> = kc.iter().map(|m| &pt * m * &fold.p).collect();
+        fold.bb = if fold.projected {
+            let r = fold.p.ncols();
+            let mix = |src: &[DMatrix<f64>], first: bool| {
+                let mut out = vec![DMatrix::zeros(r, r); cells * cells];
+                for c in 0..cells {
+                    for d in 0..cells {
+                        for a in 0..cells {
+                            // First pass mixes the left cell index, the second the right one.
+                            let (f, from) = if first {
+                                (fold.pi[(c, a)], &src[a * cells + d])
+                            } else {
+                                (fold.pi[(d, a)], &src[c * cells + a])
+                            };
                             if f != 0.0 {
-                                w += &kc[a * cells + b] * f;
+                                let dst = out[c * cells + d].as_mut_slice();
+                                for (o, v) in dst.iter_mut().zip(from.as_slice()) {
+                                    *o += f * v;
+                                }
                             }
                         }
                     }
-                    w
-                } else {
-                    kc[cc].clone()
-                };
-                &pt * w * &fold.p
-            })
-            .collect();
+                }
+                out
+            };
+            mix(&mix(&kp, true), false)
+        } else {
+            kp
+        };
         Ok(fold)
     }
 
