@@ -822,7 +822,8 @@ fn mode_factor_matches_the_hosvd_factor() {
 }
 
 /// A tall tensor like the motion data: every cell vector shares a large mean and the rest decays
-/// to `floor`, so the feature factor needs re-orthonormalisation (once or twice).
+/// to `floor`, so the feature factor needs re-orthonormalisation (twice for `floor = 1e-3`, whose
+/// smallest singular values are ~1e-6·σ_1: still above the trusted floor).
 fn motion_like(rng: &mut Rng, shape: &[usize], floor: f64) -> Tensor {
     let (cells, g) = (shape[0] * shape[1], shape[2]);
     let mean: Vec<f64> = (0..g).map(|_| 10.0 + rng.normal()).collect();
@@ -847,7 +848,7 @@ fn tall_mode_core_from_the_gram_matches_the_direct_projection() {
     let mut rng = Rng(17);
     for (shape, floor) in [
         (vec![5usize, 3, 200], 1e-2),
-        (vec![6, 4, 150], 1e-6),
+        (vec![6, 4, 150], 1e-3),
         (vec![4, 3, 300], 1.0),
     ] {
         let t = motion_like(&mut rng, &shape, floor);
