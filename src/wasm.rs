@@ -17,7 +17,7 @@ use wasm_bindgen::prelude::*;
 
 use crate::bvh::{self, Bvh, BvhError};
 use crate::cycle::CycleOptions;
-use crate::eval::{EvalData, LeaveOneOut, Variant};
+use crate::eval::{unfair_take, EvalData, LeaveOneOut, Variant};
 use crate::model::align::PhaseAlignment;
 use crate::model::{
     Corpus, LabelPattern, Method, Repeats, Ridge, Sample, Signature, SignatureModel,
@@ -905,7 +905,18 @@ impl Workspace {
     /// `001`, other takes as the noise floor): `{ columns, rows, cases, text }`.
     #[wasm_bindgen(js_name = leaveOneOut)]
     pub fn leave_one_out(&self, files: &[u32]) -> Result<JsValue, JsValue> {
-        let (corpus, _, layout, _) = self.corpus(files)?;
+        // The same clips as `mosig eval`: a second take read circularly is no fair noise floor.
+        let fair: Vec<u32> = files
+            .iter()
+            .copied()
+            .filter(|&i| {
+                let (Ok(entry), Ok(f)) = (self.entry(i as usize), self.features(i as usize)) else {
+                    return true;
+                };
+                unfair_take(&entry.labels, f, "001").is_none()
+            })
+            .collect();
+        let (corpus, _, layout, _) = self.corpus(&fair)?;
         let data = EvalData::from_corpus(&corpus, &[], "001").map_err(|e| core_error(&e, None))?;
         let loo = LeaveOneOut::new(&data, &layout).map_err(|e| core_error(&e, None))?;
         let table = loo

@@ -1,5 +1,7 @@
 //! From BVH texts to the evaluation's labelled corpus (pure: the caller reads the files).
 
+use std::collections::BTreeMap;
+
 use crate::bvh;
 use crate::cycle::CycleOptions;
 use crate::model::align::PhaseAlignment;
@@ -23,12 +25,24 @@ pub struct Loaded {
     pub alignment: PhaseAlignment,
 }
 
+/// Returns why a clip must stay out of the evaluation: a take other than `main_take` that holds
+/// no complete cycle (read circularly from less than one cycle, it is no fair noise floor).
+pub fn unfair_take(
+    labels: &BTreeMap<String, String>,
+    features: &ClipFeatures,
+    main_take: &str,
+) -> Option<&'static str> {
+    let other_take = labels.get("take").is_some_and(|t| t != main_take);
+    (other_take && features.extraction.cycles.iter().all(|c| c.wrapped))
+        .then_some("a second take with no complete cycle (read circularly)")
+}
+
 /// Labels, parses and encodes BVH files given as `(file name, text)`.
 ///
 /// Files whose `action` label is not in `actions` (when non-empty) are ignored silently. A clip of
 /// another take than `main_take` is kept only when it holds a complete cycle (a take read
-/// circularly from less than one cycle is no fair noise floor); every other problem skips the file
-/// with its reason.
+/// circularly from less than one cycle is no fair noise floor, see [`unfair_take`]); every other
+/// problem skips the file with its reason.
 pub fn load_clips(
     files: &[(String, String)],
     pattern: &LabelPattern,
@@ -65,12 +79,8 @@ pub fn load_clips(
                 continue;
             }
         };
-        let other_take = labels.get("take").is_some_and(|t| t != main_take);
-        if other_take && features.extraction.cycles.iter().all(|c| c.wrapped) {
-            skipped.push((
-                name.clone(),
-                "a second take with no complete cycle (read circularly)".into(),
-            ));
+        if let Some(why) = unfair_take(&labels, &features, main_take) {
+            skipped.push((name.clone(), why.into()));
             continue;
         }
         if let Err(e) = corpus.push(

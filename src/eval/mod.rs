@@ -25,7 +25,7 @@ mod paper;
 mod table;
 
 pub use data::{Clip, EvalData};
-pub use load::{load_clips, Loaded};
+pub use load::{load_clips, unfair_take, Loaded};
 pub use loo::{Estimator, LeaveOneOut, Variant};
 pub use paper::{paper_experiment, PaperCase, PaperExperiment, PaperSetup};
 pub use table::{Row, Table};
