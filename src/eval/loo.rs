@@ -9,6 +9,8 @@
 use nalgebra::DMatrix;
 
 use crate::model::gram::{needs_selection, Fold, FoldOptions, InnerFolds, Query, Selection};
+use crate::model::kernel::KernelRows;
+use crate::model::split::{select_split, split_coefficients};
 use crate::model::{Method, ModelOptions, Repeats, Ridge, Transfer};
 
 use super::table::{Row, Table};
@@ -25,6 +27,13 @@ pub enum Estimator {
     Nearest,
     /// The signature model with these options.
     Model(ModelOptions),
+    /// Split residual transfer ([`crate::model::split`]) on the centred full-rank model: the
+    /// residual's projection on the target cell's training span and the rest weighted apart, ridge
+    /// and both weights chosen by inner leave-one-out.
+    SplitTransfer,
+    /// Kernel transfer ([`crate::model::kernel`]): Gaussian-kernel ridge regression from the observed
+    /// cells to the targets plus residual transfer, all chosen by inner leave-one-out.
+    KernelTransfer,
 }
 
 /// One row kind of the table.
@@ -60,6 +69,14 @@ impl Variant {
             Estimator::Additive => ("baseline: additive", "observed + mean(target − observed)"),
             Estimator::Nearest => ("baseline: nearest", "nearest training row's target"),
             Estimator::Model(_) => ("model", "signature model"),
+            Estimator::KernelTransfer => (
+                "kernel transfer",
+                "Gaussian-kernel ridge across people + residual transfer (inner LOO)",
+            ),
+            Estimator::SplitTransfer => (
+                "split transfer",
+                "transfer with v∥ (in the target's training span) and v⊥ weighted apart (inner LOO)",
+            ),
         };
         Variant {
             name: name.into(),
@@ -108,6 +125,12 @@ impl Variant {
                 ..best
             }),
         });
+        for estimator in [Estimator::SplitTransfer, Estimator::KernelTransfer] {
+            v.push(Variant {
+                repeats: Repeats::Mean,
+                ..Variant::baseline(estimator)
+            });
+        }
         v
     }
 }
@@ -373,8 +396,14 @@ impl<'a> LeaveOneOut<'a> {
                         .collect()
                 })
                 .collect();
+            let split_options = Method::Transfer.options();
             let model = match &variant.estimator {
-                Estimator::Model(o) => {
+                Estimator::Model(o) => Some(o),
+                Estimator::SplitTransfer => Some(&split_options),
+                _ => None,
+            };
+            let model = match model {
+                Some(o) => {
                     let fopts = FoldOptions::from_model(o, roles == Roles::People);
                     let fold = Fold::new(&self.k, ids.clone(), fopts)?;
                     let inner = if needs_selection(o) {
@@ -384,13 +413,21 @@ impl<'a> LeaveOneOut<'a> {
                     };
                     Some((o, fold, inner))
                 }
-                _ => None,
+                None => None,
             };
             let mut residuals: Vec<Vec<f64>> = Vec::new();
             let mut preds: Vec<Pred> = Vec::new();
             for (scheme, observe) in [Observe::One, Observe::AllButOne].into_iter().enumerate() {
                 for (obs, targets) in observe.sets(cells) {
                     let case = match &model {
+                        _ if variant.estimator == Estimator::KernelTransfer => {
+                            self.kernel_case(roles, r, &ids, &obs, &targets, repeats)?
+                        }
+                        Some((o, fold, Some(inner)))
+                            if variant.estimator == Estimator::SplitTransfer =>
+                        {
+                            self.split_case(roles, r, &obs, &targets, o, fold, inner)?
+                        }
                         Some((o, fold, inner)) => {
                             self.model_case(roles, r, &obs, &targets, o, fold, inner.as_ref())?
                         }
@@ -493,6 +530,67 @@ impl<'a> LeaveOneOut<'a> {
             })
             .collect::<Result<_, EvalError>>()?;
         Ok(Case { residual, targets })
+    }
+
+    /// Synthesizes the targets of one case with split transfer (every target's whole motion in its
+    /// base coefficients: the residual's split differs per target).
+    #[allow(clippy::too_many_arguments)]
+    fn split_case(
+        &self,
+        roles: Roles,
+        r: usize,
+        obs: &[usize],
+        targets: &[usize],
+        options: &ModelOptions,
+        fold: &Fold,
+        inner: &InnerFolds,
+    ) -> Result<Case, EvalError> {
+        let queries: Vec<Query> = obs
+            .iter()
+            .map(|&c| fold.query(&self.k, self.data_id(roles, r, c, options.repeats), c))
+            .collect::<Result<_, _>>()?;
+        let qrefs: Vec<&Query> = queries.iter().collect();
+        let selection = select_split(&self.k, inner, obs, options.ridge)?;
+        let sol = fold.solve(&qrefs, selection.rho)?;
+        let targets = targets
+            .iter()
+            .map(|&e| {
+                let lambda = selection.lambda.get(e).copied().unwrap_or([0.0, 0.0]);
+                let coef = split_coefficients(&self.k, fold, &qrefs, &sol, e, lambda)?;
+                Ok((e, coef, 0.0))
+            })
+            .collect::<Result<_, EvalError>>()?;
+        Ok(Case {
+            residual: None,
+            targets,
+        })
+    }
+
+    /// Synthesizes the targets of one case with kernel transfer.
+    fn kernel_case(
+        &self,
+        roles: Roles,
+        r: usize,
+        ids: &[Vec<usize>],
+        obs: &[usize],
+        targets: &[usize],
+        repeats: Repeats,
+    ) -> Result<Case, EvalError> {
+        let rows = KernelRows::new(ids.to_vec(), self.k.nrows())?;
+        let selection = rows.select(&self.k, obs)?;
+        let observed: Vec<(usize, usize)> = obs
+            .iter()
+            .map(|&c| (c, self.data_id(roles, r, c, repeats)))
+            .collect();
+        let fit = rows.fit(&self.k, &observed, selection.scale, selection.ridge)?;
+        let targets = targets
+            .iter()
+            .map(|&e| (e, fit.base[e].clone(), selection.lambda[e]))
+            .collect();
+        Ok(Case {
+            residual: Some(fit.residual),
+            targets,
+        })
     }
 
     /// Synthesizes the targets of one case with a baseline.

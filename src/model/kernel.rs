@@ -1,0 +1,288 @@
+//! Kernel transfer: a Gaussian-kernel ridge regression across training rows, plus residual transfer.
+//!
+//! The centred ridge signature is a *linear* kernel ridge regression from the observed cells of a
+//! row to its other cells. On Bandai dataset-1 a Gaussian kernel on the observed cells does better:
+//! the synthesis of cell `e` is `m_e + Σ_t a_t (x_{t,e} − m_e)` with
+//! `a = (K_σ + μ I)⁻¹ k_σ(y)`, `K_σ[t, u] = exp(−d²(t, u) / 2σ²)` the kernel between training
+//! rows over the observed cells, `d²` the summed squared distance of their observed vectors and
+//! `σ² = s · median d²`; then `λ_e ×` the mean residual of the observed motions,
+//! `mean_O (y_c − m_c − Σ_t a_t (x_{t,c} − m_c))`, is added as in [`super::Transfer::Auto`].
+//! The bandwidth factor `s` (from [`KERNEL_SCALES`]), the ridge `μ` (from [`KERNEL_RIDGES`]) and
+//! every target's `λ_e` (clamped to `[0, TRANSFER_MAX]`) are chosen by leave-one-row-out squared
+//! error inside the training rows, never on the held-out row.
+//!
+//! Everything runs on the Gram matrix `K` of the vectors: a synthesized motion is a coefficient
+//! vector over them (see [`super::gram`]).
+
+use nalgebra::{DMatrix, DVector};
+
+use super::options::TRANSFER_MAX;
+use super::ModelError;
+
+/// Bandwidth factors `s` tried: `σ² = s · median` squared distance between training rows.
+pub const KERNEL_SCALES: [f64; 6] = [0.125, 0.25, 0.5, 1.0, 2.0, 4.0];
+
+/// Ridge strengths `μ` tried (the kernel's diagonal is 1, so `μ` is relative to it).
+pub const KERNEL_RIDGES: [f64; 5] = [0.001, 0.01, 0.1, 1.0, 10.0];
+
+/// Hyper-parameters of kernel transfer chosen by inner leave-one-out.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KernelSelection {
+    /// Bandwidth factor `s`.
+    pub scale: f64,
+    /// Ridge strength `μ`.
+    pub ridge: f64,
+    /// Residual-transfer weight per cell (0 for observed cells).
+    pub lambda: Vec<f64>,
+}
+
+/// A synthesis of kernel transfer for one observed set: coefficient vectors over the vectors of
+/// `K` for the base of every cell and for the mean residual.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KernelFit {
+    /// Per cell, `m_e + Σ_t a_t (x_{t,e} − m_e)` as coefficients.
+    pub base: Vec<Vec<f64>>,
+    /// The mean residual of the observed motions as coefficients.
+    pub residual: Vec<f64>,
+}
+
+/// Training rows of a kernel-transfer model: `ids[t][c]` is the vector of row `t`, cell `c`.
+#[derive(Clone, Debug)]
+pub struct KernelRows {
+    ids: Vec<Vec<usize>>,
+    m: usize,
+}
+
+impl KernelRows {
+    /// Checks and keeps the training rows of a Gram matrix with `m` vectors.
+    pub fn new(ids: Vec<Vec<usize>>, m: usize) -> Result<KernelRows, ModelError> {
+        let cells = ids.first().map_or(0, Vec::len);
+        if ids.len() < 2 || cells == 0 {
+            return Err(ModelError::Corpus(
+                "kernel transfer needs at least two training rows and one cell".into(),
+            ));
+        }
+        if ids.iter().any(|r| r.len() != cells) || ids.iter().flatten().any(|&j| j >= m) {
+            return Err(ModelError::Corpus(
+                "kernel rows do not fit the Gram matrix".into(),
+            ));
+        }
+        Ok(KernelRows { ids, m })
+    }
+
+    /// Returns the number of cells.
+    pub fn cells(&self) -> usize {
+        self.ids[0].len()
+    }
+
+    /// Checks that `observed` pairs cells with vectors of `k`.
+    fn check(&self, k: &DMatrix<f64>, observed: &[(usize, usize)]) -> Result<(), ModelError> {
+        if k.shape() != (self.m, self.m) {
+            return Err(ModelError::Corpus(format!(
+                "Gram matrix is {}×{}, the rows index {} vectors",
+                k.nrows(),
+                k.ncols(),
+                self.m
+            )));
+        }
+        if observed.is_empty() {
+            return Err(ModelError::Corpus(
+                "kernel transfer needs an observed cell".into(),
+            ));
+        }
+        for &(c, j) in observed {
+            if c >= self.cells() || j >= self.m {
+                return Err(ModelError::Index {
+                    what: "observed cell or vector".into(),
+                    index: c.max(j),
+                    len: self.cells().min(self.m),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Returns the squared distances between training rows over the observed cells and from each
+    /// row to the observed vectors (`observed`: `(cell, vector)` pairs).
+    fn distances(&self, k: &DMatrix<f64>, observed: &[(usize, usize)]) -> (DMatrix<f64>, Vec<f64>) {
+        let t = self.ids.len();
+        let d2 = |i: usize, j: usize| (k[(i, i)] + k[(j, j)] - 2.0 * k[(i, j)]).max(0.0);
+        let rows = DMatrix::from_fn(t, t, |a, b| {
+            observed
+                .iter()
+                .map(|&(c, _)| d2(self.ids[a][c], self.ids[b][c]))
+                .sum()
+        });
+        let query = (0..t)
+            .map(|a| observed.iter().map(|&(c, j)| d2(self.ids[a][c], j)).sum())
+            .collect();
+        (rows, query)
+    }
+
+    /// Synthesizes every cell for the observed `(cell, vector)` pairs with bandwidth factor `scale`
+    /// and ridge `ridge`.
+    pub fn fit(
+        &self,
+        k: &DMatrix<f64>,
+        observed: &[(usize, usize)],
+        scale: f64,
+        ridge: f64,
+    ) -> Result<KernelFit, ModelError> {
+        self.check(k, observed)?;
+        let (rows, query) = self.distances(k, observed);
+        self.fit_from(&rows, &query, observed, scale, ridge)
+    }
+
+    fn fit_from(
+        &self,
+        rows: &DMatrix<f64>,
+        query: &[f64],
+        observed: &[(usize, usize)],
+        scale: f64,
+        ridge: f64,
+    ) -> Result<KernelFit, ModelError> {
+        if !(scale.is_finite() && scale > 0.0 && ridge.is_finite() && ridge > 0.0) {
+            return Err(ModelError::Options(format!(
+                "kernel bandwidth and ridge must be finite and > 0, got {scale} and {ridge}"
+            )));
+        }
+        let t = self.ids.len();
+        let mut off: Vec<f64> = (0..t)
+            .flat_map(|a| (0..t).filter(move |&b| b != a).map(move |b| (a, b)))
+            .map(|(a, b)| rows[(a, b)])
+            .filter(|d| *d > 0.0)
+            .collect();
+        off.sort_by(f64::total_cmp);
+        // Rows that all coincide leave no scale: any positive one gives the same (flat) weights.
+        let n = off.len();
+        let median = match n {
+            0 => 1.0,
+            _ if n % 2 == 1 => off[n / 2],
+            _ => 0.5 * (off[n / 2 - 1] + off[n / 2]),
+        };
+        let width = 2.0 * scale * median;
+        let gram = DMatrix::from_fn(t, t, |a, b| {
+            (-rows[(a, b)] / width).exp() + if a == b { ridge } else { 0.0 }
+        });
+        let kq = DVector::from_iterator(t, query.iter().map(|d| (-d / width).exp()));
+        let a = gram
+            .cholesky()
+            .map(|c| c.solve(&kq))
+            .ok_or_else(|| ModelError::Numeric("kernel matrix is not positive definite".into()))?;
+        let inv = 1.0 / t as f64;
+        let sum_a = a.sum();
+        // m_e + Σ a_t (x_{t,e} − m_e) = Σ_t (a_t + (1 − Σa)/T) x_{t,e}.
+        let w: Vec<f64> = a.iter().map(|x| x + (1.0 - sum_a) * inv).collect();
+        let base = (0..self.cells())
+            .map(|e| {
+                let mut coef = vec![0.0; self.m];
+                for (r, wt) in self.ids.iter().zip(&w) {
+                    coef[r[e]] += wt;
+                }
+                coef
+            })
+            .collect();
+        let mut residual = vec![0.0; self.m];
+        let f = 1.0 / observed.len() as f64;
+        for &(c, j) in observed {
+            residual[j] += f;
+            for (r, wt) in self.ids.iter().zip(&w) {
+                residual[r[c]] -= f * wt;
+            }
+        }
+        Ok(KernelFit { base, residual })
+    }
+
+    /// Chooses the bandwidth, the ridge and every target's transfer weight for the observed cells
+    /// by leave-one-row-out squared error inside these rows.
+    pub fn select(
+        &self,
+        k: &DMatrix<f64>,
+        observed: &[usize],
+    ) -> Result<KernelSelection, ModelError> {
+        let t = self.ids.len();
+        let cells = self.cells();
+        if t < 3 {
+            return Err(ModelError::Options(format!(
+                "choosing the kernel by inner leave-one-out needs at least 3 training rows, got {t}"
+            )));
+        }
+        let targets: Vec<usize> = (0..cells).filter(|e| !observed.contains(e)).collect();
+        let grid: Vec<(f64, f64)> = KERNEL_SCALES
+            .iter()
+            .flat_map(|&s| KERNEL_RIDGES.iter().map(move |&r| (s, r)))
+            .collect();
+        // acc[grid point][e] = Σ over inner folds of (‖u‖², ⟨u, v⟩, ‖v‖²).
+        let mut acc = vec![vec![(0.0, 0.0, 0.0); cells]; grid.len()];
+        for u in 0..t {
+            let rest = KernelRows {
+                ids: (0..t)
+                    .filter(|&x| x != u)
+                    .map(|x| self.ids[x].clone())
+                    .collect(),
+                m: self.m,
+            };
+            let own = &self.ids[u];
+            let obs: Vec<(usize, usize)> = observed.iter().map(|&c| (c, own[c])).collect();
+            rest.check(k, &obs)?;
+            let (rows, query) = rest.distances(k, &obs);
+            for (g, &(s, r)) in grid.iter().enumerate() {
+                let fit = rest.fit_from(&rows, &query, &obs, s, r)?;
+                let v = sparse(&fit.residual);
+                let vv = quad(k, &v, &v);
+                for &e in &targets {
+                    let mut err = fit.base[e].clone();
+                    err[own[e]] -= 1.0;
+                    let es = sparse(&err);
+                    let a = &mut acc[g][e];
+                    a.0 += quad(k, &es, &es);
+                    a.1 += quad(k, &es, &v);
+                    a.2 += vv;
+                }
+            }
+        }
+        let mut best: Option<(f64, KernelSelection)> = None;
+        for (g, &(scale, ridge)) in grid.iter().enumerate() {
+            let mut total = 0.0;
+            let mut lambda = vec![0.0; cells];
+            for &e in &targets {
+                let (uu, uv, vv) = acc[g][e];
+                let l = if vv > 0.0 {
+                    (-uv / vv).clamp(0.0, TRANSFER_MAX)
+                } else {
+                    0.0
+                };
+                lambda[e] = l;
+                total += uu + 2.0 * l * uv + l * l * vv;
+            }
+            if best.as_ref().map_or(true, |(b, _)| total < *b) {
+                best = Some((
+                    total,
+                    KernelSelection {
+                        scale,
+                        ridge,
+                        lambda,
+                    },
+                ));
+            }
+        }
+        best.map(|(_, s)| s)
+            .ok_or_else(|| ModelError::Numeric("no kernel candidate".into()))
+    }
+}
+
+/// Returns the non-zero entries of a coefficient vector.
+fn sparse(c: &[f64]) -> Vec<(usize, f64)> {
+    c.iter()
+        .copied()
+        .enumerate()
+        .filter(|(_, w)| *w != 0.0)
+        .collect()
+}
+
+/// Returns `aᵀ K b` of two sparse coefficient vectors.
+fn quad(k: &DMatrix<f64>, a: &[(usize, f64)], b: &[(usize, f64)]) -> f64 {
+    a.iter()
+        .map(|&(i, x)| x * b.iter().map(|&(j, y)| y * k[(i, j)]).sum::<f64>())
+        .sum()
+}

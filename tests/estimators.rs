@@ -1,0 +1,247 @@
+//! Tests of the research estimators (kernel transfer, split transfer): their algebra on planted
+//! data, their errors, and their leave-one-out figures on the real Bandai dataset-1.
+
+mod common;
+
+use common::Rng;
+
+use std::collections::BTreeMap;
+
+use motion_signatures::cycle::CycleOptions;
+use motion_signatures::eval::{load_clips, Estimator, EvalData, LeaveOneOut, Variant, LOCOMOTION};
+use motion_signatures::model::gram::{Fold, FoldOptions};
+use motion_signatures::model::kernel::{KernelRows, KERNEL_SCALES};
+use motion_signatures::model::split::{project_on_cell, split_coefficients};
+use motion_signatures::model::{LabelPattern, Method, TRANSFER_MAX};
+use nalgebra::DMatrix;
+
+/// Returns `(X, K = XᵀX)` for `n` random vectors of length `g`.
+fn random_gram(n: usize, g: usize, rng: &mut Rng) -> (DMatrix<f64>, DMatrix<f64>) {
+    let x = DMatrix::from_fn(g, n, |_, _| rng.next());
+    let k = x.transpose() * &x;
+    (x, k)
+}
+
+/// `ids[t][c] = t * cells + c`.
+fn grid_ids(rows: usize, cells: usize) -> Vec<Vec<usize>> {
+    (0..rows)
+        .map(|t| (0..cells).map(|c| t * cells + c).collect())
+        .collect()
+}
+
+/// Returns ‖X c‖ for coefficients `c`.
+fn norm(x: &DMatrix<f64>, c: &[f64]) -> f64 {
+    (x * nalgebra::DVector::from_column_slice(c)).norm()
+}
+
+#[test]
+fn kernel_transfer_with_a_narrow_kernel_copies_the_matching_training_row() {
+    let mut rng = Rng(5);
+    let (rows, cells, g) = (6, 3, 40);
+    let (x, k) = random_gram(rows * cells, g, &mut rng);
+    let kr = KernelRows::new(grid_ids(rows, cells), k.nrows()).unwrap();
+    // Observing row 2's cell 0 with a tiny bandwidth and ridge selects row 2 alone.
+    let fit = kr.fit(&k, &[(0, 2 * cells)], 1e-3, 1e-9).unwrap();
+    for e in 0..cells {
+        let mut diff = fit.base[e].clone();
+        diff[2 * cells + e] -= 1.0;
+        assert!(norm(&x, &diff) < 1e-6, "cell {e}: {}", norm(&x, &diff));
+    }
+    assert!(norm(&x, &fit.residual) < 1e-6);
+    // A wide kernel with a huge ridge falls back to the mean of the rows.
+    let fit = kr.fit(&k, &[(0, 2 * cells)], 1e6, 1e9).unwrap();
+    let mut diff = fit.base[1].clone();
+    for t in 0..rows {
+        diff[t * cells + 1] -= 1.0 / rows as f64;
+    }
+    assert!(norm(&x, &diff) < 1e-6);
+}
+
+#[test]
+fn kernel_selection_stays_on_its_grid_and_inside_the_transfer_box() {
+    let mut rng = Rng(8);
+    let (rows, cells, g) = (7, 4, 30);
+    let (_, k) = random_gram(rows * cells + 1, g, &mut rng);
+    let kr = KernelRows::new(grid_ids(rows, cells), k.nrows()).unwrap();
+    for observed in [vec![1], vec![0, 2, 3]] {
+        let s = kr.select(&k, &observed).unwrap();
+        assert!(KERNEL_SCALES.contains(&s.scale), "{s:?}");
+        assert_eq!(s.lambda.len(), cells);
+        for (e, l) in s.lambda.iter().enumerate() {
+            assert!((0.0..=TRANSFER_MAX).contains(l), "{s:?}");
+            if observed.contains(&e) {
+                assert_eq!(*l, 0.0);
+            }
+        }
+    }
+}
+
+#[test]
+fn kernel_transfer_rejects_bad_rows_and_options() {
+    let mut rng = Rng(3);
+    let (_, k) = random_gram(6, 5, &mut rng);
+    assert!(KernelRows::new(vec![vec![0, 1]], 6).is_err());
+    assert!(KernelRows::new(vec![vec![0, 1], vec![2]], 6).is_err());
+    assert!(KernelRows::new(vec![vec![0, 1], vec![2, 9]], 6).is_err());
+    let kr = KernelRows::new(vec![vec![0, 1], vec![2, 3], vec![4, 5]], 6).unwrap();
+    assert!(kr.fit(&k, &[], 1.0, 1.0).is_err());
+    assert!(kr.fit(&k, &[(2, 0)], 1.0, 1.0).is_err());
+    assert!(kr.fit(&k, &[(0, 7)], 1.0, 1.0).is_err());
+    assert!(kr.fit(&k, &[(0, 1)], 0.0, 1.0).is_err());
+    assert!(kr.fit(&k, &[(0, 1)], 1.0, f64::NAN).is_err());
+    let two = KernelRows::new(vec![vec![0, 1], vec![2, 3]], 6).unwrap();
+    assert!(two.select(&k, &[0]).is_err(), "inner LOO needs 3 rows");
+    let small = DMatrix::<f64>::zeros(3, 3);
+    assert!(kr.fit(&small, &[(0, 1)], 1.0, 1.0).is_err());
+}
+
+#[test]
+fn split_projection_keeps_the_target_span_and_drops_what_is_orthogonal() {
+    // Cell 1's training vectors live in coordinates 0..5; vector 9 is orthogonal to all of them.
+    let (rows, cells, g) = (4, 2, 12);
+    let mut rng = Rng(17);
+    let mut x = DMatrix::zeros(g, rows * cells + 2);
+    for t in 0..rows {
+        for c in 0..cells {
+            for i in 0..5 {
+                x[(i + 5 * c, t * cells + c)] = rng.next();
+            }
+        }
+    }
+    x[(11, rows * cells)] = 1.0;
+    x[(0, rows * cells + 1)] = 1.0;
+    let k = x.transpose() * &x;
+    let fold = Fold::new(
+        &k,
+        grid_ids(rows, cells),
+        FoldOptions {
+            centred: true,
+            row_rank: None,
+            cell_rank: None,
+        },
+    )
+    .unwrap();
+    let m = k.nrows();
+    // A training deviation from the cell's mean projects onto itself.
+    let mut v = vec![0.0; m];
+    v[cells + 1] += 1.0;
+    for t in 0..rows {
+        v[t * cells + 1] -= 1.0 / rows as f64;
+    }
+    let p = project_on_cell(&k, &fold, &v, 1).unwrap();
+    let diff: Vec<f64> = p.iter().zip(&v).map(|(a, b)| a - b).collect();
+    assert!(norm(&x, &diff) < 1e-9 * norm(&x, &v));
+    // An orthogonal vector projects onto nothing.
+    let mut w = vec![0.0; m];
+    w[rows * cells] = 1.0;
+    assert!(norm(&x, &project_on_cell(&k, &fold, &w, 1).unwrap()) < 1e-12);
+    assert!(project_on_cell(&k, &fold, &w, cells).is_err());
+    assert!(project_on_cell(&k, &fold, &w[1..], 1).is_err());
+    // Equal weights on both parts are plain residual transfer.
+    let q = fold.query(&k, rows * cells + 1, 0).unwrap();
+    let sol = fold.solve(&[&q], 0.1).unwrap();
+    let split = split_coefficients(&k, &fold, &[&q], &sol, 1, [0.7, 0.7]).unwrap();
+    let plain = fold.coefficients(&[&q], &sol, 1, 0.7).unwrap();
+    let diff: Vec<f64> = split.iter().zip(&plain).map(|(a, b)| a - b).collect();
+    assert!(norm(&x, &diff) < 1e-9 * norm(&x, &plain));
+}
+
+#[test]
+fn research_rows_run_on_a_synthetic_grid() {
+    let mut rng = Rng(23);
+    let (people, actions, g) = (6, 4, 18);
+    let mut c = motion_signatures::model::Corpus::new();
+    for p in 0..people {
+        for e in 0..actions {
+            let cycles: Vec<Vec<f64>> = (0..2)
+                .map(|_| (0..g).map(|_| rng.next()).collect())
+                .collect();
+            let labels = BTreeMap::from([
+                ("person".to_string(), format!("p{p}")),
+                ("action".to_string(), format!("a{e}")),
+            ]);
+            c.push(&format!("p{p}_a{e}"), labels, cycles, 0).unwrap();
+        }
+    }
+    let data = EvalData::from_corpus(&c, &[], "001").unwrap();
+    // Plain L2 distance as the metric of these unstructured vectors.
+    struct L2;
+    impl motion_signatures::eval::Metrics for L2 {
+        fn mpjpe(&self, a: &[f64], b: &[f64]) -> f64 {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        }
+        fn root_velocity_error(&self, _: &[f64], _: &[f64]) -> f64 {
+            0.0
+        }
+        fn duration_error(&self, _: &[f64], _: &[f64]) -> f64 {
+            0.0
+        }
+    }
+    let loo = LeaveOneOut::new(&data, &L2).unwrap();
+    let variants: Vec<Variant> = Variant::standard()
+        .into_iter()
+        .filter(|v| {
+            matches!(
+                v.estimator,
+                Estimator::KernelTransfer | Estimator::SplitTransfer
+            )
+        })
+        .collect();
+    assert_eq!(variants.len(), 2);
+    let t = loo.rows(&variants).unwrap();
+    assert_eq!(t.len(), 8);
+    for r in &t {
+        assert!(r.mpjpe_cm.is_finite() && r.mpjpe_cm > 0.0, "{r:?}");
+    }
+    let one = t
+        .iter()
+        .find(|r| r.section.starts_with("1 observed") && r.method == "kernel transfer")
+        .unwrap();
+    assert_eq!(one.cases, people * actions * (actions - 1));
+}
+
+#[test]
+fn kernel_transfer_beats_transfer_on_real_data_and_keeps_identity() {
+    let pattern = LabelPattern::default();
+    let files: Vec<(String, String)> = common::bvh_files("bandai-namco/dataset-1")
+        .into_iter()
+        .filter_map(|p| {
+            let name = p.file_name()?.to_string_lossy().to_string();
+            let l = pattern.apply(&name).ok()?;
+            LOCOMOTION
+                .contains(&l["action"].as_str())
+                .then(|| (name, common::read(&p)))
+        })
+        .collect();
+    let loaded = load_clips(
+        &files,
+        &pattern,
+        &LOCOMOTION,
+        "001",
+        &CycleOptions::default(),
+    )
+    .unwrap();
+    let data = EvalData::from_corpus(&loaded.corpus, &LOCOMOTION, "001").unwrap();
+    let loo = LeaveOneOut::new(&data, &loaded.layout).unwrap();
+    let mut kernel = Variant::baseline(Estimator::KernelTransfer);
+    kernel.repeats = motion_signatures::model::Repeats::Mean;
+    let rows = loo
+        .rows(&[Variant::method(Method::Transfer), kernel])
+        .unwrap();
+    let find = |section: &str, method: &str| {
+        rows.iter()
+            .find(|r| r.section.starts_with(section) && r.method == method)
+            .unwrap()
+    };
+    for section in ["1 observed", "all other actions", "new action (basis C): 1"] {
+        let (t, k) = (find(section, "transfer"), find(section, "kernel transfer"));
+        assert!(k.mpjpe_cm < t.mpjpe_cm, "{section}: {k:?} vs {t:?}");
+    }
+    let k = find("1 observed", "kernel transfer");
+    assert_eq!(k.cases, 450);
+    assert!(k.nn_action_pct.unwrap() > 3.0 * 100.0 / 15.0, "{k:?}");
+}
