@@ -10,9 +10,9 @@ use std::collections::BTreeMap;
 use motion_signatures::cycle::CycleOptions;
 use motion_signatures::eval::{load_clips, Estimator, EvalData, LeaveOneOut, Variant, LOCOMOTION};
 use motion_signatures::model::gram::{Fold, FoldOptions};
-use motion_signatures::model::kernel::{KernelRows, KERNEL_SCALES};
+use motion_signatures::model::kernel::{KernelRows, KERNEL_RIDGES, KERNEL_SCALES};
 use motion_signatures::model::split::{project_on_cell, split_coefficients};
-use motion_signatures::model::{LabelPattern, Method, TRANSFER_MAX};
+use motion_signatures::model::{LabelPattern, Method, Repeats, TRANSFER_MAX};
 use nalgebra::DMatrix;
 
 /// Returns `(X, K = XᵀX)` for `n` random vectors of length `g`.
@@ -182,16 +182,16 @@ fn research_rows_run_on_a_synthetic_grid() {
         }
     }
     let loo = LeaveOneOut::new(&data, &L2).unwrap();
-    let variants: Vec<Variant> = Variant::standard()
+    let variants: Vec<Variant> = [Estimator::KernelTransfer, Estimator::SplitTransfer]
         .into_iter()
-        .filter(|v| {
-            matches!(
-                v.estimator,
-                Estimator::KernelTransfer | Estimator::SplitTransfer
-            )
+        .map(|e| Variant {
+            repeats: Repeats::Mean,
+            ..Variant::baseline(e)
         })
         .collect();
-    assert_eq!(variants.len(), 2);
+    assert!(Variant::standard()
+        .iter()
+        .any(|v| v.estimator == Estimator::KernelTransfer));
     let t = loo.rows(&variants).unwrap();
     assert_eq!(t.len(), 8);
     for r in &t {
@@ -228,7 +228,7 @@ fn kernel_transfer_beats_transfer_on_real_data_and_keeps_identity() {
     let data = EvalData::from_corpus(&loaded.corpus, &LOCOMOTION, "001").unwrap();
     let loo = LeaveOneOut::new(&data, &loaded.layout).unwrap();
     let mut kernel = Variant::baseline(Estimator::KernelTransfer);
-    kernel.repeats = motion_signatures::model::Repeats::Mean;
+    kernel.repeats = Repeats::Mean;
     let rows = loo
         .rows(&[Variant::method(Method::Transfer), kernel])
         .unwrap();
@@ -244,4 +244,56 @@ fn kernel_transfer_beats_transfer_on_real_data_and_keeps_identity() {
     let k = find("1 observed", "kernel transfer");
     assert_eq!(k.cases, 450);
     assert!(k.nn_action_pct.unwrap() > 3.0 * 100.0 / 15.0, "{k:?}");
+}
+
+#[test]
+fn kernel_selection_equals_brute_force_inner_leave_one_out() {
+    let mut rng = Rng(41);
+    let (rows, cells, g) = (6, 4, 25);
+    let (x, k) = random_gram(rows * cells, g, &mut rng);
+    let ids = grid_ids(rows, cells);
+    let kr = KernelRows::new(ids.clone(), k.nrows()).unwrap();
+    let observed = [0, 2];
+    let got = kr.select(&k, &observed).unwrap();
+    let targets = [1, 3];
+    let mut best: Option<(f64, f64, f64, Vec<f64>)> = None;
+    for &s in &KERNEL_SCALES {
+        for &r in &KERNEL_RIDGES {
+            let mut acc = [(0.0, 0.0, 0.0); 4];
+            for u in 0..rows {
+                let rest: Vec<Vec<usize>> = (0..rows)
+                    .filter(|&t| t != u)
+                    .map(|t| ids[t].clone())
+                    .collect();
+                let inner = KernelRows::new(rest, k.nrows()).unwrap();
+                let obs: Vec<(usize, usize)> = observed.iter().map(|&c| (c, ids[u][c])).collect();
+                let fit = inner.fit(&k, &obs, s, r).unwrap();
+                let v = x.clone() * nalgebra::DVector::from_column_slice(&fit.residual);
+                for &e in &targets {
+                    let mut err = fit.base[e].clone();
+                    err[ids[u][e]] -= 1.0;
+                    let uvec = x.clone() * nalgebra::DVector::from_column_slice(&err);
+                    acc[e].0 += uvec.norm_squared();
+                    acc[e].1 += uvec.dot(&v);
+                    acc[e].2 += v.norm_squared();
+                }
+            }
+            let mut total = 0.0;
+            let mut lambda = vec![0.0; cells];
+            for &e in &targets {
+                let (uu, uv, vv) = acc[e];
+                let l = (-uv / vv).clamp(0.0, TRANSFER_MAX);
+                lambda[e] = l;
+                total += uu + 2.0 * l * uv + l * l * vv;
+            }
+            if best.as_ref().map_or(true, |b| total < b.0) {
+                best = Some((total, s, r, lambda));
+            }
+        }
+    }
+    let (_, s, r, lambda) = best.unwrap();
+    assert_eq!((got.scale, got.ridge), (s, r), "{got:?}");
+    for (a, b) in got.lambda.iter().zip(&lambda) {
+        assert!((a - b).abs() < 1e-9, "{got:?} vs {lambda:?}");
+    }
 }

@@ -29,10 +29,15 @@ pub enum Estimator {
     Model(ModelOptions),
     /// Split residual transfer ([`crate::model::split`]) on the centred full-rank model: the
     /// residual's projection on the target cell's training span and the rest weighted apart, ridge
-    /// and both weights chosen by inner leave-one-out.
+    /// and both weights chosen by inner leave-one-out. Not in [`Variant::standard`]: on dataset-1
+    /// (mean cycles) it lowers the people sections' MPJPE (1 → 5: 6.36 vs transfer's 6.45 cm;
+    /// eq. 8: 5.75 vs 5.83) but loses identity with several observed actions (NN-action 31.1 vs
+    /// 35.6 %) and is worse for new actions (basis C), at eight times transfer's cost.
     SplitTransfer,
     /// Kernel transfer ([`crate::model::kernel`]): Gaussian-kernel ridge regression from the observed
-    /// cells to the targets plus residual transfer, all chosen by inner leave-one-out.
+    /// cells to the targets plus residual transfer, all chosen by inner leave-one-out. On dataset-1
+    /// (mean cycles) its MPJPE is below transfer's in all four sections (1 → 5: 6.30 vs 6.45 cm,
+    /// NN-action 23.8 vs 22.9 %), its identity a little lower with several observed actions.
     KernelTransfer,
 }
 
@@ -88,7 +93,7 @@ impl Variant {
 
     /// Returns the table's rows: the three baselines and every named method, plus ablations of
     /// the best method (representative cycles; no signature, transfer only; the whole residual
-    /// transferred, which trades error for identity).
+    /// transferred, which trades error for identity) and kernel transfer.
     pub fn standard() -> Vec<Variant> {
         let mut v = vec![
             Variant::baseline(Estimator::Mean),
@@ -125,12 +130,10 @@ impl Variant {
                 ..best
             }),
         });
-        for estimator in [Estimator::SplitTransfer, Estimator::KernelTransfer] {
-            v.push(Variant {
-                repeats: Repeats::Mean,
-                ..Variant::baseline(estimator)
-            });
-        }
+        v.push(Variant {
+            repeats: Repeats::Mean,
+            ..Variant::baseline(Estimator::KernelTransfer)
+        });
         v
     }
 }

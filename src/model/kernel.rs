@@ -141,38 +141,7 @@ impl KernelRows {
         scale: f64,
         ridge: f64,
     ) -> Result<KernelFit, ModelError> {
-        if !(scale.is_finite() && scale > 0.0 && ridge.is_finite() && ridge > 0.0) {
-            return Err(ModelError::Options(format!(
-                "kernel bandwidth and ridge must be finite and > 0, got {scale} and {ridge}"
-            )));
-        }
-        let t = self.ids.len();
-        let mut off: Vec<f64> = (0..t)
-            .flat_map(|a| (0..t).filter(move |&b| b != a).map(move |b| (a, b)))
-            .map(|(a, b)| rows[(a, b)])
-            .filter(|d| *d > 0.0)
-            .collect();
-        off.sort_by(f64::total_cmp);
-        // Rows that all coincide leave no scale: any positive one gives the same (flat) weights.
-        let n = off.len();
-        let median = match n {
-            0 => 1.0,
-            _ if n % 2 == 1 => off[n / 2],
-            _ => 0.5 * (off[n / 2 - 1] + off[n / 2]),
-        };
-        let width = 2.0 * scale * median;
-        let gram = DMatrix::from_fn(t, t, |a, b| {
-            (-rows[(a, b)] / width).exp() + if a == b { ridge } else { 0.0 }
-        });
-        let kq = DVector::from_iterator(t, query.iter().map(|d| (-d / width).exp()));
-        let a = gram
-            .cholesky()
-            .map(|c| c.solve(&kq))
-            .ok_or_else(|| ModelError::Numeric("kernel matrix is not positive definite".into()))?;
-        let inv = 1.0 / t as f64;
-        let sum_a = a.sum();
-        // m_e + Σ a_t (x_{t,e} − m_e) = Σ_t (a_t + (1 − Σa)/T) x_{t,e}.
-        let w: Vec<f64> = a.iter().map(|x| x + (1.0 - sum_a) * inv).collect();
+        let w = weights(rows, query, median_distance(rows), scale, ridge)?;
         let base = (0..self.cells())
             .map(|e| {
                 let mut coef = vec![0.0; self.m];
@@ -214,6 +183,7 @@ impl KernelRows {
             .collect();
         // acc[grid point][e] = Σ over inner folds of (‖u‖², ⟨u, v⟩, ‖v‖²).
         let mut acc = vec![vec![(0.0, 0.0, 0.0); cells]; grid.len()];
+        let n = observed.len() as f64;
         for u in 0..t {
             let rest = KernelRows {
                 ids: (0..t)
@@ -226,17 +196,17 @@ impl KernelRows {
             let obs: Vec<(usize, usize)> = observed.iter().map(|&c| (c, own[c])).collect();
             rest.check(k, &obs)?;
             let (rows, query) = rest.distances(k, &obs);
+            let median = median_distance(&rows);
+            let terms = InnerTerms::new(k, &rest, own, observed, &targets);
             for (g, &(s, r)) in grid.iter().enumerate() {
-                let fit = rest.fit_from(&rows, &query, &obs, s, r)?;
-                let v = sparse(&fit.residual);
-                let vv = quad(k, &v, &v);
-                for &e in &targets {
-                    let mut err = fit.base[e].clone();
-                    err[own[e]] -= 1.0;
-                    let es = sparse(&err);
+                let w = DVector::from_vec(weights(&rows, &query, median, s, r)?);
+                let vv = (terms.vv.0 - w.dot(&terms.vv.1) + w.dot(&(&terms.vv.2 * &w))) / (n * n);
+                for (&e, tt) in targets.iter().zip(&terms.targets) {
+                    let uu = w.dot(&(&tt.uu.2 * &w)) - 2.0 * w.dot(&tt.uu.1) + tt.uu.0;
+                    let uv = (w.dot(&tt.uv.1) - w.dot(&(&tt.uv.2 * &w)) - tt.uv.0) / n;
                     let a = &mut acc[g][e];
-                    a.0 += quad(k, &es, &es);
-                    a.1 += quad(k, &es, &v);
+                    a.0 += uu;
+                    a.1 += uv;
                     a.2 += vv;
                 }
             }
@@ -271,18 +241,107 @@ impl KernelRows {
     }
 }
 
-/// Returns the non-zero entries of a coefficient vector.
-fn sparse(c: &[f64]) -> Vec<(usize, f64)> {
-    c.iter()
-        .copied()
-        .enumerate()
-        .filter(|(_, w)| *w != 0.0)
-        .collect()
+/// Returns the median squared distance between distinct rows (1 when every row coincides: any
+/// positive scale then gives the same flat weights).
+fn median_distance(rows: &DMatrix<f64>) -> f64 {
+    let t = rows.nrows();
+    let mut off: Vec<f64> = (0..t)
+        .flat_map(|a| (0..t).filter(move |&b| b != a).map(move |b| (a, b)))
+        .map(|(a, b)| rows[(a, b)])
+        .filter(|d| *d > 0.0)
+        .collect();
+    off.sort_by(f64::total_cmp);
+    let n = off.len();
+    match n {
+        0 => 1.0,
+        _ if n % 2 == 1 => off[n / 2],
+        _ => 0.5 * (off[n / 2 - 1] + off[n / 2]),
+    }
 }
 
-/// Returns `aᵀ K b` of two sparse coefficient vectors.
-fn quad(k: &DMatrix<f64>, a: &[(usize, f64)], b: &[(usize, f64)]) -> f64 {
-    a.iter()
-        .map(|&(i, x)| x * b.iter().map(|&(j, y)| y * k[(i, j)]).sum::<f64>())
-        .sum()
+/// Returns the row weights `w_t = a_t + (1 − Σa)/T` with `a = (K_σ + μ I)⁻¹ k_σ(y)`, so that the
+/// synthesis of cell `e` is `Σ_t w_t x_{t,e}` (the mean plus the kernel regression).
+fn weights(
+    rows: &DMatrix<f64>,
+    query: &[f64],
+    median: f64,
+    scale: f64,
+    ridge: f64,
+) -> Result<Vec<f64>, ModelError> {
+    if !(scale.is_finite() && scale > 0.0 && ridge.is_finite() && ridge > 0.0) {
+        return Err(ModelError::Options(format!(
+            "kernel bandwidth and ridge must be finite and > 0, got {scale} and {ridge}"
+        )));
+    }
+    let t = rows.nrows();
+    let width = 2.0 * scale * median;
+    let gram = DMatrix::from_fn(t, t, |a, b| {
+        (-rows[(a, b)] / width).exp() + if a == b { ridge } else { 0.0 }
+    });
+    let kq = DVector::from_iterator(t, query.iter().map(|d| (-d / width).exp()));
+    let a = gram
+        .cholesky()
+        .map(|c| c.solve(&kq))
+        .ok_or_else(|| ModelError::Numeric("kernel matrix is not positive definite".into()))?;
+    let shift = (1.0 - a.sum()) / t as f64;
+    Ok(a.iter().map(|x| x + shift).collect())
+}
+
+/// A quadratic form in the row weights `w`: `(constant, linear, matrix)`.
+type Form = (f64, DVector<f64>, DMatrix<f64>);
+
+/// Per target of an inner fold: `‖u‖² = wᵀ M w − 2 wᵀ l + c` and `n ⟨u, v⟩ = wᵀ l − wᵀ M w − c`.
+struct TargetForms {
+    uu: Form,
+    uv: Form,
+}
+
+/// The parts of one inner fold's error terms that do not depend on the kernel's weights, so that
+/// every grid point costs a few `T × T` products: `u` is the synthesis of a target minus the
+/// held-out row's vector, `v` the mean residual of its observed vectors.
+struct InnerTerms {
+    /// `n² ‖v‖² = c − wᵀ l + wᵀ M w`.
+    vv: Form,
+    targets: Vec<TargetForms>,
+}
+
+impl InnerTerms {
+    fn new(
+        k: &DMatrix<f64>,
+        rest: &KernelRows,
+        own: &[usize],
+        observed: &[usize],
+        targets: &[usize],
+    ) -> InnerTerms {
+        let t = rest.ids.len();
+        let col = |c: usize| -> Vec<usize> { rest.ids.iter().map(|r| r[c]).collect() };
+        let block = |a: &[usize], b: &[usize]| DMatrix::from_fn(t, t, |i, j| k[(a[i], b[j])]);
+        let cross = |a: &[usize], j: usize| DVector::from_iterator(t, a.iter().map(|&i| k[(i, j)]));
+        let obs_cols: Vec<Vec<usize>> = observed.iter().map(|&c| col(c)).collect();
+        let mut vv = (0.0, DVector::zeros(t), DMatrix::zeros(t, t));
+        for (ca, &c) in obs_cols.iter().zip(observed) {
+            for (cb, &d) in obs_cols.iter().zip(observed) {
+                vv.0 += k[(own[c], own[d])];
+                vv.1 += cross(ca, own[d]) + cross(cb, own[c]);
+                vv.2 += block(ca, cb);
+            }
+        }
+        let targets = targets
+            .iter()
+            .map(|&e| {
+                let ce = col(e);
+                let mut uv = (0.0, DVector::zeros(t), DMatrix::zeros(t, t));
+                for (co, &c) in obs_cols.iter().zip(observed) {
+                    uv.0 += k[(own[e], own[c])];
+                    uv.1 += cross(&ce, own[c]) + cross(co, own[e]);
+                    uv.2 += block(&ce, co);
+                }
+                TargetForms {
+                    uu: (k[(own[e], own[e])], cross(&ce, own[e]), block(&ce, &ce)),
+                    uv,
+                }
+            })
+            .collect();
+        InnerTerms { vv, targets }
+    }
 }
