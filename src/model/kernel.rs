@@ -91,12 +91,14 @@ impl KernelRows {
             ));
         }
         for &(c, j) in observed {
-            if c >= self.cells() || j >= self.m {
-                return Err(ModelError::Index {
-                    what: "observed cell or vector".into(),
-                    index: c.max(j),
-                    len: self.cells().min(self.m),
-                });
+            for (what, index, len) in [("observed cell", c, self.cells()), ("vector", j, self.m)] {
+                if index >= len {
+                    return Err(ModelError::Index {
+                        what: what.into(),
+                        index,
+                        len,
+                    });
+                }
             }
         }
         Ok(())
