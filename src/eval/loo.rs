@@ -647,6 +647,7 @@ impl<'a> LeaveOneOut<'a> {
         Ok(Case {
             residual: None,
             targets,
+            parts: None,
         })
     }
 
@@ -674,6 +675,7 @@ impl<'a> LeaveOneOut<'a> {
         Ok(Case {
             residual: Some(fit.residual),
             targets,
+            parts: None,
         })
     }
 
