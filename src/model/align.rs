@@ -108,6 +108,13 @@ impl PhaseAlignment {
         let mut shifts: Vec<Vec<isize>> = original.iter().map(|c| vec![0; c.len()]).collect();
         let level_of = |i: usize, c: &Corpus| c.samples[i].labels.get(field).cloned();
         for _ in 0..ROUNDS {
+            // Templates come from the previous round's alignment of every sample, so the result
+            // does not depend on the order of the samples.
+            let previous: Vec<Vec<f64>> = corpus
+                .samples
+                .iter()
+                .map(|s| s.features().to_vec())
+                .collect();
             for i in 0..corpus.samples.len() {
                 let Some(level) = level_of(i, corpus) else {
                     continue;
@@ -116,13 +123,14 @@ impl PhaseAlignment {
                 let others: Vec<&[f64]> = corpus
                     .samples
                     .iter()
+                    .zip(&previous)
                     .enumerate()
-                    .filter(|(k, s)| {
+                    .filter(|(k, (s, _))| {
                         *k != i
                             && s.labels.get(field) == Some(&level)
                             && (person.is_none() || s.labels.get("person") != person.as_ref())
                     })
-                    .map(|(_, s)| s.features())
+                    .map(|(_, (_, f))| f.as_slice())
                     .collect();
                 let Some(template) = mean(&others) else {
                     continue;
@@ -229,6 +237,63 @@ mod tests {
         assert_eq!(shift_phase(&l, &g, -5), f);
         assert_eq!(shift_phase(&l, &f, 16), f);
         assert_eq!(g[l.duration_index()], 1.0);
+    }
+
+    #[test]
+    fn fit_does_not_depend_on_sample_order() {
+        let l = layout();
+        let mut samples = Vec::new();
+        for person in 0..4 {
+            for action in 0..2 {
+                let mut f = wave(&l, (person * 5 + action * 3) % 16);
+                // A person-specific wobble so the templates differ from every sample.
+                for (k, v) in f.iter_mut().enumerate() {
+                    *v += 0.05 * ((k * (person + 2)) as f64).sin();
+                }
+                samples.push((format!("p{person}_a{action}"), person, action, f));
+            }
+        }
+        let fit = |order: &[usize]| {
+            let mut corpus = Corpus::new();
+            for &i in order {
+                let (name, person, action, f) = &samples[i];
+                let labels = BTreeMap::from([
+                    ("person".to_string(), format!("p{person}")),
+                    ("action".to_string(), format!("a{action}")),
+                ]);
+                corpus.push(name, labels, vec![f.clone()], 0).unwrap();
+            }
+            let a = PhaseAlignment::fit(&mut corpus, &l, "action");
+            let mut by_name: Vec<(String, isize)> = corpus
+                .samples
+                .iter()
+                .zip(&a.shifts)
+                .map(|(s, k)| (s.name.clone(), k[0]))
+                .collect();
+            by_name.sort();
+            (by_name, a.templates)
+        };
+        let forward: Vec<usize> = (0..samples.len()).collect();
+        let backward: Vec<usize> = forward.iter().rev().copied().collect();
+        let (a, ta) = fit(&forward);
+        let (b, tb) = fit(&backward);
+        assert_eq!(a, b);
+        assert_eq!(ta.keys().collect::<Vec<_>>(), tb.keys().collect::<Vec<_>>());
+        for (x, y) in ta.values().zip(tb.values()) {
+            let worst = x
+                .iter()
+                .zip(y)
+                .map(|(p, q)| (p - q).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                worst < 1e-12,
+                "templates differ by {worst} (summation order only)"
+            );
+        }
+        assert!(
+            a.iter().any(|(_, k)| *k != 0),
+            "the phases were aligned: {a:?}"
+        );
     }
 
     #[test]
