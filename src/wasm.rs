@@ -902,9 +902,11 @@ impl Workspace {
     }
 
     /// Computes the leave-one-out table over files forming a full person × action grid (take
-    /// `001`, other takes as the noise floor): `{ columns, rows, cases, text }`.
+    /// `001`, other takes as the noise floor): the summary rows (baselines, the paper's plain
+    /// method, the best method), or with `all` every variant `mosig eval` prints:
+    /// `{ columns, rows, cases, text }`.
     #[wasm_bindgen(js_name = leaveOneOut)]
-    pub fn leave_one_out(&self, files: &[u32]) -> Result<JsValue, JsValue> {
+    pub fn leave_one_out(&self, files: &[u32], all: bool) -> Result<JsValue, JsValue> {
         // The same clips as `mosig eval`: a second take read circularly is no fair noise floor.
         let fair: Vec<u32> = files
             .iter()
@@ -920,7 +922,11 @@ impl Workspace {
         let data = EvalData::from_corpus(&corpus, &[], "001").map_err(|e| core_error(&e, None))?;
         let loo = LeaveOneOut::new(&data, &layout).map_err(|e| core_error(&e, None))?;
         let table = loo
-            .table(&Variant::standard())
+            .table(&if all {
+                Variant::standard()
+            } else {
+                Variant::summary()
+            })
             .map_err(|e| core_error(&e, None))?;
         let pct = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v:.1}"));
         let rows: Vec<Vec<String>> = table

@@ -387,7 +387,7 @@ function runPlots() {
 
 function runLeaveOneOut() {
   const t0 = performance.now();
-  const table = app.ws.leaveOneOut(Uint32Array.from(modelFiles({ takes: true })));
+  const table = app.ws.leaveOneOut(Uint32Array.from(modelFiles({ takes: true })), $('loo-all').checked);
   const ms = performance.now() - t0;
   app.timings.leaveOneOutMs = ms;
   fillTable($('loo-table'), table.columns, table.rows);

@@ -18,7 +18,7 @@
 //   ws.exportBvh(motions[0].id)                     // BVH text on the canonical skeleton
 //
 // Also: ws.cycle(i) (a clip's own representative cycle), ws.recognize(i), ws.newAction(files),
-// ws.blend(personA, personB, t), ws.compare(id, i), ws.nearest(id, files), ws.leaveOneOut(files),
+// ws.blend(personA, personB, t), ws.compare(id, i), ws.nearest(id, files), ws.leaveOneOut(files, all),
 // ws.methods(). Positions of a parsed clip's `positions` are in the file's units and axes.
 // Errors carry `file`, `line`, `column`, `joint` and `problem` properties besides `message`.
 

@@ -95,12 +95,28 @@ impl Variant {
     /// the best method (representative cycles; no signature, transfer only; the whole residual
     /// transferred, which trades error for identity) and kernel transfer.
     pub fn standard() -> Vec<Variant> {
-        let mut v = vec![
+        let mut v = Variant::summary();
+        v.truncate(3);
+        v.extend(Method::ALL.into_iter().map(Variant::method));
+        v.extend(Variant::ablations());
+        v
+    }
+
+    /// Returns the summary rows the page computes by default: the three baselines, the paper's
+    /// plain method and the best method (with the noise floors, every section).
+    pub fn summary() -> Vec<Variant> {
+        vec![
             Variant::baseline(Estimator::Mean),
             Variant::baseline(Estimator::Additive),
             Variant::baseline(Estimator::Nearest),
-        ];
-        v.extend(Method::ALL.into_iter().map(Variant::method));
+            Variant::method(Method::Plain),
+            Variant::method(Method::BEST),
+        ]
+    }
+
+    /// Returns the ablations of the best method and the research estimators of [`Variant::standard`].
+    fn ablations() -> Vec<Variant> {
+        let mut v = Vec::new();
         let best = Method::Transfer.options();
         v.push(Variant {
             name: "transfer, rep. cycles".into(),

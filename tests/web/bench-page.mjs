@@ -35,7 +35,12 @@ try {
       return { figures: scene.figures.length, cpu: cpu[cpu.length >> 1], interval: intervals[intervals.length >> 1] };
     });
     const loo = await page.evaluate(() => { window.mosig.runLeaveOneOut(); return window.mosig.timings.leaveOneOutMs; });
-    runs.push({ wall, ...timings, ...frames, loo });
+    const looAll = await page.evaluate(() => {
+      document.getElementById('loo-all').checked = true;
+      window.mosig.runLeaveOneOut();
+      return window.mosig.timings.leaveOneOutMs;
+    });
+    runs.push({ wall, ...timings, ...frames, loo, looAll });
     await page.close();
   }
 } finally {
@@ -49,6 +54,7 @@ console.log(`open → first figures walking          ${ms(median('firstFiguresMs
 console.log(`full default-data load (fetch+parse+cycles) ${ms(median('loadMs'))}`);
 console.log(`model build                           ${ms(median('modelMs'))}`);
 console.log(`open → everything ready               ${ms(median('readyMs'))}`);
-console.log(`leave-one-out table in the page       ${ms(median('loo'))}   (target ≤ 1000 ms)`);
+console.log(`leave-one-out table in the page       ${ms(median('loo'))}   (target ≤ 1000 ms; summary: baselines, plain, best, noise floors)`);
+console.log(`  with every variant (as mosig eval)  ${ms(median('looAll'))}`);
 console.log(`frame with ${runs[0].figures} figures: JS pack+draw ${median('cpu').toFixed(2)} ms, rAF interval ${median('interval').toFixed(1)} ms`);
 console.log(`wasm size                             ${(wasm.length / 1024).toFixed(1)} KB raw, ${(zlib.gzipSync(wasm, { level: 9 }).length / 1024).toFixed(1)} KB gzipped (target ≤ 150 KB)`);

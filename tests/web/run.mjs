@@ -267,16 +267,21 @@ test('plots and the leave-one-out table are computed in the browser', async (ctx
   assert.ok(table.some((r) => r[1] === 'plain'), 'the paper method is a row');
   assert.ok(table.some((r) => /noise floor/.test(r[0])), 'the noise floor is a row');
   assert.match(await page.textContent('#loo-time'), /\d+ cases in \d+ ms/);
-  // The browser's table is the CLI's: same data, same phase alignment, same numbers.
+  // The browser's table is the CLI's: same data, same phase alignment, same numbers. The summary
+  // is a part of it; "every variant" is all of it.
   const cli = JSON.parse(execFileSync('cargo', ['run', '--release', '--quiet', '--bin', 'mosig', '--', 'eval', '--data', path.join(HERE, '../../www/data'), '--json'], { maxBuffer: 64 << 20 }));
-  let compared = 0;
-  for (const row of cli.table.rows) {
-    const mine = table.find((r) => r[0] === row.section && r[1] === row.method);
+  const same = (mine, row) => {
     assert.ok(mine, `the page's table has the CLI's row ${row.section} / ${row.method}`);
     assert.equal(mine[3], row.mpjpe_cm.toFixed(2), `MPJPE of ${row.section} / ${row.method}`);
-    compared++;
-  }
-  assert.ok(compared > 10, `compared ${compared} rows with mosig eval`);
+    assert.equal(mine[7], row.nn_action_pct == null ? '' : row.nn_action_pct.toFixed(1), `NN-action of ${row.section} / ${row.method}`);
+  };
+  for (const mine of table) same(mine, cli.table.rows.find((r) => r.section === mine[0] && r.method === mine[1]) ?? { section: mine[0], method: mine[1] });
+  assert.ok(table.length < cli.table.rows.length, 'the summary is shorter than the whole table');
+  await page.check('#loo-all');
+  await page.click('#run-loo');
+  await page.waitForFunction((n) => document.querySelectorAll('#loo-table tbody tr').length === n, cli.table.rows.length, { timeout: 120000 });
+  const all = await page.$$eval('#loo-table tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
+  for (const row of cli.table.rows) same(all.find((r) => r[0] === row.section && r[1] === row.method), row);
   await page.screenshot({ path: path.join(SHOTS, 'plots.png'), fullPage: true });
   assert.deepEqual(problems, []);
   await page.close();

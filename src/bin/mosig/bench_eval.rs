@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use motion_signatures::eval::{Estimator, LeaveOneOut, Variant, LOCOMOTION};
+use motion_signatures::eval::{LeaveOneOut, Variant, LOCOMOTION};
 use motion_signatures::model::{LabelPattern, Method, SignatureModel};
 use motion_signatures::tensor::{Hosvd, HosvdOptions};
 
@@ -95,13 +95,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     })?;
     println!("  leave-one-out set-up (Gram matrix) {:>12.1} ms", gram);
     let loo = LeaveOneOut::new(&data, &loaded.layout).map_err(|e| fail(&e))?;
-    let page = vec![
-        Variant::baseline(Estimator::Mean),
-        Variant::baseline(Estimator::Additive),
-        Variant::baseline(Estimator::Nearest),
-        Variant::method(Method::Plain),
-        Variant::method(Method::BEST),
-    ];
+    let page = Variant::summary();
     let noise = median_ms(runs, || {
         loo.noise_rows();
         Ok(())
