@@ -14,6 +14,7 @@ pub mod cycle;
 pub mod eval;
 pub mod model;
 pub mod motion;
+mod order;
 pub mod skeleton;
 pub mod tensor;
 

@@ -112,9 +112,11 @@ impl EvalData {
                         "no clip for person '{person}', action '{action}' (every person needs every action)"
                     )));
                 }
-                cell.sort_by_key(|s| {
-                    let take = s.labels.get("take").map(String::as_str).unwrap_or("");
-                    (take != main_take, take.to_string())
+                fn take(s: &Sample) -> &str {
+                    s.labels.get("take").map_or("", String::as_str)
+                }
+                crate::order::sort_by(&mut cell, |a, b| {
+                    (take(a) != main_take, take(a)).cmp(&(take(b) != main_take, take(b)))
                 });
                 clips.push(Clip::from_sample(cell[0]));
                 for s in &cell[1..] {
