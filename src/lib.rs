@@ -12,6 +12,7 @@
 pub mod bvh;
 pub mod cycle;
 pub mod eval;
+mod linalg;
 pub mod model;
 pub mod motion;
 mod order;

@@ -13,7 +13,7 @@
 //! are eigenvectors of the mode Gram matrices, which are sums of blocks of `K`. Synthesized motions
 //! are linear combinations of the vectors: [`Fold::coefficients`] returns them.
 
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::{DMatrix, DVector};
 
 use super::options::{PINV_RCOND, RIDGE_GRID, TRANSFER_MAX};
 use super::{Centring, ModelError, ModelOptions, Ridge, Transfer};
@@ -98,13 +98,7 @@ pub struct Selection {
 
 /// Sorted (non-increasing) eigen-decomposition of a symmetric matrix.
 pub(crate) fn sorted_eigen(m: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
-    let n = m.nrows();
-    let eig = SymmetricEigen::new(m);
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
-    let values = order.iter().map(|&k| eig.eigenvalues[k]).collect();
-    let vectors = DMatrix::from_fn(n, n, |i, k| eig.eigenvectors[(i, order[k])]);
-    (values, vectors)
+    crate::linalg::symmetric_eigen(m)
 }
 
 /// Solves `min ‖d − Bᵀp‖² + μ‖p‖²` from `M = B Bᵀ` and `b = B d` for every `ρ` of `rhos`

@@ -1,7 +1,7 @@
 //! The motion-signature model: HOSVD of the data tensor, bases B and C, signatures, synthesis,
 //! new actions and recognition (paper section 2, eq. 3–8).
 
-use nalgebra::{DMatrix, DVector, SVD};
+use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use crate::tensor::{Hosvd, HosvdOptions, Tensor};
@@ -333,18 +333,15 @@ impl Direction {
                 d[k * g + j] = obs[j] - self.means[*c][j];
             }
         }
-        let svd = SVD::new(bt, true, true);
-        let (Some(u), Some(vt)) = (&svd.u, &svd.v_t) else {
-            return Err(ModelError::Numeric("SVD of the basis failed".into()));
-        };
-        let sigma = &svd.singular_values;
-        let smax = sigma.max();
+        let svd = crate::linalg::thin_svd(bt);
+        let sigma = &svd.sigma;
+        let smax = sigma.first().copied().unwrap_or(0.0);
         let mu = selection.rho * sigma.iter().map(|s| s * s).sum::<f64>() / r.max(1) as f64;
-        let ud = u.transpose() * &d;
+        let ud = svd.u.transpose() * &d;
         let mut p = DVector::zeros(r);
         for (i, &s) in sigma.iter().enumerate() {
             if s > PINV_RCOND * smax && s > 0.0 {
-                p += vt.row(i).transpose() * (ud[i] * s / (s * s + mu));
+                p += svd.v.column(i) * (ud[i] * s / (s * s + mu));
             }
         }
         let mut residual = vec![0.0; g];

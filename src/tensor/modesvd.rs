@@ -1,6 +1,6 @@
 //! Left singular vectors of one unfolding from the smaller Gram matrix.
 
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::DMatrix;
 
 use super::dense::frobenius;
 use super::kernels::{self, Split};
@@ -102,19 +102,8 @@ impl ModeSvd {
 
 /// Returns `(sqrt of clamped eigenvalues, eigenvectors)` sorted by decreasing eigenvalue.
 fn sorted_eigen(gram: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
-    let n = gram.nrows();
-    let eig = SymmetricEigen::new(gram);
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
-    let sigma = order
-        .iter()
-        .map(|&i| eig.eigenvalues[i].max(0.0).sqrt())
-        .collect();
-    let mut vectors = DMatrix::zeros(n, n);
-    for (dst, &src) in order.iter().enumerate() {
-        vectors.set_column(dst, &eig.eigenvectors.column(src));
-    }
-    (sigma, vectors)
+    let (values, vectors) = crate::linalg::symmetric_eigen(gram);
+    (values.iter().map(|v| v.max(0.0).sqrt()).collect(), vectors)
 }
 
 /// Predicted loss of orthogonality above which a mapped-back column is re-orthonormalised.
