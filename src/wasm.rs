@@ -9,6 +9,8 @@
 //! `[x, y, z]` per joint (index `(frame * joints + joint) * 3`), in the source's units and axes
 //! for [`Clip`].
 
+mod js;
+
 use std::collections::BTreeMap;
 
 use serde::Serialize;
@@ -68,11 +70,7 @@ fn flat(points: &[[f64; 3]]) -> Vec<f32> {
     points.iter().flat_map(|p| p.map(|v| v as f32)).collect()
 }
 
-/// Converts a serializable value (mappings, summaries) into plain JS objects (maps included).
-fn to_js<T: Serialize>(value: &T) -> JsValue {
-    let serializer = serde_wasm_bindgen::Serializer::new().serialize_maps_as_objects(true);
-    value.serialize(&serializer).unwrap_or(JsValue::NULL)
-}
+use js::to_js;
 
 /// Returns the canonical skeleton: `{ names: string[], parents: Int32Array }` (-1 for the pelvis),
 /// in the canonical joint order every canonical position array uses.
@@ -261,8 +259,6 @@ struct FileInfo<'a> {
 }
 
 /// Method options from the page: `{ method, personRank, actionRank, ridge }` (nulls = the method's).
-#[derive(serde::Deserialize)]
-#[serde(rename_all = "camelCase")]
 struct PageOptions {
     method: Option<String>,
     person_rank: Option<usize>,
@@ -553,8 +549,7 @@ impl Workspace {
     /// Sets the labels of file `index` from a plain object of strings (`{ person, action, take }`).
     #[wasm_bindgen(js_name = setLabels)]
     pub fn set_labels(&mut self, index: usize, labels: JsValue) -> Result<(), JsValue> {
-        let labels: BTreeMap<String, String> = serde_wasm_bindgen::from_value(labels)
-            .map_err(|e| core_error(&format!("labels must be an object of strings: {e}"), None))?;
+        let labels = js::string_map(&labels).map_err(|e| core_error(&e, None))?;
         self.entry(index)?;
         if let Some(entry) = self.files.get_mut(index) {
             entry.labels = labels;
@@ -624,8 +619,7 @@ impl Workspace {
     /// spectra: [{ name, values }], personCoords, actionCoords }` (coordinates: rows of the person
     /// and action factors). On error the previous model stays.
     pub fn build(&mut self, options: JsValue, files: &[u32]) -> Result<JsValue, JsValue> {
-        let page: PageOptions = serde_wasm_bindgen::from_value(options)
-            .map_err(|e| core_error(&format!("bad model options: {e}"), None))?;
+        let page = js::page_options(&options).map_err(|e| core_error(&e, None))?;
         let method = Method::parse(page.method.as_deref().unwrap_or("best"))
             .map_err(|e| core_error(&e, None))?;
         let mut opts = method.options();
