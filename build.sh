@@ -68,7 +68,8 @@ data_dir() {
 
 build_wasm() {
   log "building wasm package into www/pkg"
-  wasm-pack build --target web --release --out-dir www/pkg --no-typescript --no-pack
+  # Profile `web` (Cargo.toml) optimises for size: the page downloads this module.
+  wasm-pack build --target web --profile web --out-dir www/pkg --no-typescript --no-pack
   local wasm=www/pkg/motion_signatures_bg.wasm
   # wasm-opt from npm binaryen (Debian's binaryen writes broken modules); features Rust enables by default.
   wasm-opt -O3 --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext --enable-mutable-globals "$wasm" -o "$wasm.opt"
