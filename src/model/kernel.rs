@@ -252,7 +252,7 @@ fn median_distance(rows: &DMatrix<f64>) -> f64 {
         .map(|(a, b)| rows[(a, b)])
         .filter(|d| *d > 0.0)
         .collect();
-    off.sort_by(f64::total_cmp);
+    crate::order::sort_by(&mut off, f64::total_cmp);
     let n = off.len();
     match n {
         0 => 1.0,
