@@ -12,8 +12,10 @@
 pub mod bvh;
 pub mod cycle;
 pub mod eval;
+mod linalg;
 pub mod model;
 pub mod motion;
+mod order;
 pub mod skeleton;
 pub mod tensor;
 
