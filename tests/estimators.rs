@@ -7,12 +7,11 @@ use common::Rng;
 
 use std::collections::BTreeMap;
 
-use motion_signatures::cycle::CycleOptions;
-use motion_signatures::eval::{load_clips, Estimator, EvalData, LeaveOneOut, Variant, LOCOMOTION};
+use motion_signatures::eval::{Estimator, EvalData, LeaveOneOut, Variant};
 use motion_signatures::model::gram::{Fold, FoldOptions};
 use motion_signatures::model::kernel::{KernelRows, KERNEL_RIDGES, KERNEL_SCALES};
 use motion_signatures::model::split::{project_on_cell, split_coefficients};
-use motion_signatures::model::{LabelPattern, Method, Repeats, TRANSFER_MAX};
+use motion_signatures::model::{Method, Repeats, TRANSFER_MAX};
 use nalgebra::DMatrix;
 
 /// Returns `(X, K = XᵀX)` for `n` random vectors of length `g`.
@@ -206,26 +205,7 @@ fn research_rows_run_on_a_synthetic_grid() {
 
 #[test]
 fn kernel_transfer_beats_transfer_on_real_data_and_keeps_identity() {
-    let pattern = LabelPattern::default();
-    let files: Vec<(String, String)> = common::bvh_files("bandai-namco/dataset-1")
-        .into_iter()
-        .filter_map(|p| {
-            let name = p.file_name()?.to_string_lossy().to_string();
-            let l = pattern.apply(&name).ok()?;
-            LOCOMOTION
-                .contains(&l["action"].as_str())
-                .then(|| (name, common::read(&p)))
-        })
-        .collect();
-    let loaded = load_clips(
-        &files,
-        &pattern,
-        &LOCOMOTION,
-        "001",
-        &CycleOptions::default(),
-    )
-    .unwrap();
-    let data = EvalData::from_corpus(&loaded.corpus, &LOCOMOTION, "001").unwrap();
+    let (loaded, data) = common::locomotion();
     let loo = LeaveOneOut::new(&data, &loaded.layout).unwrap();
     let mut kernel = Variant::baseline(Estimator::KernelTransfer);
     kernel.repeats = Repeats::Mean;

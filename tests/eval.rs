@@ -7,12 +7,10 @@ use common::Rng;
 
 use std::collections::BTreeMap;
 
-use motion_signatures::cycle::CycleOptions;
 use motion_signatures::eval::{
-    load_clips, paper_experiment, Estimator, EvalData, LeaveOneOut, Metrics, PaperSetup, Table,
-    Variant, LOCOMOTION,
+    paper_experiment, Estimator, EvalData, LeaveOneOut, Metrics, PaperSetup, Table, Variant,
 };
-use motion_signatures::model::{Corpus, LabelPattern, Method, Repeats, SignatureModel};
+use motion_signatures::model::{Corpus, Method, Repeats, SignatureModel};
 
 /// Metrics of a synthetic layout: consecutive triples are "joints"; no velocity or duration.
 struct Triples;
@@ -234,28 +232,9 @@ fn evaluation_data_errors_are_clear() {
     assert!(e.contains("no clip for person 'p0', action 'jump'"), "{e}");
 }
 
-/// Loads the six locomotion contents of the real dataset-1.
-fn real() -> (motion_signatures::eval::Loaded, EvalData) {
-    let actions = LOCOMOTION;
-    let pattern = LabelPattern::default();
-    let files: Vec<(String, String)> = common::bvh_files("bandai-namco/dataset-1")
-        .into_iter()
-        .filter_map(|p| {
-            let name = p.file_name()?.to_string_lossy().to_string();
-            let l = pattern.apply(&name).ok()?;
-            actions
-                .contains(&l["action"].as_str())
-                .then(|| (name, common::read(&p)))
-        })
-        .collect();
-    let loaded = load_clips(&files, &pattern, &actions, "001", &CycleOptions::default()).unwrap();
-    let data = EvalData::from_corpus(&loaded.corpus, &actions, "001").unwrap();
-    (loaded, data)
-}
-
 #[test]
 fn real_data_table_matches_the_reference_and_the_best_method_wins() {
-    let (loaded, data) = real();
+    let (loaded, data) = common::locomotion();
     assert_eq!((data.people.len(), data.actions.len()), (15, 6));
     assert!(
         loaded

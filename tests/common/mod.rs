@@ -47,3 +47,34 @@ impl Rng {
         (v >> 11) as f64 / (1u64 << 52) as f64 - 1.0
     }
 }
+
+/// Loads and labels the six locomotion contents of the real dataset-1, as `mosig eval` does.
+pub fn locomotion() -> (
+    motion_signatures::eval::Loaded,
+    motion_signatures::eval::EvalData,
+) {
+    use motion_signatures::cycle::CycleOptions;
+    use motion_signatures::eval::{load_clips, EvalData, LOCOMOTION};
+    use motion_signatures::model::LabelPattern;
+    let pattern = LabelPattern::default();
+    let files: Vec<(String, String)> = bvh_files("bandai-namco/dataset-1")
+        .into_iter()
+        .filter_map(|p| {
+            let name = p.file_name()?.to_string_lossy().to_string();
+            let l = pattern.apply(&name).ok()?;
+            LOCOMOTION
+                .contains(&l["action"].as_str())
+                .then(|| (name, read(&p)))
+        })
+        .collect();
+    let loaded = load_clips(
+        &files,
+        &pattern,
+        &LOCOMOTION,
+        "001",
+        &CycleOptions::default(),
+    )
+    .expect("dataset-1 loads");
+    let data = EvalData::from_corpus(&loaded.corpus, &LOCOMOTION, "001").expect("a full grid");
+    (loaded, data)
+}
