@@ -82,8 +82,11 @@ function rebuildLabels() {
     host.append(span);
     labelNodes.push({ span, pos });
   };
-  app.actions.forEach((a, c) => add(a, [c * SPACING, 200, -ROW * 0.6]));
-  if (app.extraColumn) add(app.extraColumn, [app.actions.length * SPACING, 200, -ROW * 0.6], 'synth');
+  // Column headers on the floor in front of the nearest row, where perspective spreads the columns
+  // widest (at the back the names of neighbouring columns overlap).
+  const front = (extraRow(app.extraRows.length) - 0.1) * ROW;
+  app.actions.forEach((a, c) => add(a, [c * SPACING, 0, front]));
+  if (app.extraColumn) add(app.extraColumn, [app.actions.length * SPACING, 0, front], 'synth');
   app.people.forEach((p, r) => add(p, [-SPACING * 0.85, 10, r * ROW]));
   app.extraRows.forEach((row, k) => add(row.label, [-SPACING * 0.85, 10, extraRow(k) * ROW], 'synth'));
 }
