@@ -571,6 +571,21 @@ impl<'a> LeaveOneOut<'a> {
         }
     }
 
+    /// Returns the fold's queries of row `r`'s observed cells.
+    fn queries(
+        &self,
+        fold: &Fold,
+        roles: Roles,
+        r: usize,
+        obs: &[usize],
+        repeats: Repeats,
+    ) -> Result<Vec<Query>, EvalError> {
+        Ok(obs
+            .iter()
+            .map(|&c| fold.query(&self.k, self.data_id(roles, r, c, repeats), c))
+            .collect::<Result<_, _>>()?)
+    }
+
     /// Synthesizes the targets of one case with the model.
     #[allow(clippy::too_many_arguments)]
     fn model_case(
@@ -583,10 +598,7 @@ impl<'a> LeaveOneOut<'a> {
         fold: &Fold,
         inner: Option<&InnerFolds>,
     ) -> Result<Case, EvalError> {
-        let queries: Vec<Query> = obs
-            .iter()
-            .map(|&c| fold.query(&self.k, self.data_id(roles, r, c, options.repeats), c))
-            .collect::<Result<_, _>>()?;
+        let queries = self.queries(fold, roles, r, obs, options.repeats)?;
         let qrefs: Vec<&Query> = queries.iter().collect();
         let selection = match inner {
             Some(inner) => inner.select(&self.k, obs, options.ridge, options.transfer)?,
@@ -645,10 +657,7 @@ impl<'a> LeaveOneOut<'a> {
         fold: &Fold,
         inner: &InnerFolds,
     ) -> Result<Case, EvalError> {
-        let queries: Vec<Query> = obs
-            .iter()
-            .map(|&c| fold.query(&self.k, self.data_id(roles, r, c, options.repeats), c))
-            .collect::<Result<_, _>>()?;
+        let queries = self.queries(fold, roles, r, obs, options.repeats)?;
         let qrefs: Vec<&Query> = queries.iter().collect();
         let selection = select_split(&self.k, inner, obs, options.ridge)?;
         let sol = fold.solve(&qrefs, selection.rho)?;

@@ -168,49 +168,28 @@ impl Obj {
     }
 }
 
-impl ser::SerializeSeq for Seq {
-    type Ok = JsValue;
-    type Error = JsError;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), JsError> {
-        self.push(value)
-    }
-    fn end(self) -> Result<JsValue, JsError> {
-        self.finish()
-    }
+/// Implements serde's four array-like serializer traits for [`Seq`]: each pushes its elements.
+macro_rules! seq_traits {
+    ($($trait:ident :: $method:ident),*) => {$(
+        impl ser::$trait for Seq {
+            type Ok = JsValue;
+            type Error = JsError;
+            fn $method<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), JsError> {
+                self.push(value)
+            }
+            fn end(self) -> Result<JsValue, JsError> {
+                self.finish()
+            }
+        }
+    )*};
 }
 
-impl ser::SerializeTuple for Seq {
-    type Ok = JsValue;
-    type Error = JsError;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), JsError> {
-        self.push(value)
-    }
-    fn end(self) -> Result<JsValue, JsError> {
-        self.finish()
-    }
-}
-
-impl ser::SerializeTupleStruct for Seq {
-    type Ok = JsValue;
-    type Error = JsError;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), JsError> {
-        self.push(value)
-    }
-    fn end(self) -> Result<JsValue, JsError> {
-        self.finish()
-    }
-}
-
-impl ser::SerializeTupleVariant for Seq {
-    type Ok = JsValue;
-    type Error = JsError;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), JsError> {
-        self.push(value)
-    }
-    fn end(self) -> Result<JsValue, JsError> {
-        self.finish()
-    }
-}
+seq_traits!(
+    SerializeSeq::serialize_element,
+    SerializeTuple::serialize_element,
+    SerializeTupleStruct::serialize_field,
+    SerializeTupleVariant::serialize_field
+);
 
 impl ser::SerializeMap for Obj {
     type Ok = JsValue;
