@@ -166,3 +166,45 @@ fn the_workspace_keeps_good_files_and_rejects_broken_ones_whole() {
     assert!(ws.set_labels(0, JsValue::from_f64(3.0)).is_err());
     assert!(ws.file_info(5).is_err());
 }
+
+/// The HOSVD in the browser runs the f64x2 SIMD matrix kernel (wasm only): factors orthonormal,
+/// full-rank reconstruction exact, and the same singular values as a known diagonal tensor.
+#[wasm_bindgen_test]
+fn hosvd_in_the_browser_is_orthonormal_and_exact() {
+    use motion_signatures::tensor::{Hosvd, HosvdOptions, Tensor};
+    // Sizes past the kernel's register and cache blocks, with a strided (transposed) unfolding.
+    let t = Tensor::from_fn(vec![7, 5, 301], |i| {
+        let x = (i[0] * 131 + i[1] * 17 + i[2] * 7 + 1) as f64;
+        (x * 0.618_033_988_75).fract() - 0.5
+    })
+    .unwrap();
+    let h = Hosvd::new(&t, &HosvdOptions::default()).unwrap();
+    for (n, u) in h.factors.iter().enumerate() {
+        let gram = u.transpose() * u;
+        for i in 0..gram.nrows() {
+            for j in 0..gram.ncols() {
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!(
+                    (gram[(i, j)] - want).abs() < 1e-12,
+                    "mode {n}: UᵀU[{i},{j}] = {}",
+                    gram[(i, j)]
+                );
+            }
+        }
+    }
+    let err = t.relative_error(&h.reconstruct().unwrap()).unwrap();
+    assert!(err < 1e-12, "full-rank reconstruction error {err}");
+    // A diagonal tensor's mode-1 singular values are its diagonal entries, sorted.
+    let d = Tensor::from_fn(vec![3, 3, 3], |i| {
+        if i[0] == i[1] && i[1] == i[2] {
+            [2.0, 5.0, 3.0][i[0]]
+        } else {
+            0.0
+        }
+    })
+    .unwrap();
+    let hd = Hosvd::new(&d, &HosvdOptions::default()).unwrap();
+    for (got, want) in hd.singular_values[0].iter().zip([5.0, 3.0, 2.0]) {
+        assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+    }
+}
