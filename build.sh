@@ -128,11 +128,13 @@ case "${1:-serve}" in
     log "the same benchmarks in WebAssembly (wasm32-wasip1 in Node's V8)"
     rustup target list --installed | grep -q '^wasm32-wasip1$' || rustup target add wasm32-wasip1
     cargo build --release --quiet --target wasm32-wasip1 --bin mosig
-    # The 100×20×6000 tensor (several GB of Gram work) is native-only: V8 dies growing wasm memory there.
     for topic in parse cycles "tensor --quick" eval; do
       # shellcheck disable=SC2086
       node --no-warnings bench/wasi.mjs target/wasm32-wasip1/release/mosig.wasm bench $topic "$data" || { log "wasm benchmark $topic failed"; failed=1; }
     done
+    # The 100×20×6000 runs (~0.6 GB live) crashed Node 20 with SIGSEGV before they finished under its
+    # signal-based bounds checks; with explicit bounds checks they run through, a little slower.
+    node --no-warnings --wasm-enforce-bounds-checks bench/wasi.mjs target/wasm32-wasip1/release/mosig.wasm bench tensor --large || { log "wasm benchmark tensor --large failed"; failed=1; }
     log "three.js BVHLoader on the same files"
     node bench/parse_three.mjs "$data/dataset-1" || failed=1
     build_wasm

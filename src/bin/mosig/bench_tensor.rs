@@ -129,19 +129,23 @@ fn join(v: &[usize]) -> String {
 
 /// Runs the tensor benchmarks; `args` may hold a data directory, which is ignored.
 ///
-/// `--quick` runs only the motion-shaped tensor, with fewer repeats.
+/// `--quick` runs only the motion-shaped tensor, with fewer repeats; `--large` only the
+/// 100 × 20 × 6000 one.
 pub fn run(args: &[String]) -> Result<(), String> {
     let quick = args.iter().any(|a| a == "--quick");
+    let large = args.iter().any(|a| a == "--large");
     println!(
         "tensor  seeded uniform random tensors; times are wall clock (min is the least disturbed)"
     );
-    bench_shape(
-        &[15, 6, 5761],
-        &[10, 5, 50],
-        0.5,
-        if quick { 3 } else { 21 },
-        1,
-    )?;
+    if !large {
+        bench_shape(
+            &[15, 6, 5761],
+            &[10, 5, 50],
+            0.5,
+            if quick { 3 } else { 21 },
+            1,
+        )?;
+    }
     if !quick {
         // Dominated by the 2000 × 2000 eigen-decomposition of the feature-mode Gram matrix.
         bench_shape(&[100, 20, 6000], &[10, 5, 50], 0.9, 1, 2)?;
