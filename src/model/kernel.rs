@@ -105,7 +105,8 @@ impl KernelRows {
     }
 
     /// Returns the squared distances between training rows over the observed cells and from each
-    /// row to the observed vectors (`observed`: `(cell, vector)` pairs).
+    /// row to the observed vectors (`observed`: `(cell, vector)` pairs), each summed over the cells
+    /// in the order of `observed`.
     fn distances(&self, k: &DMatrix<f64>, observed: &[(usize, usize)]) -> (DMatrix<f64>, Vec<f64>) {
         let t = self.ids.len();
         let d2 = |i: usize, j: usize| (k[(i, i)] + k[(j, j)] - 2.0 * k[(i, j)]).max(0.0);
@@ -179,6 +180,7 @@ impl KernelRows {
             )));
         }
         let targets: Vec<usize> = (0..cells).filter(|e| !observed.contains(e)).collect();
+        // Scale-major, as the accumulation below indexes it.
         let grid: Vec<(f64, f64)> = KERNEL_SCALES
             .iter()
             .flat_map(|&s| KERNEL_RIDGES.iter().map(move |&r| (s, r)))
@@ -186,30 +188,48 @@ impl KernelRows {
         // acc[grid point][e] = Σ over inner folds of (‖u‖², ⟨u, v⟩, ‖v‖²).
         let mut acc = vec![vec![(0.0, 0.0, 0.0); cells]; grid.len()];
         let n = observed.len() as f64;
+        // The Gram matrix and the cells, checked before the tables index them (vector 0 exists).
+        self.check(k, &observed.iter().map(|&c| (c, 0)).collect::<Vec<_>>())?;
+        // Squared distances between all training rows per observed cell, computed once: every
+        // inner fold's distances are sums of their entries (in the order of `observed`, as in
+        // [`KernelRows::distances`]).
+        let d2 = |i: usize, j: usize| (k[(i, i)] + k[(j, j)] - 2.0 * k[(i, j)]).max(0.0);
+        let tables: Vec<DMatrix<f64>> = observed
+            .iter()
+            .map(|&c| DMatrix::from_fn(t, t, |a, b| d2(self.ids[a][c], self.ids[b][c])))
+            .collect();
         for u in 0..t {
+            let kept: Vec<usize> = (0..t).filter(|&x| x != u).collect();
             let rest = KernelRows {
-                ids: (0..t)
-                    .filter(|&x| x != u)
-                    .map(|x| self.ids[x].clone())
-                    .collect(),
+                ids: kept.iter().map(|&x| self.ids[x].clone()).collect(),
                 m: self.m,
             };
             let own = &self.ids[u];
             let obs: Vec<(usize, usize)> = observed.iter().map(|&c| (c, own[c])).collect();
             rest.check(k, &obs)?;
-            let (rows, query) = rest.distances(k, &obs);
+            let rows = DMatrix::from_fn(t - 1, t - 1, |a, b| {
+                tables.iter().map(|d| d[(kept[a], kept[b])]).sum()
+            });
+            let query: Vec<f64> = kept
+                .iter()
+                .map(|&a| tables.iter().map(|d| d[(a, u)]).sum())
+                .collect();
             let median = median_distance(&rows);
             let terms = InnerTerms::new(k, &rest, own, observed, &targets);
-            for (g, &(s, r)) in grid.iter().enumerate() {
-                let w = DVector::from_vec(weights(&rows, &query, median, s, r)?);
-                let vv = (terms.vv.0 - w.dot(&terms.vv.1) + w.dot(&(&terms.vv.2 * &w))) / (n * n);
-                for (&e, tt) in targets.iter().zip(&terms.targets) {
-                    let uu = w.dot(&(&tt.uu.2 * &w)) - 2.0 * w.dot(&tt.uu.1) + tt.uu.0;
-                    let uv = (w.dot(&tt.uv.1) - w.dot(&(&tt.uv.2 * &w)) - tt.uv.0) / n;
-                    let a = &mut acc[g][e];
-                    a.0 += uu;
-                    a.1 += uv;
-                    a.2 += vv;
+            for (si, &scale) in KERNEL_SCALES.iter().enumerate() {
+                let kernel = Bandwidth::new(&rows, &query, median, scale)?;
+                for (ri, &ridge) in KERNEL_RIDGES.iter().enumerate() {
+                    let w = DVector::from_vec(kernel.weights(ridge)?);
+                    let vv =
+                        (terms.vv.0 - w.dot(&terms.vv.1) + w.dot(&(&terms.vv.2 * &w))) / (n * n);
+                    for (&e, tt) in targets.iter().zip(&terms.targets) {
+                        let uu = w.dot(&(&tt.uu.2 * &w)) - 2.0 * w.dot(&tt.uu.1) + tt.uu.0;
+                        let uv = (w.dot(&tt.uv.1) - w.dot(&(&tt.uv.2 * &w)) - tt.uv.0) / n;
+                        let a = &mut acc[si * KERNEL_RIDGES.len() + ri][e];
+                        a.0 += uu;
+                        a.1 += uv;
+                        a.2 += vv;
+                    }
                 }
             }
         }
@@ -270,23 +290,54 @@ fn weights(
     scale: f64,
     ridge: f64,
 ) -> Result<Vec<f64>, ModelError> {
-    if !(scale.is_finite() && scale > 0.0 && ridge.is_finite() && ridge > 0.0) {
-        return Err(ModelError::Options(format!(
-            "kernel bandwidth and ridge must be finite and > 0, got {scale} and {ridge}"
-        )));
+    Bandwidth::new(rows, query, median, scale)?.weights(ridge)
+}
+
+/// The Gaussian kernel of one bandwidth: `K_σ` between the training rows and `k_σ(y)` to the
+/// observed vectors, shared by every ridge strength of that bandwidth.
+struct Bandwidth {
+    gram: DMatrix<f64>,
+    kq: DVector<f64>,
+}
+
+impl Bandwidth {
+    fn new(
+        rows: &DMatrix<f64>,
+        query: &[f64],
+        median: f64,
+        scale: f64,
+    ) -> Result<Bandwidth, ModelError> {
+        if !(scale.is_finite() && scale > 0.0) {
+            return Err(ModelError::Options(format!(
+                "kernel bandwidth must be finite and > 0, got {scale}"
+            )));
+        }
+        let width = 2.0 * scale * median;
+        Ok(Bandwidth {
+            gram: rows.map(|d| (-d / width).exp()),
+            kq: DVector::from_iterator(query.len(), query.iter().map(|d| (-d / width).exp())),
+        })
     }
-    let t = rows.nrows();
-    let width = 2.0 * scale * median;
-    let gram = DMatrix::from_fn(t, t, |a, b| {
-        (-rows[(a, b)] / width).exp() + if a == b { ridge } else { 0.0 }
-    });
-    let kq = DVector::from_iterator(t, query.iter().map(|d| (-d / width).exp()));
-    let a = gram
-        .cholesky()
-        .map(|c| c.solve(&kq))
-        .ok_or_else(|| ModelError::Numeric("kernel matrix is not positive definite".into()))?;
-    let shift = (1.0 - a.sum()) / t as f64;
-    Ok(a.iter().map(|x| x + shift).collect())
+
+    /// Returns the row weights for ridge strength `ridge` (see [`weights`]).
+    fn weights(&self, ridge: f64) -> Result<Vec<f64>, ModelError> {
+        if !(ridge.is_finite() && ridge > 0.0) {
+            return Err(ModelError::Options(format!(
+                "kernel ridge must be finite and > 0, got {ridge}"
+            )));
+        }
+        let t = self.gram.nrows();
+        let mut gram = self.gram.clone();
+        for a in 0..t {
+            gram[(a, a)] += ridge;
+        }
+        let a = gram
+            .cholesky()
+            .map(|c| c.solve(&self.kq))
+            .ok_or_else(|| ModelError::Numeric("kernel matrix is not positive definite".into()))?;
+        let shift = (1.0 - a.sum()) / t as f64;
+        Ok(a.iter().map(|x| x + shift).collect())
+    }
 }
 
 /// A quadratic form in the row weights `w`: `(constant, linear, matrix)`.
