@@ -8,7 +8,9 @@
 
 use nalgebra::DMatrix;
 
-use crate::model::gram::{needs_selection, Fold, FoldOptions, InnerFolds, Query, Selection};
+use crate::model::gram::{
+    needs_selection, Fold, FoldOptions, InnerErrors, InnerFolds, Query, Selection,
+};
 use crate::model::kernel::KernelRows;
 use crate::model::split::{select_split, split_coefficients};
 use crate::model::{Method, ModelOptions, Repeats, Ridge, Transfer};
@@ -231,6 +233,96 @@ struct Case {
     parts: Option<Vec<Vec<f64>>>,
 }
 
+/// Returns the model options a variant fits the signature model with (none for the baselines and
+/// kernel transfer; split transfer shares the best method's folds and selection grid).
+fn model_options(variant: &Variant) -> Option<ModelOptions> {
+    match &variant.estimator {
+        Estimator::Model(o) => Some(o.clone()),
+        Estimator::SplitTransfer => Some(Method::Transfer.options()),
+        _ => None,
+    }
+}
+
+/// Returns the fixed hyper-parameters of options that select nothing by inner leave-one-out.
+fn fixed_selection(options: &ModelOptions, cells: usize) -> Selection {
+    Selection {
+        rho: match options.ridge {
+            Ridge::Fixed(v) => v,
+            _ => 0.0,
+        },
+        lambda: vec![
+            match options.transfer {
+                Transfer::Fixed(l) => l,
+                _ => 0.0,
+            };
+            cells
+        ],
+    }
+}
+
+/// A model fold on the training rows of one held-out row.
+struct SharedFold {
+    /// The data the training rows hold (representative or mean cycles).
+    repeats: Repeats,
+    /// The fold's structural options.
+    options: FoldOptions,
+    /// The fold on every training row.
+    fold: Fold,
+    /// Its inner folds, when a variant selects hyper-parameters by inner leave-one-out.
+    inner: Option<InnerFolds>,
+}
+
+/// The work of one held-out row that variants share: one fold (with its inner folds) per data
+/// repeats and fold options, and the inner leave-one-out errors of every observed set met so far.
+/// Variants that differ only in a fixed ridge or the transfer rule ("centred", "centred-ridge",
+/// "transfer, rep. cycles"; "transfer", "shrunk offset", "full transfer") build each once.
+struct HeldOut {
+    folds: Vec<SharedFold>,
+    /// `(fold index, ridge rule, errors)`.
+    errors: Vec<(usize, Ridge, InnerErrors)>,
+}
+
+impl HeldOut {
+    /// Builds the folds every model variant needs when row `r` is held out.
+    fn new(
+        loo: &LeaveOneOut<'_>,
+        roles: Roles,
+        r: usize,
+        variants: &[Variant],
+    ) -> Result<HeldOut, EvalError> {
+        let mut folds: Vec<SharedFold> = Vec::new();
+        for v in variants {
+            let Some(o) = model_options(v) else {
+                continue;
+            };
+            let options = FoldOptions::from_model(&o, roles == Roles::People);
+            let ids = loo.train_ids(roles, r, v.repeats);
+            let at = folds
+                .iter()
+                .position(|s| s.repeats == v.repeats && s.options == options);
+            let at = match at {
+                Some(at) => at,
+                None => {
+                    folds.push(SharedFold {
+                        repeats: v.repeats,
+                        options,
+                        fold: Fold::new(&loo.k, ids.clone(), options)?,
+                        inner: None,
+                    });
+                    folds.len() - 1
+                }
+            };
+            if needs_selection(&o) && folds[at].inner.is_none() {
+                folds[at].inner = Some(InnerFolds::new(&loo.k, &ids, options)?);
+            }
+        }
+        Ok(HeldOut {
+            folds,
+            errors: Vec::new(),
+        })
+    }
+}
+
 /// The leave-one-out evaluation of a data grid: shared vectors and Gram matrix.
 pub struct LeaveOneOut<'a> {
     /// The data.
@@ -406,130 +498,170 @@ impl<'a> LeaveOneOut<'a> {
         (all == Some(target), same == Some(target))
     }
 
-    /// Evaluates one estimator in one role, both observation schemes; returns their sums.
-    ///
-    /// Every synthesized motion is `base + λ · residual`: the base depends on the target cell only
-    /// through that cell's training vectors, the residual is shared by every target of a case. Per
-    /// held-out row the residuals are built in one product and the bases in one product per target
-    /// cell, so the explicit vectors cost a few dense matrix products instead of many vector sums.
-    fn run(&self, roles: Roles, variant: &Variant) -> Result<[Acc; 2], EvalError> {
+    /// Returns the training rows' data vectors when row `r` is held out: `ids[t][c]`.
+    fn train_ids(&self, roles: Roles, r: usize, repeats: Repeats) -> Vec<Vec<usize>> {
         let (rows, cells) = self.shape(roles);
-        let repeats = variant.repeats;
-        if repeats == Repeats::Mode {
+        (0..rows)
+            .filter(|&t| t != r)
+            .map(|t| {
+                (0..cells)
+                    .map(|c| self.data_id(roles, t, c, repeats))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Evaluates estimators in one role, both observation schemes; returns their sums per variant.
+    ///
+    /// Per held-out row the folds, inner folds and inner errors are built once for every variant
+    /// that shares them (see [`HeldOut`]); each variant's sums run over the rows in order, so they
+    /// are the same as when the variant is evaluated alone.
+    fn run(&self, roles: Roles, variants: &[Variant]) -> Result<Vec<[Acc; 2]>, EvalError> {
+        if variants.iter().any(|v| v.repeats == Repeats::Mode) {
             return Err(EvalError::Data(
                 "the repetition mode is not part of the leave-one-out table (use mean cycles)"
                     .into(),
             ));
         }
-        let mut accs = [Acc::default(), Acc::default()];
-        for r in 0..rows {
-            let train: Vec<usize> = (0..rows).filter(|&t| t != r).collect();
-            let ids: Vec<Vec<usize>> = train
-                .iter()
-                .map(|&t| {
-                    (0..cells)
-                        .map(|c| self.data_id(roles, t, c, repeats))
-                        .collect()
-                })
-                .collect();
-            let split_options = Method::Transfer.options();
-            let model = match &variant.estimator {
-                Estimator::Model(o) => Some(o),
-                Estimator::SplitTransfer => Some(&split_options),
-                _ => None,
-            };
-            let model = match model {
-                Some(o) => {
-                    let fopts = FoldOptions::from_model(o, roles == Roles::People);
-                    let fold = Fold::new(&self.k, ids.clone(), fopts)?;
-                    let inner = if needs_selection(o) {
-                        Some(InnerFolds::new(&self.k, &ids, fopts)?)
-                    } else {
-                        None
-                    };
-                    Some((o, fold, inner))
-                }
-                None => None,
-            };
-            let mut residuals: Vec<Vec<f64>> = Vec::new();
-            let mut preds: Vec<Pred> = Vec::new();
-            // A projected fold's every base mixes all cells: build the cell means once per row.
-            let means = match &model {
-                Some((_, fold, _)) if fold.is_projected() => {
-                    let coefs: Vec<Vec<f64>> =
-                        (0..cells).map(|e| fold.mean_coefficients(e)).collect();
-                    let refs: Vec<&[f64]> = coefs.iter().map(Vec::as_slice).collect();
-                    Some(self.explicit_many(&refs))
-                }
-                _ => None,
-            };
-            for (scheme, observe) in [Observe::One, Observe::AllButOne].into_iter().enumerate() {
-                for (obs, targets) in observe.sets(cells) {
-                    let case = match &model {
-                        _ if variant.estimator == Estimator::KernelTransfer => {
-                            self.kernel_case(roles, r, &ids, &obs, &targets, repeats)?
-                        }
-                        Some((o, fold, Some(inner)))
-                            if variant.estimator == Estimator::SplitTransfer =>
-                        {
-                            self.split_case(roles, r, &obs, &targets, o, fold, inner)?
-                        }
-                        Some((o, fold, inner)) => {
-                            self.model_case(roles, r, &obs, &targets, o, fold, inner.as_ref())?
-                        }
-                        None => self.baseline_case(
-                            roles,
-                            r,
-                            &ids,
-                            &obs,
-                            &targets,
-                            &variant.estimator,
-                            repeats,
-                        ),
-                    };
-                    if let (Some(parts), Some((_, fold, _)), Some(mx)) =
-                        (&case.parts, &model, &means)
-                    {
-                        self.score_low_rank(roles, r, &case, parts, fold, mx, &mut accs[scheme]);
-                        continue;
-                    }
-                    let resid = case.residual.map(|c| {
-                        residuals.push(c);
-                        residuals.len() - 1
-                    });
-                    for (cell, base, lambda) in case.targets {
-                        preds.push(Pred {
-                            scheme,
-                            cell,
-                            base,
-                            resid,
-                            lambda,
-                        });
-                    }
-                }
-            }
-            let rrefs: Vec<&[f64]> = residuals.iter().map(Vec::as_slice).collect();
-            let rx = self.explicit_many(&rrefs);
-            for e in 0..cells {
-                let group: Vec<&Pred> = preds.iter().filter(|p| p.cell == e).collect();
-                let brefs: Vec<&[f64]> = group.iter().map(|p| p.base.as_slice()).collect();
-                let bx = self.explicit_many(&brefs);
-                let g = self.data.feature_len;
-                for (k, p) in group.iter().enumerate() {
-                    let mut coef = p.base.clone();
-                    let mut v = bx.as_slice()[k * g..(k + 1) * g].to_vec();
-                    if let (Some(i), true) = (p.resid, p.lambda != 0.0) {
-                        coef.iter_mut()
-                            .zip(&residuals[i])
-                            .for_each(|(c, x)| *c += p.lambda * x);
-                        let rv = &rx.as_slice()[i * g..(i + 1) * g];
-                        v.iter_mut().zip(rv).for_each(|(c, x)| *c += p.lambda * x);
-                    }
-                    self.score(&coef, &v, self.id(roles, r, e), &mut accs[p.scheme]);
-                }
+        let mut accs = vec![[Acc::default(), Acc::default()]; variants.len()];
+        for r in 0..self.shape(roles).0 {
+            let mut held = HeldOut::new(self, roles, r, variants)?;
+            for (variant, acc) in variants.iter().zip(&mut accs) {
+                self.run_row(roles, r, variant, &mut held, acc)?;
             }
         }
         Ok(accs)
+    }
+
+    /// Adds one variant's cases of held-out row `r` to its sums.
+    ///
+    /// Every synthesized motion is `base + λ · residual`: the base depends on the target cell only
+    /// through that cell's training vectors, the residual is shared by every target of a case. The
+    /// residuals are built in one product and the bases in one product per target cell, so the
+    /// explicit vectors cost a few dense matrix products instead of many vector sums.
+    fn run_row(
+        &self,
+        roles: Roles,
+        r: usize,
+        variant: &Variant,
+        held: &mut HeldOut,
+        accs: &mut [Acc; 2],
+    ) -> Result<(), EvalError> {
+        let cells = self.shape(roles).1;
+        let repeats = variant.repeats;
+        let ids = self.train_ids(roles, r, repeats);
+        let options = model_options(variant);
+        let HeldOut { folds, errors } = held;
+        let model = match &options {
+            Some(o) => {
+                let fopts = FoldOptions::from_model(o, roles == Roles::People);
+                let f = folds
+                    .iter()
+                    .position(|s| s.repeats == repeats && s.options == fopts)
+                    .ok_or_else(|| EvalError::Data("no fold for a variant".into()))?;
+                let inner = if needs_selection(o) {
+                    folds[f].inner.as_ref()
+                } else {
+                    None
+                };
+                Some((o, f, &folds[f].fold, inner))
+            }
+            None => None,
+        };
+        let mut residuals: Vec<Vec<f64>> = Vec::new();
+        let mut preds: Vec<Pred> = Vec::new();
+        // A projected fold's every base mixes all cells: build the cell means once per row.
+        let means = match &model {
+            Some((_, _, fold, _)) if fold.is_projected() => {
+                let coefs: Vec<Vec<f64>> = (0..cells).map(|e| fold.mean_coefficients(e)).collect();
+                let refs: Vec<&[f64]> = coefs.iter().map(Vec::as_slice).collect();
+                Some(self.explicit_many(&refs))
+            }
+            _ => None,
+        };
+        for (scheme, observe) in [Observe::One, Observe::AllButOne].into_iter().enumerate() {
+            for (obs, targets) in observe.sets(cells) {
+                let case = match &model {
+                    _ if variant.estimator == Estimator::KernelTransfer => {
+                        self.kernel_case(roles, r, &ids, &obs, &targets, repeats)?
+                    }
+                    Some((o, _, fold, Some(inner)))
+                        if variant.estimator == Estimator::SplitTransfer =>
+                    {
+                        self.split_case(roles, r, &obs, &targets, o, fold, inner)?
+                    }
+                    Some((o, f, fold, inner)) => {
+                        let selection = match inner {
+                            Some(inner) => {
+                                let known = errors.iter().find(|(g, ridge, e)| {
+                                    g == f && *ridge == o.ridge && e.observed() == obs
+                                });
+                                match known {
+                                    Some((_, _, e)) => e.choose(o.transfer),
+                                    None => {
+                                        let e = inner.errors(&self.k, &obs, o.ridge)?;
+                                        let selection = e.choose(o.transfer);
+                                        errors.push((*f, o.ridge, e));
+                                        selection
+                                    }
+                                }
+                            }
+                            None => fixed_selection(o, cells),
+                        };
+                        self.model_case(roles, r, &obs, &targets, o, fold, &selection)?
+                    }
+                    None => self.baseline_case(
+                        roles,
+                        r,
+                        &ids,
+                        &obs,
+                        &targets,
+                        &variant.estimator,
+                        repeats,
+                    ),
+                };
+                if let (Some(parts), Some((_, _, fold, _)), Some(mx)) =
+                    (&case.parts, &model, &means)
+                {
+                    self.score_low_rank(roles, r, &case, parts, fold, mx, &mut accs[scheme]);
+                    continue;
+                }
+                let resid = case.residual.map(|c| {
+                    residuals.push(c);
+                    residuals.len() - 1
+                });
+                for (cell, base, lambda) in case.targets {
+                    preds.push(Pred {
+                        scheme,
+                        cell,
+                        base,
+                        resid,
+                        lambda,
+                    });
+                }
+            }
+        }
+        let rrefs: Vec<&[f64]> = residuals.iter().map(Vec::as_slice).collect();
+        let rx = self.explicit_many(&rrefs);
+        let g = self.data.feature_len;
+        for e in 0..cells {
+            let group: Vec<&Pred> = preds.iter().filter(|p| p.cell == e).collect();
+            let brefs: Vec<&[f64]> = group.iter().map(|p| p.base.as_slice()).collect();
+            let bx = self.explicit_many(&brefs);
+            for (k, p) in group.iter().enumerate() {
+                let mut coef = p.base.clone();
+                let mut v = bx.as_slice()[k * g..(k + 1) * g].to_vec();
+                if let (Some(i), true) = (p.resid, p.lambda != 0.0) {
+                    coef.iter_mut()
+                        .zip(&residuals[i])
+                        .for_each(|(c, x)| *c += p.lambda * x);
+                    let rv = &rx.as_slice()[i * g..(i + 1) * g];
+                    v.iter_mut().zip(rv).for_each(|(c, x)| *c += p.lambda * x);
+                }
+                self.score(&coef, &v, self.id(roles, r, e), &mut accs[p.scheme]);
+            }
+        }
+        Ok(())
     }
 
     /// Scores a projected fold's case from its basis parts: `base_e = m_e + Σ_a Π[e,a] z_a`, so
@@ -586,7 +718,7 @@ impl<'a> LeaveOneOut<'a> {
             .collect::<Result<_, _>>()?)
     }
 
-    /// Synthesizes the targets of one case with the model.
+    /// Synthesizes the targets of one case with the model and chosen hyper-parameters.
     #[allow(clippy::too_many_arguments)]
     fn model_case(
         &self,
@@ -596,26 +728,10 @@ impl<'a> LeaveOneOut<'a> {
         targets: &[usize],
         options: &ModelOptions,
         fold: &Fold,
-        inner: Option<&InnerFolds>,
+        selection: &Selection,
     ) -> Result<Case, EvalError> {
         let queries = self.queries(fold, roles, r, obs, options.repeats)?;
         let qrefs: Vec<&Query> = queries.iter().collect();
-        let selection = match inner {
-            Some(inner) => inner.select(&self.k, obs, options.ridge, options.transfer)?,
-            None => Selection {
-                rho: match options.ridge {
-                    Ridge::Fixed(v) => v,
-                    _ => 0.0,
-                },
-                lambda: vec![
-                    match options.transfer {
-                        Transfer::Fixed(l) => l,
-                        _ => 0.0,
-                    };
-                    fold.cells()
-                ],
-            },
-        };
         let sol = fold.solve(&qrefs, selection.rho)?;
         let transfer = targets
             .iter()
@@ -870,7 +986,9 @@ impl<'a> LeaveOneOut<'a> {
                 .collect();
             let fold = Fold::new(&self.k, ids, FoldOptions::from_model(&options, true))?;
             let all: Vec<usize> = (0..cells).collect();
-            let case = self.model_case(Roles::People, r, &all, &all, &options, &fold, None)?;
+            let selection = fixed_selection(&options, cells);
+            let case =
+                self.model_case(Roles::People, r, &all, &all, &options, &fold, &selection)?;
             let bases: Vec<&[f64]> = case.targets.iter().map(|(_, b, _)| b.as_slice()).collect();
             let bx = self.explicit_many(&bases);
             for (k, (e, coef, _)) in case.targets.iter().enumerate() {
@@ -884,9 +1002,8 @@ impl<'a> LeaveOneOut<'a> {
     /// Computes the model and baseline rows of the four leave-one-out sections for `variants`.
     pub fn rows(&self, variants: &[Variant]) -> Result<Vec<Row>, EvalError> {
         let mut sections: Vec<Vec<Row>> = vec![Vec::new(); 4];
-        for v in variants {
-            for (k, roles) in [Roles::People, Roles::Actions].into_iter().enumerate() {
-                let [one, rest] = self.run(roles, v)?;
+        for (k, roles) in [Roles::People, Roles::Actions].into_iter().enumerate() {
+            for (v, [one, rest]) in variants.iter().zip(self.run(roles, variants)?) {
                 sections[2 * k].push(one.row(SECTIONS[2 * k], &v.name, &v.description));
                 sections[2 * k + 1].push(rest.row(SECTIONS[2 * k + 1], &v.name, &v.description));
             }

@@ -650,9 +650,19 @@ impl InnerFolds {
         ridge: Ridge,
         transfer: Transfer,
     ) -> Result<Selection, ModelError> {
+        Ok(self.errors(k, observed, ridge)?.choose(transfer))
+    }
+
+    /// Returns the leave-one-row-out error terms of an observed set for every ridge strength
+    /// `ridge` tries, from which [`InnerErrors::choose`] picks `ρ` and `λ` under any transfer rule.
+    pub fn errors(
+        &self,
+        k: &DMatrix<f64>,
+        observed: &[usize],
+        ridge: Ridge,
+    ) -> Result<InnerErrors, ModelError> {
         let cells = self.folds.first().map_or(0, |(_, f)| f.cells());
         let rhos = ridge_candidates(ridge);
-        // acc[ρ][e] = Σ over inner folds of (uu, uv, vv).
         let mut acc = vec![vec![(0.0, 0.0, 0.0); cells]; rhos.len()];
         let targets: Vec<usize> = (0..cells).filter(|e| !observed.contains(e)).collect();
         for ((_, fold), queries) in self.folds.iter().zip(&self.queries) {
@@ -670,12 +680,42 @@ impl InnerFolds {
                 }
             }
         }
+        Ok(InnerErrors {
+            observed: observed.to_vec(),
+            cells,
+            rhos,
+            acc,
+        })
+    }
+}
+
+/// The inner leave-one-out error terms of one observed set, summed over the inner folds per ridge
+/// strength and target: everything a selection needs except the transfer rule, so that options
+/// differing only in [`Transfer`] share them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InnerErrors {
+    observed: Vec<usize>,
+    cells: usize,
+    rhos: Vec<f64>,
+    /// `acc[ρ][e] = Σ` over inner folds of `(‖u‖², ⟨u, v⟩, ‖v‖²)`.
+    acc: Vec<Vec<(f64, f64, f64)>>,
+}
+
+impl InnerErrors {
+    /// Returns the observed cells these errors are of.
+    pub fn observed(&self) -> &[usize] {
+        &self.observed
+    }
+
+    /// Chooses `ρ` and the per-target `λ` under `transfer`: the smallest summed squared error.
+    pub fn choose(&self, transfer: Transfer) -> Selection {
+        let cells = self.cells;
         let mut best: Option<(f64, Selection)> = None;
-        for (ri, &rho) in rhos.iter().enumerate() {
+        for (ri, &rho) in self.rhos.iter().enumerate() {
             let mut total = 0.0;
             let mut lambda = vec![0.0; cells];
-            for e in (0..cells).filter(|e| !observed.contains(e)) {
-                let (uu, uv, vv) = acc[ri][e];
+            for e in (0..cells).filter(|e| !self.observed.contains(e)) {
+                let (uu, uv, vv) = self.acc[ri][e];
                 let l = match transfer {
                     Transfer::None => 0.0,
                     Transfer::Fixed(l) => l,
@@ -689,12 +729,12 @@ impl InnerFolds {
                 best = Some((total, Selection { rho, lambda }));
             }
         }
-        Ok(best.map_or(
+        best.map_or(
             Selection {
                 rho: 0.0,
                 lambda: vec![0.0; cells],
             },
             |(_, s)| s,
-        ))
+        )
     }
 }
