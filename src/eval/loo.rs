@@ -476,10 +476,17 @@ impl<'a> LeaveOneOut<'a> {
             .enumerate()
             .filter(|(_, c)| *c != 0.0)
             .collect();
-        let kc = |q: usize| nz.iter().map(|&(j, c)| c * self.k[(q, j)]).sum::<f64>();
-        let cc: f64 = nz.iter().map(|&(i, c)| c * kc(i)).sum();
-        let kq: Vec<f64> = (0..self.n).map(kc).collect();
-        let dist = |q: usize| cc - 2.0 * kq[q] + self.k[(q, q)];
+        // (Kc)_q for every vector at once, column by column: each sum takes its terms in the
+        // order and from the start value of an iterator sum, so its bits are those of one.
+        let zero: f64 = std::iter::empty::<f64>().sum();
+        let m = self.k.nrows();
+        let mut kc = vec![zero; m];
+        for &(j, c) in &nz {
+            let col = &self.k.as_slice()[j * m..(j + 1) * m];
+            kc.iter_mut().zip(col).for_each(|(s, kq)| *s += c * kq);
+        }
+        let cc: f64 = nz.iter().map(|&(i, c)| c * kc[i]).sum();
+        let dist = |q: usize| cc - 2.0 * kc[q] + self.k[(q, q)];
         let (all, action) = self.nearest(dist, target);
         acc.nn_all += usize::from(all);
         acc.nn_action += usize::from(action);
@@ -647,10 +654,10 @@ impl<'a> LeaveOneOut<'a> {
         for e in 0..cells {
             let group: Vec<&Pred> = preds.iter().filter(|p| p.cell == e).collect();
             let brefs: Vec<&[f64]> = group.iter().map(|p| p.base.as_slice()).collect();
-            let bx = self.explicit_many(&brefs);
+            let mut bx = self.explicit_many(&brefs);
             for (k, p) in group.iter().enumerate() {
                 let mut coef = p.base.clone();
-                let mut v = bx.as_slice()[k * g..(k + 1) * g].to_vec();
+                let v = &mut bx.as_mut_slice()[k * g..(k + 1) * g];
                 if let (Some(i), true) = (p.resid, p.lambda != 0.0) {
                     coef.iter_mut()
                         .zip(&residuals[i])
@@ -658,7 +665,7 @@ impl<'a> LeaveOneOut<'a> {
                     let rv = &rx.as_slice()[i * g..(i + 1) * g];
                     v.iter_mut().zip(rv).for_each(|(c, x)| *c += p.lambda * x);
                 }
-                self.score(&coef, &v, self.id(roles, r, e), &mut accs[p.scheme]);
+                self.score(&coef, v, self.id(roles, r, e), &mut accs[p.scheme]);
             }
         }
         Ok(())
@@ -684,22 +691,36 @@ impl<'a> LeaveOneOut<'a> {
             .residual
             .as_ref()
             .map(|c| self.explicit_many(&[c.as_slice()]));
-        for (e, base, lambda) in &case.targets {
-            let mut v = means.column(*e).iter().copied().collect::<Vec<f64>>();
-            for (a, z) in zx.as_slice().chunks_exact(g).enumerate() {
-                let pa = fold.pi[(*e, a)];
-                if pa != 0.0 {
-                    v.iter_mut().zip(z).for_each(|(d, s)| *d += pa * s);
+        // Every target in feature chunks that keep the parts in cache (each value gets the same
+        // operations in the same order as one target at a time).
+        let mut vx = DMatrix::zeros(g, case.targets.len());
+        let (z, m, out) = (zx.as_slice(), means.as_slice(), vx.as_mut_slice());
+        const CHUNK: usize = 256;
+        for g0 in (0..g).step_by(CHUNK) {
+            let g1 = (g0 + CHUNK).min(g);
+            for (k, (e, _, lambda)) in case.targets.iter().enumerate() {
+                let v = &mut out[k * g + g0..k * g + g1];
+                v.copy_from_slice(&m[e * g + g0..e * g + g1]);
+                for a in 0..parts.len() {
+                    let pa = fold.pi[(*e, a)];
+                    if pa != 0.0 {
+                        let za = &z[a * g + g0..a * g + g1];
+                        v.iter_mut().zip(za).for_each(|(d, s)| *d += pa * s);
+                    }
+                }
+                if let (Some(rx), true) = (&rx, *lambda != 0.0) {
+                    let rv = &rx.as_slice()[g0..g1];
+                    v.iter_mut().zip(rv).for_each(|(d, x)| *d += lambda * x);
                 }
             }
+        }
+        for (k, (e, base, lambda)) in case.targets.iter().enumerate() {
             let mut coef = base.clone();
-            if let (Some(rc), Some(rx), true) = (&case.residual, &rx, *lambda != 0.0) {
+            if let (Some(rc), true) = (&case.residual, *lambda != 0.0) {
                 coef.iter_mut().zip(rc).for_each(|(c, x)| *c += lambda * x);
-                v.iter_mut()
-                    .zip(rx.as_slice())
-                    .for_each(|(d, x)| *d += lambda * x);
             }
-            self.score(&coef, &v, self.id(roles, r, *e), acc);
+            let v = &vx.as_slice()[k * g..(k + 1) * g];
+            self.score(&coef, v, self.id(roles, r, *e), acc);
         }
     }
 
