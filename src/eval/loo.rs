@@ -9,7 +9,7 @@
 use nalgebra::DMatrix;
 
 use crate::model::gram::{
-    needs_selection, Fold, FoldOptions, InnerErrors, InnerFolds, Query, Selection,
+    needs_selection, ridge_candidates, Fold, FoldOptions, InnerErrors, InnerFolds, Query, Selection,
 };
 use crate::model::kernel::KernelRows;
 use crate::model::split::{select_split, split_coefficients};
@@ -270,16 +270,19 @@ struct SharedFold {
     fold: Fold,
     /// Its inner folds, when a variant selects hyper-parameters by inner leave-one-out.
     inner: Option<InnerFolds>,
+    /// Every ridge strength those variants try (their inner errors are computed for all at once).
+    rhos: Vec<f64>,
 }
 
 /// The work of one held-out row that variants share: one fold (with its inner folds) per data
-/// repeats and fold options, and the inner leave-one-out errors of every observed set met so far.
-/// Variants that differ only in a fixed ridge or the transfer rule ("centred", "centred-ridge",
-/// "transfer, rep. cycles"; "transfer", "shrunk offset", "full transfer") build each once.
+/// repeats and fold options, and the inner leave-one-out errors of every observed set met so far,
+/// for the ridge strengths of all variants on that fold. Variants that differ only in the ridge or
+/// the transfer rule ("centred", "centred-ridge", "transfer, rep. cycles"; "transfer", "shrunk
+/// offset", "full transfer") build each once.
 struct HeldOut {
     folds: Vec<SharedFold>,
-    /// `(fold index, ridge rule, errors)`.
-    errors: Vec<(usize, Ridge, InnerErrors)>,
+    /// `(fold index, errors)`.
+    errors: Vec<(usize, InnerErrors)>,
 }
 
 impl HeldOut {
@@ -308,12 +311,21 @@ impl HeldOut {
                         options,
                         fold: Fold::new(&loo.k, ids.clone(), options)?,
                         inner: None,
+                        rhos: Vec::new(),
                     });
                     folds.len() - 1
                 }
             };
-            if needs_selection(&o) && folds[at].inner.is_none() {
-                folds[at].inner = Some(InnerFolds::new(&loo.k, &ids, options)?);
+            if needs_selection(&o) {
+                let shared = &mut folds[at];
+                if shared.inner.is_none() {
+                    shared.inner = Some(InnerFolds::new(&loo.k, &ids, options)?);
+                }
+                for rho in ridge_candidates(o.ridge) {
+                    if !shared.rhos.contains(&rho) {
+                        shared.rhos.push(rho);
+                    }
+                }
             }
         }
         Ok(HeldOut {
@@ -600,15 +612,15 @@ impl<'a> LeaveOneOut<'a> {
                     Some((o, f, fold, inner)) => {
                         let selection = match inner {
                             Some(inner) => {
-                                let known = errors.iter().find(|(g, ridge, e)| {
-                                    g == f && *ridge == o.ridge && e.observed() == obs
-                                });
+                                let known = errors
+                                    .iter()
+                                    .find(|(g, e)| g == f && e.observed() == obs.as_slice());
                                 match known {
-                                    Some((_, _, e)) => e.choose(o.transfer),
+                                    Some((_, e)) => e.choose(o.ridge, o.transfer),
                                     None => {
-                                        let e = inner.errors(&self.k, &obs, o.ridge)?;
-                                        let selection = e.choose(o.transfer);
-                                        errors.push((*f, o.ridge, e));
+                                        let e = inner.errors(&self.k, &obs, &folds[*f].rhos)?;
+                                        let selection = e.choose(o.ridge, o.transfer);
+                                        errors.push((*f, e));
                                         selection
                                     }
                                 }

@@ -585,7 +585,7 @@ impl CaseTerms {
 }
 
 /// The ridge strengths to try and how the transfer weight is chosen, from model options.
-fn ridge_candidates(ridge: Ridge) -> Vec<f64> {
+pub(crate) fn ridge_candidates(ridge: Ridge) -> Vec<f64> {
     match ridge {
         Ridge::None => vec![0.0],
         Ridge::Fixed(r) => vec![r],
@@ -650,19 +650,22 @@ impl InnerFolds {
         ridge: Ridge,
         transfer: Transfer,
     ) -> Result<Selection, ModelError> {
-        Ok(self.errors(k, observed, ridge)?.choose(transfer))
+        let rhos = ridge_candidates(ridge);
+        Ok(self.errors(k, observed, &rhos)?.choose(ridge, transfer))
     }
 
-    /// Returns the leave-one-row-out error terms of an observed set for every ridge strength
-    /// `ridge` tries, from which [`InnerErrors::choose`] picks `ρ` and `λ` under any transfer rule.
+    /// Returns the leave-one-row-out error terms of an observed set for the ridge strengths
+    /// `rhos`, from which [`InnerErrors::choose`] picks `ρ` and `λ` under any ridge rule whose
+    /// candidates are among them and any transfer rule (each strength's terms are computed on their
+    /// own, so they do not depend on which others are asked for).
     pub fn errors(
         &self,
         k: &DMatrix<f64>,
         observed: &[usize],
-        ridge: Ridge,
+        rhos: &[f64],
     ) -> Result<InnerErrors, ModelError> {
         let cells = self.folds.first().map_or(0, |(_, f)| f.cells());
-        let rhos = ridge_candidates(ridge);
+        let rhos = rhos.to_vec();
         let mut acc = vec![vec![(0.0, 0.0, 0.0); cells]; rhos.len()];
         let targets: Vec<usize> = (0..cells).filter(|e| !observed.contains(e)).collect();
         for ((_, fold), queries) in self.folds.iter().zip(&self.queries) {
@@ -707,11 +710,15 @@ impl InnerErrors {
         &self.observed
     }
 
-    /// Chooses `ρ` and the per-target `λ` under `transfer`: the smallest summed squared error.
-    pub fn choose(&self, transfer: Transfer) -> Selection {
+    /// Chooses `ρ` among the candidates of `ridge` and the per-target `λ` under `transfer`: the
+    /// smallest summed squared error. Candidates these errors were not computed for are skipped.
+    pub fn choose(&self, ridge: Ridge, transfer: Transfer) -> Selection {
         let cells = self.cells;
         let mut best: Option<(f64, Selection)> = None;
-        for (ri, &rho) in self.rhos.iter().enumerate() {
+        for rho in ridge_candidates(ridge) {
+            let Some(ri) = self.rhos.iter().position(|&r| r == rho) else {
+                continue;
+            };
             let mut total = 0.0;
             let mut lambda = vec![0.0; cells];
             for e in (0..cells).filter(|e| !self.observed.contains(e)) {
