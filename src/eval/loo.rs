@@ -228,9 +228,10 @@ struct Pred {
 struct Case {
     residual: Option<Vec<f64>>,
     targets: Vec<(usize, Vec<f64>, f64)>,
-    /// For a projected fold, the basis parts `z_a` with `base_e = m_e + Σ_a Π[e,a] z_a` (see
-    /// [`Fold::basis_parts`]): the targets' explicit vectors then cost one product per case.
-    parts: Option<Vec<Vec<f64>>>,
+    /// For a projected fold, the row weights `u` of the basis term (see [`Fold::basis_weights`]):
+    /// the targets' explicit vectors then cost a few products per case (see
+    /// [`LeaveOneOut::score_low_rank`]).
+    parts: Option<Vec<f64>>,
 }
 
 /// Returns the model options a variant fits the signature model with (none for the baselines and
@@ -333,6 +334,16 @@ impl HeldOut {
             errors: Vec::new(),
         })
     }
+}
+
+/// A projected fold's explicit vectors of one held-out row (see [`LeaveOneOut::score_low_rank`]).
+struct LowRank<'a> {
+    /// The kept cell factor `A_q` (`C × q`).
+    aq: &'a DMatrix<f64>,
+    /// The training means `m_e`, one column per cell.
+    means: &'a DMatrix<f64>,
+    /// `ξ_{t,k} = Σ_a A[a,k] x_{t,a}`, column `t q + k`.
+    xi: &'a DMatrix<f64>,
 }
 
 /// The leave-one-out evaluation of a data grid: shared vectors and Gram matrix.
@@ -589,14 +600,30 @@ impl<'a> LeaveOneOut<'a> {
         };
         let mut residuals: Vec<Vec<f64>> = Vec::new();
         let mut preds: Vec<Pred> = Vec::new();
-        // A projected fold's every base mixes all cells: build the cell means once per row.
-        let means = match &model {
-            Some((_, _, fold, _)) if fold.is_projected() => {
-                let coefs: Vec<Vec<f64>> = (0..cells).map(|e| fold.mean_coefficients(e)).collect();
-                let refs: Vec<&[f64]> = coefs.iter().map(Vec::as_slice).collect();
-                Some(self.explicit_many(&refs))
-            }
-            _ => None,
+        // A projected fold's every base mixes all cells: build the cell means and the training rows
+        // along the kept cell factor once per row.
+        let low_rank = match &model {
+            Some((_, _, fold, _)) => fold.cell_factor().map(|aq| {
+                let means: Vec<Vec<f64>> = (0..cells).map(|e| fold.mean_coefficients(e)).collect();
+                let refs: Vec<&[f64]> = means.iter().map(Vec::as_slice).collect();
+                let mx = self.explicit_many(&refs);
+                let xi: Vec<Vec<f64>> = fold
+                    .ids
+                    .iter()
+                    .flat_map(|row| {
+                        (0..aq.ncols()).map(move |k| {
+                            let mut coef = vec![0.0; 2 * self.n];
+                            for (a, &j) in row.iter().enumerate() {
+                                coef[j] += aq[(a, k)];
+                            }
+                            coef
+                        })
+                    })
+                    .collect();
+                let refs: Vec<&[f64]> = xi.iter().map(Vec::as_slice).collect();
+                (aq, mx, self.explicit_many(&refs))
+            }),
+            None => None,
         };
         for (scheme, observe) in [Observe::One, Observe::AllButOne].into_iter().enumerate() {
             for (obs, targets) in observe.sets(cells) {
@@ -639,10 +666,9 @@ impl<'a> LeaveOneOut<'a> {
                         repeats,
                     ),
                 };
-                if let (Some(parts), Some((_, _, fold, _)), Some(mx)) =
-                    (&case.parts, &model, &means)
-                {
-                    self.score_low_rank(roles, r, &case, parts, fold, mx, &mut accs[scheme]);
+                if let (Some(u), Some((aq, mx, xi))) = (&case.parts, &low_rank) {
+                    let rows = LowRank { aq, means: mx, xi };
+                    self.score_low_rank(roles, r, &case, u, &rows, &mut accs[scheme]);
                     continue;
                 }
                 let resid = case.residual.map(|c| {
@@ -683,42 +709,48 @@ impl<'a> LeaveOneOut<'a> {
         Ok(())
     }
 
-    /// Scores a projected fold's case from its basis parts: `base_e = m_e + Σ_a Π[e,a] z_a`, so
-    /// the explicit vectors cost one product for the parts and a few column sums per target.
-    #[allow(clippy::too_many_arguments)]
+    /// Scores a projected fold's case from its basis weights `u`: with `ξ_{t,k} = Σ_a A[a,k] x_{t,a}`,
+    /// `base_e = m_e + Σ_k A[e,k] ζ_k` where `ζ_k = Σ_t u_t ξ_{t,k}`, so the explicit vectors cost
+    /// `q` sums per case and `q` more per target. (The sums run in another order than the base's
+    /// coefficients would give: the vectors agree to rounding, the coefficients are exact.)
     fn score_low_rank(
         &self,
         roles: Roles,
         r: usize,
         case: &Case,
-        parts: &[Vec<f64>],
-        fold: &Fold,
-        means: &DMatrix<f64>,
+        u: &[f64],
+        rows: &LowRank<'_>,
         acc: &mut Acc,
     ) {
         let g = self.data.feature_len;
-        let refs: Vec<&[f64]> = parts.iter().map(Vec::as_slice).collect();
-        let zx = self.explicit_many(&refs);
+        let q = rows.aq.ncols();
         let rx = case
             .residual
             .as_ref()
             .map(|c| self.explicit_many(&[c.as_slice()]));
-        // Every target in feature chunks that keep the parts in cache (each value gets the same
-        // operations in the same order as one target at a time).
         let mut vx = DMatrix::zeros(g, case.targets.len());
-        let (z, m, out) = (zx.as_slice(), means.as_slice(), vx.as_mut_slice());
+        let (xi, m, out) = (rows.xi.as_slice(), rows.means.as_slice(), vx.as_mut_slice());
+        // Feature chunks small enough that ζ and the ξ rows stay in cache.
         const CHUNK: usize = 256;
+        let mut zeta = vec![0.0; q * CHUNK];
         for g0 in (0..g).step_by(CHUNK) {
             let g1 = (g0 + CHUNK).min(g);
-            for (k, (e, _, lambda)) in case.targets.iter().enumerate() {
-                let v = &mut out[k * g + g0..k * g + g1];
+            let len = g1 - g0;
+            zeta.iter_mut().for_each(|z| *z = 0.0);
+            for (t, &ut) in u.iter().enumerate() {
+                for k in 0..q {
+                    let src = &xi[(t * q + k) * g + g0..(t * q + k) * g + g1];
+                    let dst = &mut zeta[k * CHUNK..k * CHUNK + len];
+                    dst.iter_mut().zip(src).for_each(|(d, s)| *d += ut * s);
+                }
+            }
+            for (j, (e, _, lambda)) in case.targets.iter().enumerate() {
+                let v = &mut out[j * g + g0..j * g + g1];
                 v.copy_from_slice(&m[e * g + g0..e * g + g1]);
-                for a in 0..parts.len() {
-                    let pa = fold.pi[(*e, a)];
-                    if pa != 0.0 {
-                        let za = &z[a * g + g0..a * g + g1];
-                        v.iter_mut().zip(za).for_each(|(d, s)| *d += pa * s);
-                    }
+                for k in 0..q {
+                    let a = rows.aq[(*e, k)];
+                    let z = &zeta[k * CHUNK..k * CHUNK + len];
+                    v.iter_mut().zip(z).for_each(|(d, s)| *d += a * s);
                 }
                 if let (Some(rx), true) = (&rx, *lambda != 0.0) {
                     let rv = &rx.as_slice()[g0..g1];
@@ -726,12 +758,12 @@ impl<'a> LeaveOneOut<'a> {
                 }
             }
         }
-        for (k, (e, base, lambda)) in case.targets.iter().enumerate() {
+        for (j, (e, base, lambda)) in case.targets.iter().enumerate() {
             let mut coef = base.clone();
             if let (Some(rc), true) = (&case.residual, *lambda != 0.0) {
                 coef.iter_mut().zip(rc).for_each(|(c, x)| *c += lambda * x);
             }
-            let v = &vx.as_slice()[k * g..(k + 1) * g];
+            let v = &vx.as_slice()[j * g..(j + 1) * g];
             self.score(&coef, v, self.id(roles, r, *e), acc);
         }
     }
@@ -782,7 +814,7 @@ impl<'a> LeaveOneOut<'a> {
             })
             .collect::<Result<_, EvalError>>()?;
         let parts = if fold.is_projected() {
-            Some(fold.basis_parts(&sol)?)
+            Some(fold.basis_weights(&sol)?)
         } else {
             None
         };

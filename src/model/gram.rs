@@ -63,6 +63,8 @@ pub struct Fold {
     pub pi: DMatrix<f64>,
     /// Whether `Π` is a proper projection (a truncated cell rank), not the identity.
     projected: bool,
+    /// The kept cell factor `A_q` (`C × q`) when projected: `Π = A_q A_qᵀ`.
+    aq: Option<DMatrix<f64>>,
     /// `bb[c * C + c'] = ⟨B_c, B_c'⟩` as an `r × r` matrix (rows of `B_c` are basis motions).
     bb: Vec<DMatrix<f64>>,
 }
@@ -177,6 +179,7 @@ impl Fold {
             p: DMatrix::zeros(0, 0),
             pi: DMatrix::identity(cells, cells),
             projected: false,
+            aq: None,
             bb: Vec::new(),
         };
         // Centred Gram of the model cells, as blocks kc[c][c'] (rows × rows).
@@ -198,8 +201,9 @@ impl Fold {
         fold.p = pv.columns(0, r).into_owned();
         if let Some(q) = opts.cell_rank.filter(|&q| q < cells) {
             let (_, av) = sorted_eigen(gram_cells);
-            let aq = av.columns(0, q);
-            fold.pi = aq * aq.transpose();
+            let aq = av.columns(0, q).into_owned();
+            fold.pi = &aq * aq.transpose();
+            fold.aq = Some(aq);
             fold.projected = true;
         }
         // bb[c][c'] = Pᵀ W_{c,c'} P with W_{c,c'} = Σ_{a,b} Π[c,a] Π[c',b] kc[a][b]: project every
@@ -392,22 +396,18 @@ impl Fold {
         self.projected
     }
 
-    /// Returns the basis parts of a solution as coefficients: per cell `a`,
-    /// `z_a = Σ_t (w_t − w̄) x_{t,a}` (`w = P p`, `w̄` its mean when centred, else 0), so that the
-    /// basis term of target `e` is `B_eᵀ p = Σ_a Π[e,a] z_a`.
-    pub fn basis_parts(&self, sol: &Solution) -> Result<Vec<Vec<f64>>, ModelError> {
+    /// Returns the kept cell factor `A_q` (`C × q`, `Π = A_q A_qᵀ`) of a projected fold.
+    pub fn cell_factor(&self) -> Option<&DMatrix<f64>> {
+        self.aq.as_ref()
+    }
+
+    /// Returns the row weights of a solution's basis term, `u_t = w_t − w̄` (`w = P p`, `w̄` its
+    /// mean when centred, else 0): `B_eᵀ p = Σ_a Π[e,a] Σ_t u_t x_{t,a}`.
+    pub fn basis_weights(&self, sol: &Solution) -> Result<Vec<f64>, ModelError> {
         self.check_solution(sol, 0)?;
         let w = &self.p * &sol.p;
         let wbar = if self.centred { w.mean() } else { 0.0 };
-        Ok((0..self.cells())
-            .map(|a| {
-                let mut coef = vec![0.0; self.m];
-                for (t, r) in self.ids.iter().enumerate() {
-                    coef[r[a]] += w[t] - wbar;
-                }
-                coef
-            })
-            .collect())
+        Ok(w.iter().map(|x| x - wbar).collect())
     }
 
     /// Returns the training mean `m_e` of cell `e` as coefficients (zero when not centred).
