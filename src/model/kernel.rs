@@ -198,6 +198,7 @@ impl KernelRows {
             .iter()
             .map(|&c| DMatrix::from_fn(t, t, |a, b| d2(self.ids[a][c], self.ids[b][c])))
             .collect();
+        let mut mw = DVector::zeros(t - 1);
         for u in 0..t {
             let kept: Vec<usize> = (0..t).filter(|&x| x != u).collect();
             let rest = KernelRows {
@@ -220,11 +221,15 @@ impl KernelRows {
                 let kernel = Bandwidth::new(&rows, &query, median, scale)?;
                 for (ri, &ridge) in KERNEL_RIDGES.iter().enumerate() {
                     let w = DVector::from_vec(kernel.weights(ridge)?);
-                    let vv =
-                        (terms.vv.0 - w.dot(&terms.vv.1) + w.dot(&(&terms.vv.2 * &w))) / (n * n);
+                    // `wᵀ M w` with one product buffer (`gemv` is what `&M * &w` computes).
+                    let mut quad = |m: &DMatrix<f64>| {
+                        mw.gemv(1.0, m, &w, 0.0);
+                        w.dot(&mw)
+                    };
+                    let vv = (terms.vv.0 - w.dot(&terms.vv.1) + quad(&terms.vv.2)) / (n * n);
                     for (&e, tt) in targets.iter().zip(&terms.targets) {
-                        let uu = w.dot(&(&tt.uu.2 * &w)) - 2.0 * w.dot(&tt.uu.1) + tt.uu.0;
-                        let uv = (w.dot(&tt.uv.1) - w.dot(&(&tt.uv.2 * &w)) - tt.uv.0) / n;
+                        let uu = quad(&tt.uu.2) - 2.0 * w.dot(&tt.uu.1) + tt.uu.0;
+                        let uv = (w.dot(&tt.uv.1) - quad(&tt.uv.2) - tt.uv.0) / n;
                         let a = &mut acc[si * KERNEL_RIDGES.len() + ri][e];
                         a.0 += uu;
                         a.1 += uv;
