@@ -14,6 +14,7 @@ use crate::model::gram::{
 use crate::model::kernel::KernelRows;
 use crate::model::split::{select_split, split_coefficients};
 use crate::model::{Method, ModelOptions, Repeats, Ridge, Transfer};
+use crate::tensor::kernels::{matmul, Strided};
 
 use super::table::{Row, Table};
 use super::{EvalData, EvalError, Metrics};
@@ -391,7 +392,10 @@ impl<'a> LeaveOneOut<'a> {
             )));
         }
         let x = DMatrix::from_fn(g, 2 * n, |r, c| vectors[c][r]);
-        let k = x.transpose() * &x;
+        // Through the crate's product: natively the same `matrixmultiply` call as nalgebra's
+        // (same bits), in WebAssembly the f64x2 kernel instead of matrixmultiply's scalar one.
+        let xs = Strided::of(&x);
+        let k = matmul(xs.t(), xs);
         Ok(LeaveOneOut {
             data,
             metrics,
@@ -968,7 +972,8 @@ impl<'a> LeaveOneOut<'a> {
         }
         // Distances to every representative cycle from one product: ‖v‖² − 2 Xᵀv + ‖x_q‖².
         let v = DMatrix::from_fn(g, repeats.len(), |i, c| repeats[c].1[i]);
-        let xv = self.x.columns(0, self.n).transpose() * &v;
+        let xr = Strided::col_major(&self.x.as_slice()[..g * self.n], g, self.n);
+        let xv = matmul(xr.t(), Strided::of(&v));
         let mut by_action: Vec<Acc> = vec![Acc::default(); e];
         let mut cycles = Acc::default();
         for (c, (target, vec, take)) in repeats.iter().enumerate() {

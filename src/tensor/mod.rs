@@ -47,7 +47,7 @@ mod dense;
 mod error;
 mod hooi;
 mod hosvd;
-mod kernels;
+pub(crate) mod kernels;
 mod modesvd;
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
 mod simd;
