@@ -359,6 +359,10 @@ pub struct LeaveOneOut<'a> {
     /// `K = Xᵀ X` of `vectors`.
     k: DMatrix<f64>,
     n: usize,
+    /// Per row of either role and either half of the vectors, the indices of its vectors.
+    groups: Vec<Vec<usize>>,
+    /// The sum of every group's vectors, one column per group (see [`LeaveOneOut::terms`]).
+    totals: DMatrix<f64>,
 }
 
 /// Section titles, in table order.
@@ -396,6 +400,22 @@ impl<'a> LeaveOneOut<'a> {
         // (same bits), in WebAssembly the f64x2 kernel instead of matrixmultiply's scalar one.
         let xs = Strided::of(&x);
         let k = matmul(xs.t(), xs);
+        let (people, actions) = (data.people.len(), data.actions.len());
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        for half in [0, n] {
+            groups.extend(
+                (0..people).map(|p| (0..actions).map(|a| half + p * actions + a).collect()),
+            );
+            groups.extend(
+                (0..actions).map(|a| (0..people).map(|p| half + p * actions + a).collect()),
+            );
+        }
+        let mut totals = DMatrix::zeros(g, groups.len());
+        for (mut col, group) in totals.column_iter_mut().zip(&groups) {
+            for &j in group {
+                col += x.column(j);
+            }
+        }
         Ok(LeaveOneOut {
             data,
             metrics,
@@ -403,6 +423,8 @@ impl<'a> LeaveOneOut<'a> {
             x,
             k,
             n,
+            groups,
+            totals,
         })
     }
 
@@ -448,23 +470,18 @@ impl<'a> LeaveOneOut<'a> {
         let terms: Vec<Vec<(usize, f64)>> = coefs
             .iter()
             .zip(first.iter().enumerate())
-            .map(|(c, (p, &q))| {
-                if q != p {
-                    return Vec::new();
-                }
-                c.iter()
-                    .copied()
-                    .enumerate()
-                    .filter(|(_, w)| *w != 0.0)
-                    .collect()
-            })
+            .map(|(c, (p, &q))| if q == p { self.terms(c) } else { Vec::new() })
             .collect();
-        let x = self.x.as_slice();
+        let (x, totals) = (self.x.as_slice(), self.totals.as_slice());
+        let m = 2 * self.n;
         let o = out.as_mut_slice();
         const CHUNK: usize = 512;
         for g0 in (0..g).step_by(CHUNK) {
             let g1 = (g0 + CHUNK).min(g);
-            let col = |j: usize| &x[j * g + g0..j * g + g1];
+            let col = |j: usize| match j.checked_sub(m) {
+                Some(t) => &totals[t * g + g0..t * g + g1],
+                None => &x[j * g + g0..j * g + g1],
+            };
             for (p, t) in terms.iter().enumerate() {
                 let dst = &mut o[p * g + g0..p * g + g1];
                 // Four terms per pass: the destination is loaded and stored a quarter as often.
@@ -487,6 +504,43 @@ impl<'a> LeaveOneOut<'a> {
             o.copy_within(q * g..(q + 1) * g, p * g);
         }
         out
+    }
+
+    /// Returns the terms `(column, weight)` of a coefficient vector's explicit vector: column `j <
+    /// 2n` is vector `j`, column `2n + t` the total of group `t`. A group most of whose coefficients
+    /// share one value `α` (a residual's training rows: `−(1/T + w_t − w̄)/|O|` on every observed
+    /// cell) becomes `α ×` its total plus the few differences, so an all-but-one residual costs a
+    /// term per training row instead of one per observed cell. The explicit vector is the same up to
+    /// rounding (it only enters the MPJPE, velocity and duration errors).
+    fn terms(&self, coef: &[f64]) -> Vec<(usize, f64)> {
+        let mut c = coef.to_vec();
+        let mut extra = Vec::new();
+        for (t, group) in self.groups.iter().enumerate() {
+            let nonzero = group.iter().filter(|&&j| c[j] != 0.0).count();
+            if 2 * nonzero <= group.len() + 1 {
+                continue;
+            }
+            let (count, alpha) = group
+                .iter()
+                .map(|&j| (group.iter().filter(|&&i| c[i] == c[j]).count(), c[j]))
+                .filter(|(_, v)| *v != 0.0)
+                .fold(
+                    (0, 0.0),
+                    |best, cand| if cand.0 > best.0 { cand } else { best },
+                );
+            if 2 * count > group.len() + 1 {
+                for &j in group {
+                    c[j] -= alpha;
+                }
+                extra.push((2 * self.n + t, alpha));
+            }
+        }
+        c.iter()
+            .copied()
+            .enumerate()
+            .filter(|(_, w)| *w != 0.0)
+            .chain(extra)
+            .collect()
     }
 
     /// Scores a synthesized motion (coefficients and explicit vector) against real vector `target`.
