@@ -274,6 +274,8 @@ struct SharedFold {
     inner: Option<InnerFolds>,
     /// Every ridge strength those variants try (their inner errors are computed for all at once).
     rhos: Vec<f64>,
+    /// The held-out row's vectors (of the data the variants observe) as queries of every cell.
+    queries: Vec<(Repeats, Vec<Query>)>,
 }
 
 /// The work of one held-out row that variants share: one fold (with its inner folds) per data
@@ -314,12 +316,19 @@ impl HeldOut {
                         fold: Fold::new(&loo.k, ids.clone(), options)?,
                         inner: None,
                         rhos: Vec::new(),
+                        queries: Vec::new(),
                     });
                     folds.len() - 1
                 }
             };
+            let shared = &mut folds[at];
+            if shared.queries.iter().all(|(rep, _)| *rep != o.repeats) {
+                let cells = shared.fold.cells();
+                let all: Vec<usize> = (0..cells).collect();
+                let queries = loo.queries(&shared.fold, roles, r, &all, o.repeats)?;
+                shared.queries.push((o.repeats, queries));
+            }
             if needs_selection(&o) {
-                let shared = &mut folds[at];
                 if shared.inner.is_none() {
                     shared.inner = Some(InnerFolds::new(&loo.k, &ids, options)?);
                 }
@@ -652,7 +661,13 @@ impl<'a> LeaveOneOut<'a> {
                 } else {
                     None
                 };
-                Some((o, f, &folds[f].fold, inner))
+                let queries = folds[f]
+                    .queries
+                    .iter()
+                    .find(|(rep, _)| *rep == o.repeats)
+                    .map(|(_, q)| q.as_slice())
+                    .ok_or_else(|| EvalError::Data("no queries for a variant".into()))?;
+                Some((o, f, &folds[f].fold, inner, queries))
             }
             None => None,
         };
@@ -661,7 +676,7 @@ impl<'a> LeaveOneOut<'a> {
         // A projected fold's every base mixes all cells: build the cell means and the training rows
         // along the kept cell factor once per row.
         let low_rank = match &model {
-            Some((_, _, fold, _)) => fold.cell_factor().map(|aq| {
+            Some((_, _, fold, _, _)) => fold.cell_factor().map(|aq| {
                 let means: Vec<Vec<f64>> = (0..cells).map(|e| fold.mean_coefficients(e)).collect();
                 let refs: Vec<&[f64]> = means.iter().map(Vec::as_slice).collect();
                 let mx = self.explicit_many(&refs);
@@ -689,12 +704,12 @@ impl<'a> LeaveOneOut<'a> {
                     _ if variant.estimator == Estimator::KernelTransfer => {
                         self.kernel_case(roles, r, &ids, &obs, &targets, repeats)?
                     }
-                    Some((o, _, fold, Some(inner)))
+                    Some((o, _, fold, Some(inner), _))
                         if variant.estimator == Estimator::SplitTransfer =>
                     {
                         self.split_case(roles, r, &obs, &targets, o, fold, inner)?
                     }
-                    Some((o, f, fold, inner)) => {
+                    Some((o, f, fold, inner, queries)) => {
                         let selection = match inner {
                             Some(inner) => {
                                 let known = errors
@@ -712,7 +727,8 @@ impl<'a> LeaveOneOut<'a> {
                             }
                             None => fixed_selection(o, cells),
                         };
-                        self.model_case(roles, r, &obs, &targets, o, fold, &selection)?
+                        let observed: Vec<&Query> = obs.iter().map(|&c| &queries[c]).collect();
+                        self.model_case(&targets, fold, &observed, &selection)?
                     }
                     None => self.baseline_case(
                         roles,
@@ -841,20 +857,15 @@ impl<'a> LeaveOneOut<'a> {
             .collect::<Result<_, _>>()?)
     }
 
-    /// Synthesizes the targets of one case with the model and chosen hyper-parameters.
-    #[allow(clippy::too_many_arguments)]
+    /// Synthesizes the targets of one case with the model and chosen hyper-parameters from the
+    /// fold's queries of the observed vectors.
     fn model_case(
         &self,
-        roles: Roles,
-        r: usize,
-        obs: &[usize],
         targets: &[usize],
-        options: &ModelOptions,
         fold: &Fold,
+        qrefs: &[&Query],
         selection: &Selection,
     ) -> Result<Case, EvalError> {
-        let queries = self.queries(fold, roles, r, obs, options.repeats)?;
-        let qrefs: Vec<&Query> = queries.iter().collect();
         let sol = fold.solve(&qrefs, selection.rho)?;
         let transfer = targets
             .iter()
@@ -1111,8 +1122,9 @@ impl<'a> LeaveOneOut<'a> {
             let fold = Fold::new(&self.k, ids, FoldOptions::from_model(&options, true))?;
             let all: Vec<usize> = (0..cells).collect();
             let selection = fixed_selection(&options, cells);
-            let case =
-                self.model_case(Roles::People, r, &all, &all, &options, &fold, &selection)?;
+            let queries = self.queries(&fold, Roles::People, r, &all, options.repeats)?;
+            let qrefs: Vec<&Query> = queries.iter().collect();
+            let case = self.model_case(&all, &fold, &qrefs, &selection)?;
             let bases: Vec<&[f64]> = case.targets.iter().map(|(_, b, _)| b.as_slice()).collect();
             let bx = self.explicit_many(&bases);
             for (k, (e, coef, _)) in case.targets.iter().enumerate() {
