@@ -198,7 +198,7 @@ impl KernelRows {
             .iter()
             .map(|&c| DMatrix::from_fn(t, t, |a, b| d2(self.ids[a][c], self.ids[b][c])))
             .collect();
-        let mut mw = DVector::zeros(t - 1);
+        let mut mw = vec![0.0; t - 1];
         for u in 0..t {
             let kept: Vec<usize> = (0..t).filter(|&x| x != u).collect();
             let rest = KernelRows {
@@ -221,11 +221,7 @@ impl KernelRows {
                 let kernel = Bandwidth::new(&rows, &query, median, scale)?;
                 for (ri, &ridge) in KERNEL_RIDGES.iter().enumerate() {
                     let w = DVector::from_vec(kernel.weights(ridge)?);
-                    // `wᵀ M w` with one product buffer (`gemv` is what `&M * &w` computes).
-                    let mut quad = |m: &DMatrix<f64>| {
-                        mw.gemv(1.0, m, &w, 0.0);
-                        w.dot(&mw)
-                    };
+                    let mut quad = |m: &DMatrix<f64>| quad_form(m, &w, &mut mw);
                     let vv = (terms.vv.0 - w.dot(&terms.vv.1) + quad(&terms.vv.2)) / (n * n);
                     for (&e, tt) in targets.iter().zip(&terms.targets) {
                         let uu = quad(&tt.uu.2) - 2.0 * w.dot(&tt.uu.1) + tt.uu.0;
@@ -345,6 +341,42 @@ impl Bandwidth {
     }
 }
 
+/// Returns `wᵀ M w` (`M` square, the size of `w`) with exactly the operations of nalgebra's
+/// `w.dot(&(M * w))`: its column-by-column `gemv`, then `dot`'s eight-way unrolled sum. The
+/// selection is a comparison of such sums, so it keeps its bits; `y` is the product's buffer.
+fn quad_form(m: &DMatrix<f64>, w: &DVector<f64>, y: &mut [f64]) -> f64 {
+    let (a, w) = (m.as_slice(), w.as_slice());
+    let n = w.len();
+    if n == 0 {
+        return 0.0;
+    }
+    for (yi, c) in y.iter_mut().zip(&a[..n]) {
+        *yi = c * w[0];
+    }
+    for (col, &x) in a.chunks_exact(n).zip(w).skip(1) {
+        for (yi, c) in y.iter_mut().zip(col) {
+            *yi = c * x + *yi;
+        }
+    }
+    let mut acc = [0.0; 8];
+    let mut i = 0;
+    while n - i >= 8 {
+        for (k, s) in acc.iter_mut().enumerate() {
+            *s += w[i + k] * y[i + k];
+        }
+        i += 8;
+    }
+    let mut res = 0.0;
+    res += acc[0] + acc[4];
+    res += acc[1] + acc[5];
+    res += acc[2] + acc[6];
+    res += acc[3] + acc[7];
+    for k in i..n {
+        res += w[k] * y[k];
+    }
+    res
+}
+
 /// A quadratic form in the row weights `w`: `(constant, linear, matrix)`.
 type Form = (f64, DVector<f64>, DMatrix<f64>);
 
@@ -401,5 +433,30 @@ impl InnerTerms {
             })
             .collect();
         InnerTerms { vv, targets }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::quad_form;
+    use nalgebra::{DMatrix, DVector};
+
+    #[test]
+    fn quad_form_has_the_bits_of_nalgebras_product_and_dot() {
+        let value = |i: usize| {
+            let x = (i as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+            (x >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        };
+        for n in 1..=21 {
+            let m = DMatrix::from_fn(n, n, |i, j| value(i * 31 + j * 7 + n));
+            let w = DVector::from_fn(n, |i, _| value(1000 + i * 13 + n));
+            let mut y = vec![0.0; n];
+            let want = w.dot(&(&m * &w));
+            assert_eq!(
+                quad_form(&m, &w, &mut y).to_bits(),
+                want.to_bits(),
+                "n = {n}"
+            );
+        }
     }
 }
