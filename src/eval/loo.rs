@@ -866,12 +866,12 @@ impl<'a> LeaveOneOut<'a> {
         qrefs: &[&Query],
         selection: &Selection,
     ) -> Result<Case, EvalError> {
-        let sol = fold.solve(&qrefs, selection.rho)?;
+        let sol = fold.solve(qrefs, selection.rho)?;
         let transfer = targets
             .iter()
             .any(|&e| selection.lambda.get(e).is_some_and(|&l| l != 0.0));
         let residual = if transfer {
-            Some(fold.residual_coefficients(&qrefs, &sol)?)
+            Some(fold.residual_coefficients(qrefs, &sol)?)
         } else {
             None
         };

@@ -355,7 +355,7 @@ fn quad_form(m: &DMatrix<f64>, w: &DVector<f64>, y: &mut [f64]) -> f64 {
     }
     for (col, &x) in a.chunks_exact(n).zip(w).skip(1) {
         for (yi, c) in y.iter_mut().zip(col) {
-            *yi = c * x + *yi;
+            *yi += c * x;
         }
     }
     let mut acc = [0.0; 8];
