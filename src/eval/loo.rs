@@ -8,10 +8,13 @@
 
 use nalgebra::DMatrix;
 
-use crate::model::gram::{needs_selection, Fold, FoldOptions, InnerFolds, Query, Selection};
+use crate::model::gram::{
+    needs_selection, ridge_candidates, Fold, FoldOptions, InnerErrors, InnerFolds, Query, Selection,
+};
 use crate::model::kernel::KernelRows;
 use crate::model::split::{select_split, split_coefficients};
 use crate::model::{Method, ModelOptions, Repeats, Ridge, Transfer};
+use crate::tensor::kernels::{matmul, Strided};
 
 use super::table::{Row, Table};
 use super::{EvalData, EvalError, Metrics};
@@ -226,9 +229,131 @@ struct Pred {
 struct Case {
     residual: Option<Vec<f64>>,
     targets: Vec<(usize, Vec<f64>, f64)>,
-    /// For a projected fold, the basis parts `z_a` with `base_e = m_e + Σ_a Π[e,a] z_a` (see
-    /// [`Fold::basis_parts`]): the targets' explicit vectors then cost one product per case.
-    parts: Option<Vec<Vec<f64>>>,
+    /// For a projected fold, the row weights `u` of the basis term (see [`Fold::basis_weights`]):
+    /// the targets' explicit vectors then cost a few products per case (see
+    /// [`LeaveOneOut::score_low_rank`]).
+    parts: Option<Vec<f64>>,
+}
+
+/// Returns the model options a variant fits the signature model with (none for the baselines and
+/// kernel transfer; split transfer shares the best method's folds and selection grid).
+fn model_options(variant: &Variant) -> Option<ModelOptions> {
+    match &variant.estimator {
+        Estimator::Model(o) => Some(o.clone()),
+        Estimator::SplitTransfer => Some(Method::Transfer.options()),
+        _ => None,
+    }
+}
+
+/// Returns the fixed hyper-parameters of options that select nothing by inner leave-one-out.
+fn fixed_selection(options: &ModelOptions, cells: usize) -> Selection {
+    Selection {
+        rho: match options.ridge {
+            Ridge::Fixed(v) => v,
+            _ => 0.0,
+        },
+        lambda: vec![
+            match options.transfer {
+                Transfer::Fixed(l) => l,
+                _ => 0.0,
+            };
+            cells
+        ],
+    }
+}
+
+/// A model fold on the training rows of one held-out row.
+struct SharedFold {
+    /// The data the training rows hold (representative or mean cycles).
+    repeats: Repeats,
+    /// The fold's structural options.
+    options: FoldOptions,
+    /// The fold on every training row.
+    fold: Fold,
+    /// Its inner folds, when a variant selects hyper-parameters by inner leave-one-out.
+    inner: Option<InnerFolds>,
+    /// Every ridge strength those variants try (their inner errors are computed for all at once).
+    rhos: Vec<f64>,
+    /// The held-out row's vectors (of the data the variants observe) as queries of every cell.
+    queries: Vec<(Repeats, Vec<Query>)>,
+}
+
+/// The work of one held-out row that variants share: one fold (with its inner folds) per data
+/// repeats and fold options, and the inner leave-one-out errors of every observed set met so far,
+/// for the ridge strengths of all variants on that fold. Variants that differ only in the ridge or
+/// the transfer rule ("centred", "centred-ridge", "transfer, rep. cycles"; "transfer", "shrunk
+/// offset", "full transfer") build each once.
+struct HeldOut {
+    folds: Vec<SharedFold>,
+    /// `(fold index, errors)`.
+    errors: Vec<(usize, InnerErrors)>,
+}
+
+impl HeldOut {
+    /// Builds the folds every model variant needs when row `r` is held out.
+    fn new(
+        loo: &LeaveOneOut<'_>,
+        roles: Roles,
+        r: usize,
+        variants: &[Variant],
+    ) -> Result<HeldOut, EvalError> {
+        let mut folds: Vec<SharedFold> = Vec::new();
+        for v in variants {
+            let Some(o) = model_options(v) else {
+                continue;
+            };
+            let options = FoldOptions::from_model(&o, roles == Roles::People);
+            let ids = loo.train_ids(roles, r, v.repeats);
+            let at = folds
+                .iter()
+                .position(|s| s.repeats == v.repeats && s.options == options);
+            let at = match at {
+                Some(at) => at,
+                None => {
+                    folds.push(SharedFold {
+                        repeats: v.repeats,
+                        options,
+                        fold: Fold::new(&loo.k, ids.clone(), options)?,
+                        inner: None,
+                        rhos: Vec::new(),
+                        queries: Vec::new(),
+                    });
+                    folds.len() - 1
+                }
+            };
+            let shared = &mut folds[at];
+            if shared.queries.iter().all(|(rep, _)| *rep != o.repeats) {
+                let cells = shared.fold.cells();
+                let all: Vec<usize> = (0..cells).collect();
+                let queries = loo.queries(&shared.fold, roles, r, &all, o.repeats)?;
+                shared.queries.push((o.repeats, queries));
+            }
+            if needs_selection(&o) {
+                if shared.inner.is_none() {
+                    shared.inner = Some(InnerFolds::new(&loo.k, &ids, options)?);
+                }
+                for rho in ridge_candidates(o.ridge) {
+                    if !shared.rhos.contains(&rho) {
+                        shared.rhos.push(rho);
+                    }
+                }
+            }
+        }
+        Ok(HeldOut {
+            folds,
+            errors: Vec::new(),
+        })
+    }
+}
+
+/// A projected fold's explicit vectors of one held-out row (see [`LeaveOneOut::score_low_rank`]).
+struct LowRank<'a> {
+    /// The kept cell factor `A_q` (`C × q`).
+    aq: &'a DMatrix<f64>,
+    /// The training means `m_e`, one column per cell.
+    means: &'a DMatrix<f64>,
+    /// `ξ_{t,k} = Σ_a A[a,k] x_{t,a}`, column `t q + k`.
+    xi: &'a DMatrix<f64>,
 }
 
 /// The leave-one-out evaluation of a data grid: shared vectors and Gram matrix.
@@ -243,6 +368,10 @@ pub struct LeaveOneOut<'a> {
     /// `K = Xᵀ X` of `vectors`.
     k: DMatrix<f64>,
     n: usize,
+    /// Per row of either role and either half of the vectors, the indices of its vectors.
+    groups: Vec<Vec<usize>>,
+    /// The sum of every group's vectors, one column per group (see [`LeaveOneOut::terms`]).
+    totals: DMatrix<f64>,
 }
 
 /// Section titles, in table order.
@@ -276,7 +405,26 @@ impl<'a> LeaveOneOut<'a> {
             )));
         }
         let x = DMatrix::from_fn(g, 2 * n, |r, c| vectors[c][r]);
-        let k = x.transpose() * &x;
+        // Through the crate's product: natively the same `matrixmultiply` call as nalgebra's
+        // (same bits), in WebAssembly the f64x2 kernel instead of matrixmultiply's scalar one.
+        let xs = Strided::of(&x);
+        let k = matmul(xs.t(), xs);
+        let (people, actions) = (data.people.len(), data.actions.len());
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        for half in [0, n] {
+            groups.extend(
+                (0..people).map(|p| (0..actions).map(|a| half + p * actions + a).collect()),
+            );
+            groups.extend(
+                (0..actions).map(|a| (0..people).map(|p| half + p * actions + a).collect()),
+            );
+        }
+        let mut totals = DMatrix::zeros(g, groups.len());
+        for (mut col, group) in totals.column_iter_mut().zip(&groups) {
+            for &j in group {
+                col += x.column(j);
+            }
+        }
         Ok(LeaveOneOut {
             data,
             metrics,
@@ -284,6 +432,8 @@ impl<'a> LeaveOneOut<'a> {
             x,
             k,
             n,
+            groups,
+            totals,
         })
     }
 
@@ -329,23 +479,18 @@ impl<'a> LeaveOneOut<'a> {
         let terms: Vec<Vec<(usize, f64)>> = coefs
             .iter()
             .zip(first.iter().enumerate())
-            .map(|(c, (p, &q))| {
-                if q != p {
-                    return Vec::new();
-                }
-                c.iter()
-                    .copied()
-                    .enumerate()
-                    .filter(|(_, w)| *w != 0.0)
-                    .collect()
-            })
+            .map(|(c, (p, &q))| if q == p { self.terms(c) } else { Vec::new() })
             .collect();
-        let x = self.x.as_slice();
+        let (x, totals) = (self.x.as_slice(), self.totals.as_slice());
+        let m = 2 * self.n;
         let o = out.as_mut_slice();
         const CHUNK: usize = 512;
         for g0 in (0..g).step_by(CHUNK) {
             let g1 = (g0 + CHUNK).min(g);
-            let col = |j: usize| &x[j * g + g0..j * g + g1];
+            let col = |j: usize| match j.checked_sub(m) {
+                Some(t) => &totals[t * g + g0..t * g + g1],
+                None => &x[j * g + g0..j * g + g1],
+            };
             for (p, t) in terms.iter().enumerate() {
                 let dst = &mut o[p * g + g0..p * g + g1];
                 // Four terms per pass: the destination is loaded and stored a quarter as often.
@@ -370,6 +515,43 @@ impl<'a> LeaveOneOut<'a> {
         out
     }
 
+    /// Returns the terms `(column, weight)` of a coefficient vector's explicit vector: column `j <
+    /// 2n` is vector `j`, column `2n + t` the total of group `t`. A group most of whose coefficients
+    /// share one value `α` (a residual's training rows: `−(1/T + w_t − w̄)/|O|` on every observed
+    /// cell) becomes `α ×` its total plus the few differences, so an all-but-one residual costs a
+    /// term per training row instead of one per observed cell. The explicit vector is the same up to
+    /// rounding (it only enters the MPJPE, velocity and duration errors).
+    fn terms(&self, coef: &[f64]) -> Vec<(usize, f64)> {
+        let mut c = coef.to_vec();
+        let mut extra = Vec::new();
+        for (t, group) in self.groups.iter().enumerate() {
+            let nonzero = group.iter().filter(|&&j| c[j] != 0.0).count();
+            if 2 * nonzero <= group.len() + 1 {
+                continue;
+            }
+            let (count, alpha) = group
+                .iter()
+                .map(|&j| (group.iter().filter(|&&i| c[i] == c[j]).count(), c[j]))
+                .filter(|(_, v)| *v != 0.0)
+                .fold(
+                    (0, 0.0),
+                    |best, cand| if cand.0 > best.0 { cand } else { best },
+                );
+            if 2 * count > group.len() + 1 {
+                for &j in group {
+                    c[j] -= alpha;
+                }
+                extra.push((2 * self.n + t, alpha));
+            }
+        }
+        c.iter()
+            .copied()
+            .enumerate()
+            .filter(|(_, w)| *w != 0.0)
+            .chain(extra)
+            .collect()
+    }
+
     /// Scores a synthesized motion (coefficients and explicit vector) against real vector `target`.
     fn score(&self, coef: &[f64], explicit: &[f64], target: usize, acc: &mut Acc) {
         let truth = &self.vectors[target];
@@ -384,10 +566,17 @@ impl<'a> LeaveOneOut<'a> {
             .enumerate()
             .filter(|(_, c)| *c != 0.0)
             .collect();
-        let kc = |q: usize| nz.iter().map(|&(j, c)| c * self.k[(q, j)]).sum::<f64>();
-        let cc: f64 = nz.iter().map(|&(i, c)| c * kc(i)).sum();
-        let kq: Vec<f64> = (0..self.n).map(kc).collect();
-        let dist = |q: usize| cc - 2.0 * kq[q] + self.k[(q, q)];
+        // (Kc)_q for every vector at once, column by column: each sum takes its terms in the
+        // order and from the start value of an iterator sum, so its bits are those of one.
+        let zero: f64 = std::iter::empty::<f64>().sum();
+        let m = self.k.nrows();
+        let mut kc = vec![zero; m];
+        for &(j, c) in &nz {
+            let col = &self.k.as_slice()[j * m..(j + 1) * m];
+            kc.iter_mut().zip(col).for_each(|(s, kq)| *s += c * kq);
+        }
+        let cc: f64 = nz.iter().map(|&(i, c)| c * kc[i]).sum();
+        let dist = |q: usize| cc - 2.0 * kc[q] + self.k[(q, q)];
         let (all, action) = self.nearest(dist, target);
         acc.nn_all += usize::from(all);
         acc.nn_action += usize::from(action);
@@ -406,168 +595,250 @@ impl<'a> LeaveOneOut<'a> {
         (all == Some(target), same == Some(target))
     }
 
-    /// Evaluates one estimator in one role, both observation schemes; returns their sums.
-    ///
-    /// Every synthesized motion is `base + λ · residual`: the base depends on the target cell only
-    /// through that cell's training vectors, the residual is shared by every target of a case. Per
-    /// held-out row the residuals are built in one product and the bases in one product per target
-    /// cell, so the explicit vectors cost a few dense matrix products instead of many vector sums.
-    fn run(&self, roles: Roles, variant: &Variant) -> Result<[Acc; 2], EvalError> {
+    /// Returns the training rows' data vectors when row `r` is held out: `ids[t][c]`.
+    fn train_ids(&self, roles: Roles, r: usize, repeats: Repeats) -> Vec<Vec<usize>> {
         let (rows, cells) = self.shape(roles);
-        let repeats = variant.repeats;
-        if repeats == Repeats::Mode {
+        (0..rows)
+            .filter(|&t| t != r)
+            .map(|t| {
+                (0..cells)
+                    .map(|c| self.data_id(roles, t, c, repeats))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Evaluates estimators in one role, both observation schemes; returns their sums per variant.
+    ///
+    /// Per held-out row the folds, inner folds and inner errors are built once for every variant
+    /// that shares them (see [`HeldOut`]); each variant's sums run over the rows in order, so they
+    /// are the same as when the variant is evaluated alone.
+    fn run(&self, roles: Roles, variants: &[Variant]) -> Result<Vec<[Acc; 2]>, EvalError> {
+        if variants.iter().any(|v| v.repeats == Repeats::Mode) {
             return Err(EvalError::Data(
                 "the repetition mode is not part of the leave-one-out table (use mean cycles)"
                     .into(),
             ));
         }
-        let mut accs = [Acc::default(), Acc::default()];
-        for r in 0..rows {
-            let train: Vec<usize> = (0..rows).filter(|&t| t != r).collect();
-            let ids: Vec<Vec<usize>> = train
-                .iter()
-                .map(|&t| {
-                    (0..cells)
-                        .map(|c| self.data_id(roles, t, c, repeats))
-                        .collect()
-                })
-                .collect();
-            let split_options = Method::Transfer.options();
-            let model = match &variant.estimator {
-                Estimator::Model(o) => Some(o),
-                Estimator::SplitTransfer => Some(&split_options),
-                _ => None,
-            };
-            let model = match model {
-                Some(o) => {
-                    let fopts = FoldOptions::from_model(o, roles == Roles::People);
-                    let fold = Fold::new(&self.k, ids.clone(), fopts)?;
-                    let inner = if needs_selection(o) {
-                        Some(InnerFolds::new(&self.k, &ids, fopts)?)
-                    } else {
-                        None
-                    };
-                    Some((o, fold, inner))
-                }
-                None => None,
-            };
-            let mut residuals: Vec<Vec<f64>> = Vec::new();
-            let mut preds: Vec<Pred> = Vec::new();
-            // A projected fold's every base mixes all cells: build the cell means once per row.
-            let means = match &model {
-                Some((_, fold, _)) if fold.is_projected() => {
-                    let coefs: Vec<Vec<f64>> =
-                        (0..cells).map(|e| fold.mean_coefficients(e)).collect();
-                    let refs: Vec<&[f64]> = coefs.iter().map(Vec::as_slice).collect();
-                    Some(self.explicit_many(&refs))
-                }
-                _ => None,
-            };
-            for (scheme, observe) in [Observe::One, Observe::AllButOne].into_iter().enumerate() {
-                for (obs, targets) in observe.sets(cells) {
-                    let case = match &model {
-                        _ if variant.estimator == Estimator::KernelTransfer => {
-                            self.kernel_case(roles, r, &ids, &obs, &targets, repeats)?
-                        }
-                        Some((o, fold, Some(inner)))
-                            if variant.estimator == Estimator::SplitTransfer =>
-                        {
-                            self.split_case(roles, r, &obs, &targets, o, fold, inner)?
-                        }
-                        Some((o, fold, inner)) => {
-                            self.model_case(roles, r, &obs, &targets, o, fold, inner.as_ref())?
-                        }
-                        None => self.baseline_case(
-                            roles,
-                            r,
-                            &ids,
-                            &obs,
-                            &targets,
-                            &variant.estimator,
-                            repeats,
-                        ),
-                    };
-                    if let (Some(parts), Some((_, fold, _)), Some(mx)) =
-                        (&case.parts, &model, &means)
-                    {
-                        self.score_low_rank(roles, r, &case, parts, fold, mx, &mut accs[scheme]);
-                        continue;
-                    }
-                    let resid = case.residual.map(|c| {
-                        residuals.push(c);
-                        residuals.len() - 1
-                    });
-                    for (cell, base, lambda) in case.targets {
-                        preds.push(Pred {
-                            scheme,
-                            cell,
-                            base,
-                            resid,
-                            lambda,
-                        });
-                    }
-                }
-            }
-            let rrefs: Vec<&[f64]> = residuals.iter().map(Vec::as_slice).collect();
-            let rx = self.explicit_many(&rrefs);
-            for e in 0..cells {
-                let group: Vec<&Pred> = preds.iter().filter(|p| p.cell == e).collect();
-                let brefs: Vec<&[f64]> = group.iter().map(|p| p.base.as_slice()).collect();
-                let bx = self.explicit_many(&brefs);
-                let g = self.data.feature_len;
-                for (k, p) in group.iter().enumerate() {
-                    let mut coef = p.base.clone();
-                    let mut v = bx.as_slice()[k * g..(k + 1) * g].to_vec();
-                    if let (Some(i), true) = (p.resid, p.lambda != 0.0) {
-                        coef.iter_mut()
-                            .zip(&residuals[i])
-                            .for_each(|(c, x)| *c += p.lambda * x);
-                        let rv = &rx.as_slice()[i * g..(i + 1) * g];
-                        v.iter_mut().zip(rv).for_each(|(c, x)| *c += p.lambda * x);
-                    }
-                    self.score(&coef, &v, self.id(roles, r, e), &mut accs[p.scheme]);
-                }
+        let mut accs = vec![[Acc::default(), Acc::default()]; variants.len()];
+        for r in 0..self.shape(roles).0 {
+            let mut held = HeldOut::new(self, roles, r, variants)?;
+            for (variant, acc) in variants.iter().zip(&mut accs) {
+                self.run_row(roles, r, variant, &mut held, acc)?;
             }
         }
         Ok(accs)
     }
 
-    /// Scores a projected fold's case from its basis parts: `base_e = m_e + Σ_a Π[e,a] z_a`, so
-    /// the explicit vectors cost one product for the parts and a few column sums per target.
-    #[allow(clippy::too_many_arguments)]
+    /// Adds one variant's cases of held-out row `r` to its sums.
+    ///
+    /// Every synthesized motion is `base + λ · residual`: the base depends on the target cell only
+    /// through that cell's training vectors, the residual is shared by every target of a case. The
+    /// residuals are built in one product and the bases in one product per target cell, so the
+    /// explicit vectors cost a few dense matrix products instead of many vector sums.
+    fn run_row(
+        &self,
+        roles: Roles,
+        r: usize,
+        variant: &Variant,
+        held: &mut HeldOut,
+        accs: &mut [Acc; 2],
+    ) -> Result<(), EvalError> {
+        let cells = self.shape(roles).1;
+        let repeats = variant.repeats;
+        let ids = self.train_ids(roles, r, repeats);
+        let options = model_options(variant);
+        let HeldOut { folds, errors } = held;
+        let model = match &options {
+            Some(o) => {
+                let fopts = FoldOptions::from_model(o, roles == Roles::People);
+                let f = folds
+                    .iter()
+                    .position(|s| s.repeats == repeats && s.options == fopts)
+                    .ok_or_else(|| EvalError::Data("no fold for a variant".into()))?;
+                let inner = if needs_selection(o) {
+                    folds[f].inner.as_ref()
+                } else {
+                    None
+                };
+                let queries = folds[f]
+                    .queries
+                    .iter()
+                    .find(|(rep, _)| *rep == o.repeats)
+                    .map(|(_, q)| q.as_slice())
+                    .ok_or_else(|| EvalError::Data("no queries for a variant".into()))?;
+                Some((o, f, &folds[f].fold, inner, queries))
+            }
+            None => None,
+        };
+        let mut residuals: Vec<Vec<f64>> = Vec::new();
+        let mut preds: Vec<Pred> = Vec::new();
+        // A projected fold's every base mixes all cells: build the cell means and the training rows
+        // along the kept cell factor once per row.
+        let low_rank = match &model {
+            Some((_, _, fold, _, _)) => fold.cell_factor().map(|aq| {
+                let means: Vec<Vec<f64>> = (0..cells).map(|e| fold.mean_coefficients(e)).collect();
+                let refs: Vec<&[f64]> = means.iter().map(Vec::as_slice).collect();
+                let mx = self.explicit_many(&refs);
+                let xi: Vec<Vec<f64>> = fold
+                    .ids
+                    .iter()
+                    .flat_map(|row| {
+                        (0..aq.ncols()).map(move |k| {
+                            let mut coef = vec![0.0; 2 * self.n];
+                            for (a, &j) in row.iter().enumerate() {
+                                coef[j] += aq[(a, k)];
+                            }
+                            coef
+                        })
+                    })
+                    .collect();
+                let refs: Vec<&[f64]> = xi.iter().map(Vec::as_slice).collect();
+                (aq, mx, self.explicit_many(&refs))
+            }),
+            None => None,
+        };
+        for (scheme, observe) in [Observe::One, Observe::AllButOne].into_iter().enumerate() {
+            for (obs, targets) in observe.sets(cells) {
+                let case = match &model {
+                    _ if variant.estimator == Estimator::KernelTransfer => {
+                        self.kernel_case(roles, r, &ids, &obs, &targets, repeats)?
+                    }
+                    Some((o, _, fold, Some(inner), _))
+                        if variant.estimator == Estimator::SplitTransfer =>
+                    {
+                        self.split_case(roles, r, &obs, &targets, o, fold, inner)?
+                    }
+                    Some((o, f, fold, inner, queries)) => {
+                        let selection = match inner {
+                            Some(inner) => {
+                                let known = errors
+                                    .iter()
+                                    .find(|(g, e)| g == f && e.observed() == obs.as_slice());
+                                match known {
+                                    Some((_, e)) => e.choose(o.ridge, o.transfer),
+                                    None => {
+                                        let e = inner.errors(&self.k, &obs, &folds[*f].rhos)?;
+                                        let selection = e.choose(o.ridge, o.transfer);
+                                        errors.push((*f, e));
+                                        selection
+                                    }
+                                }
+                            }
+                            None => fixed_selection(o, cells),
+                        };
+                        let observed: Vec<&Query> = obs.iter().map(|&c| &queries[c]).collect();
+                        self.model_case(&targets, fold, &observed, &selection)?
+                    }
+                    None => self.baseline_case(
+                        roles,
+                        r,
+                        &ids,
+                        &obs,
+                        &targets,
+                        &variant.estimator,
+                        repeats,
+                    ),
+                };
+                if let (Some(u), Some((aq, mx, xi))) = (&case.parts, &low_rank) {
+                    let rows = LowRank { aq, means: mx, xi };
+                    self.score_low_rank(roles, r, &case, u, &rows, &mut accs[scheme]);
+                    continue;
+                }
+                let resid = case.residual.map(|c| {
+                    residuals.push(c);
+                    residuals.len() - 1
+                });
+                for (cell, base, lambda) in case.targets {
+                    preds.push(Pred {
+                        scheme,
+                        cell,
+                        base,
+                        resid,
+                        lambda,
+                    });
+                }
+            }
+        }
+        let rrefs: Vec<&[f64]> = residuals.iter().map(Vec::as_slice).collect();
+        let rx = self.explicit_many(&rrefs);
+        let g = self.data.feature_len;
+        for e in 0..cells {
+            let group: Vec<&Pred> = preds.iter().filter(|p| p.cell == e).collect();
+            let brefs: Vec<&[f64]> = group.iter().map(|p| p.base.as_slice()).collect();
+            let mut bx = self.explicit_many(&brefs);
+            for (k, p) in group.iter().enumerate() {
+                let mut coef = p.base.clone();
+                let v = &mut bx.as_mut_slice()[k * g..(k + 1) * g];
+                if let (Some(i), true) = (p.resid, p.lambda != 0.0) {
+                    coef.iter_mut()
+                        .zip(&residuals[i])
+                        .for_each(|(c, x)| *c += p.lambda * x);
+                    let rv = &rx.as_slice()[i * g..(i + 1) * g];
+                    v.iter_mut().zip(rv).for_each(|(c, x)| *c += p.lambda * x);
+                }
+                self.score(&coef, v, self.id(roles, r, e), &mut accs[p.scheme]);
+            }
+        }
+        Ok(())
+    }
+
+    /// Scores a projected fold's case from its basis weights `u`: with `ξ_{t,k} = Σ_a A[a,k] x_{t,a}`,
+    /// `base_e = m_e + Σ_k A[e,k] ζ_k` where `ζ_k = Σ_t u_t ξ_{t,k}`, so the explicit vectors cost
+    /// `q` sums per case and `q` more per target. (The sums run in another order than the base's
+    /// coefficients would give: the vectors agree to rounding, the coefficients are exact.)
     fn score_low_rank(
         &self,
         roles: Roles,
         r: usize,
         case: &Case,
-        parts: &[Vec<f64>],
-        fold: &Fold,
-        means: &DMatrix<f64>,
+        u: &[f64],
+        rows: &LowRank<'_>,
         acc: &mut Acc,
     ) {
         let g = self.data.feature_len;
-        let refs: Vec<&[f64]> = parts.iter().map(Vec::as_slice).collect();
-        let zx = self.explicit_many(&refs);
+        let q = rows.aq.ncols();
         let rx = case
             .residual
             .as_ref()
             .map(|c| self.explicit_many(&[c.as_slice()]));
-        for (e, base, lambda) in &case.targets {
-            let mut v = means.column(*e).iter().copied().collect::<Vec<f64>>();
-            for (a, z) in zx.as_slice().chunks_exact(g).enumerate() {
-                let pa = fold.pi[(*e, a)];
-                if pa != 0.0 {
-                    v.iter_mut().zip(z).for_each(|(d, s)| *d += pa * s);
+        let mut vx = DMatrix::zeros(g, case.targets.len());
+        let (xi, m, out) = (rows.xi.as_slice(), rows.means.as_slice(), vx.as_mut_slice());
+        // Feature chunks small enough that ζ and the ξ rows stay in cache.
+        const CHUNK: usize = 256;
+        let mut zeta = vec![0.0; q * CHUNK];
+        for g0 in (0..g).step_by(CHUNK) {
+            let g1 = (g0 + CHUNK).min(g);
+            let len = g1 - g0;
+            zeta.iter_mut().for_each(|z| *z = 0.0);
+            for (t, &ut) in u.iter().enumerate() {
+                for k in 0..q {
+                    let src = &xi[(t * q + k) * g + g0..(t * q + k) * g + g1];
+                    let dst = &mut zeta[k * CHUNK..k * CHUNK + len];
+                    dst.iter_mut().zip(src).for_each(|(d, s)| *d += ut * s);
                 }
             }
-            let mut coef = base.clone();
-            if let (Some(rc), Some(rx), true) = (&case.residual, &rx, *lambda != 0.0) {
-                coef.iter_mut().zip(rc).for_each(|(c, x)| *c += lambda * x);
-                v.iter_mut()
-                    .zip(rx.as_slice())
-                    .for_each(|(d, x)| *d += lambda * x);
+            for (j, (e, _, lambda)) in case.targets.iter().enumerate() {
+                let v = &mut out[j * g + g0..j * g + g1];
+                v.copy_from_slice(&m[e * g + g0..e * g + g1]);
+                for k in 0..q {
+                    let a = rows.aq[(*e, k)];
+                    let z = &zeta[k * CHUNK..k * CHUNK + len];
+                    v.iter_mut().zip(z).for_each(|(d, s)| *d += a * s);
+                }
+                if let (Some(rx), true) = (&rx, *lambda != 0.0) {
+                    let rv = &rx.as_slice()[g0..g1];
+                    v.iter_mut().zip(rv).for_each(|(d, x)| *d += lambda * x);
+                }
             }
-            self.score(&coef, &v, self.id(roles, r, *e), acc);
+        }
+        for (j, (e, base, lambda)) in case.targets.iter().enumerate() {
+            let mut coef = base.clone();
+            if let (Some(rc), true) = (&case.residual, *lambda != 0.0) {
+                coef.iter_mut().zip(rc).for_each(|(c, x)| *c += lambda * x);
+            }
+            let v = &vx.as_slice()[j * g..(j + 1) * g];
+            self.score(&coef, v, self.id(roles, r, *e), acc);
         }
     }
 
@@ -586,42 +857,21 @@ impl<'a> LeaveOneOut<'a> {
             .collect::<Result<_, _>>()?)
     }
 
-    /// Synthesizes the targets of one case with the model.
-    #[allow(clippy::too_many_arguments)]
+    /// Synthesizes the targets of one case with the model and chosen hyper-parameters from the
+    /// fold's queries of the observed vectors.
     fn model_case(
         &self,
-        roles: Roles,
-        r: usize,
-        obs: &[usize],
         targets: &[usize],
-        options: &ModelOptions,
         fold: &Fold,
-        inner: Option<&InnerFolds>,
+        qrefs: &[&Query],
+        selection: &Selection,
     ) -> Result<Case, EvalError> {
-        let queries = self.queries(fold, roles, r, obs, options.repeats)?;
-        let qrefs: Vec<&Query> = queries.iter().collect();
-        let selection = match inner {
-            Some(inner) => inner.select(&self.k, obs, options.ridge, options.transfer)?,
-            None => Selection {
-                rho: match options.ridge {
-                    Ridge::Fixed(v) => v,
-                    _ => 0.0,
-                },
-                lambda: vec![
-                    match options.transfer {
-                        Transfer::Fixed(l) => l,
-                        _ => 0.0,
-                    };
-                    fold.cells()
-                ],
-            },
-        };
-        let sol = fold.solve(&qrefs, selection.rho)?;
+        let sol = fold.solve(qrefs, selection.rho)?;
         let transfer = targets
             .iter()
             .any(|&e| selection.lambda.get(e).is_some_and(|&l| l != 0.0));
         let residual = if transfer {
-            Some(fold.residual_coefficients(&qrefs, &sol)?)
+            Some(fold.residual_coefficients(qrefs, &sol)?)
         } else {
             None
         };
@@ -633,7 +883,7 @@ impl<'a> LeaveOneOut<'a> {
             })
             .collect::<Result<_, EvalError>>()?;
         let parts = if fold.is_projected() {
-            Some(fold.basis_parts(&sol)?)
+            Some(fold.basis_weights(&sol)?)
         } else {
             None
         };
@@ -787,7 +1037,8 @@ impl<'a> LeaveOneOut<'a> {
         }
         // Distances to every representative cycle from one product: ‖v‖² − 2 Xᵀv + ‖x_q‖².
         let v = DMatrix::from_fn(g, repeats.len(), |i, c| repeats[c].1[i]);
-        let xv = self.x.columns(0, self.n).transpose() * &v;
+        let xr = Strided::col_major(&self.x.as_slice()[..g * self.n], g, self.n);
+        let xv = matmul(xr.t(), Strided::of(&v));
         let mut by_action: Vec<Acc> = vec![Acc::default(); e];
         let mut cycles = Acc::default();
         for (c, (target, vec, take)) in repeats.iter().enumerate() {
@@ -870,7 +1121,10 @@ impl<'a> LeaveOneOut<'a> {
                 .collect();
             let fold = Fold::new(&self.k, ids, FoldOptions::from_model(&options, true))?;
             let all: Vec<usize> = (0..cells).collect();
-            let case = self.model_case(Roles::People, r, &all, &all, &options, &fold, None)?;
+            let selection = fixed_selection(&options, cells);
+            let queries = self.queries(&fold, Roles::People, r, &all, options.repeats)?;
+            let qrefs: Vec<&Query> = queries.iter().collect();
+            let case = self.model_case(&all, &fold, &qrefs, &selection)?;
             let bases: Vec<&[f64]> = case.targets.iter().map(|(_, b, _)| b.as_slice()).collect();
             let bx = self.explicit_many(&bases);
             for (k, (e, coef, _)) in case.targets.iter().enumerate() {
@@ -884,9 +1138,8 @@ impl<'a> LeaveOneOut<'a> {
     /// Computes the model and baseline rows of the four leave-one-out sections for `variants`.
     pub fn rows(&self, variants: &[Variant]) -> Result<Vec<Row>, EvalError> {
         let mut sections: Vec<Vec<Row>> = vec![Vec::new(); 4];
-        for v in variants {
-            for (k, roles) in [Roles::People, Roles::Actions].into_iter().enumerate() {
-                let [one, rest] = self.run(roles, v)?;
+        for (k, roles) in [Roles::People, Roles::Actions].into_iter().enumerate() {
+            for (v, [one, rest]) in variants.iter().zip(self.run(roles, variants)?) {
                 sections[2 * k].push(one.row(SECTIONS[2 * k], &v.name, &v.description));
                 sections[2 * k + 1].push(rest.row(SECTIONS[2 * k + 1], &v.name, &v.description));
             }

@@ -63,6 +63,8 @@ pub struct Fold {
     pub pi: DMatrix<f64>,
     /// Whether `Π` is a proper projection (a truncated cell rank), not the identity.
     projected: bool,
+    /// The kept cell factor `A_q` (`C × q`) when projected: `Π = A_q A_qᵀ`.
+    aq: Option<DMatrix<f64>>,
     /// `bb[c * C + c'] = ⟨B_c, B_c'⟩` as an `r × r` matrix (rows of `B_c` are basis motions).
     bb: Vec<DMatrix<f64>>,
 }
@@ -177,6 +179,7 @@ impl Fold {
             p: DMatrix::zeros(0, 0),
             pi: DMatrix::identity(cells, cells),
             projected: false,
+            aq: None,
             bb: Vec::new(),
         };
         // Centred Gram of the model cells, as blocks kc[c][c'] (rows × rows).
@@ -198,8 +201,9 @@ impl Fold {
         fold.p = pv.columns(0, r).into_owned();
         if let Some(q) = opts.cell_rank.filter(|&q| q < cells) {
             let (_, av) = sorted_eigen(gram_cells);
-            let aq = av.columns(0, q);
-            fold.pi = aq * aq.transpose();
+            let aq = av.columns(0, q).into_owned();
+            fold.pi = &aq * aq.transpose();
+            fold.aq = Some(aq);
             fold.projected = true;
         }
         // bb[c][c'] = Pᵀ W_{c,c'} P with W_{c,c'} = Σ_{a,b} Π[c,a] Π[c',b] kc[a][b]: project every
@@ -392,22 +396,18 @@ impl Fold {
         self.projected
     }
 
-    /// Returns the basis parts of a solution as coefficients: per cell `a`,
-    /// `z_a = Σ_t (w_t − w̄) x_{t,a}` (`w = P p`, `w̄` its mean when centred, else 0), so that the
-    /// basis term of target `e` is `B_eᵀ p = Σ_a Π[e,a] z_a`.
-    pub fn basis_parts(&self, sol: &Solution) -> Result<Vec<Vec<f64>>, ModelError> {
+    /// Returns the kept cell factor `A_q` (`C × q`, `Π = A_q A_qᵀ`) of a projected fold.
+    pub fn cell_factor(&self) -> Option<&DMatrix<f64>> {
+        self.aq.as_ref()
+    }
+
+    /// Returns the row weights of a solution's basis term, `u_t = w_t − w̄` (`w = P p`, `w̄` its
+    /// mean when centred, else 0): `B_eᵀ p = Σ_a Π[e,a] Σ_t u_t x_{t,a}`.
+    pub fn basis_weights(&self, sol: &Solution) -> Result<Vec<f64>, ModelError> {
         self.check_solution(sol, 0)?;
         let w = &self.p * &sol.p;
         let wbar = if self.centred { w.mean() } else { 0.0 };
-        Ok((0..self.cells())
-            .map(|a| {
-                let mut coef = vec![0.0; self.m];
-                for (t, r) in self.ids.iter().enumerate() {
-                    coef[r[a]] += w[t] - wbar;
-                }
-                coef
-            })
-            .collect())
+        Ok(w.iter().map(|x| x - wbar).collect())
     }
 
     /// Returns the training mean `m_e` of cell `e` as coefficients (zero when not centred).
@@ -585,7 +585,7 @@ impl CaseTerms {
 }
 
 /// The ridge strengths to try and how the transfer weight is chosen, from model options.
-fn ridge_candidates(ridge: Ridge) -> Vec<f64> {
+pub(crate) fn ridge_candidates(ridge: Ridge) -> Vec<f64> {
     match ridge {
         Ridge::None => vec![0.0],
         Ridge::Fixed(r) => vec![r],
@@ -650,9 +650,22 @@ impl InnerFolds {
         ridge: Ridge,
         transfer: Transfer,
     ) -> Result<Selection, ModelError> {
-        let cells = self.folds.first().map_or(0, |(_, f)| f.cells());
         let rhos = ridge_candidates(ridge);
-        // acc[ρ][e] = Σ over inner folds of (uu, uv, vv).
+        Ok(self.errors(k, observed, &rhos)?.choose(ridge, transfer))
+    }
+
+    /// Returns the leave-one-row-out error terms of an observed set for the ridge strengths
+    /// `rhos`, from which [`InnerErrors::choose`] picks `ρ` and `λ` under any ridge rule whose
+    /// candidates are among them and any transfer rule (each strength's terms are computed on their
+    /// own, so they do not depend on which others are asked for).
+    pub fn errors(
+        &self,
+        k: &DMatrix<f64>,
+        observed: &[usize],
+        rhos: &[f64],
+    ) -> Result<InnerErrors, ModelError> {
+        let cells = self.folds.first().map_or(0, |(_, f)| f.cells());
+        let rhos = rhos.to_vec();
         let mut acc = vec![vec![(0.0, 0.0, 0.0); cells]; rhos.len()];
         let targets: Vec<usize> = (0..cells).filter(|e| !observed.contains(e)).collect();
         for ((_, fold), queries) in self.folds.iter().zip(&self.queries) {
@@ -670,12 +683,46 @@ impl InnerFolds {
                 }
             }
         }
+        Ok(InnerErrors {
+            observed: observed.to_vec(),
+            cells,
+            rhos,
+            acc,
+        })
+    }
+}
+
+/// The inner leave-one-out error terms of one observed set, summed over the inner folds per ridge
+/// strength and target: everything a selection needs except the transfer rule, so that options
+/// differing only in [`Transfer`] share them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InnerErrors {
+    observed: Vec<usize>,
+    cells: usize,
+    rhos: Vec<f64>,
+    /// `acc[ρ][e] = Σ` over inner folds of `(‖u‖², ⟨u, v⟩, ‖v‖²)`.
+    acc: Vec<Vec<(f64, f64, f64)>>,
+}
+
+impl InnerErrors {
+    /// Returns the observed cells these errors are of.
+    pub fn observed(&self) -> &[usize] {
+        &self.observed
+    }
+
+    /// Chooses `ρ` among the candidates of `ridge` and the per-target `λ` under `transfer`: the
+    /// smallest summed squared error. Candidates these errors were not computed for are skipped.
+    pub fn choose(&self, ridge: Ridge, transfer: Transfer) -> Selection {
+        let cells = self.cells;
         let mut best: Option<(f64, Selection)> = None;
-        for (ri, &rho) in rhos.iter().enumerate() {
+        for rho in ridge_candidates(ridge) {
+            let Some(ri) = self.rhos.iter().position(|&r| r == rho) else {
+                continue;
+            };
             let mut total = 0.0;
             let mut lambda = vec![0.0; cells];
-            for e in (0..cells).filter(|e| !observed.contains(e)) {
-                let (uu, uv, vv) = acc[ri][e];
+            for e in (0..cells).filter(|e| !self.observed.contains(e)) {
+                let (uu, uv, vv) = self.acc[ri][e];
                 let l = match transfer {
                     Transfer::None => 0.0,
                     Transfer::Fixed(l) => l,
@@ -689,12 +736,12 @@ impl InnerFolds {
                 best = Some((total, Selection { rho, lambda }));
             }
         }
-        Ok(best.map_or(
+        best.map_or(
             Selection {
                 rho: 0.0,
                 lambda: vec![0.0; cells],
             },
             |(_, s)| s,
-        ))
+        )
     }
 }
