@@ -122,6 +122,33 @@ fn bench_shape(
     Ok(())
 }
 
+/// Times the matrix product at the heart of a full-rank HOSVD of a tall `I × J × F` tensor and
+/// prints the floor it sets.
+///
+/// The feature mode's factor is `X V Σ⁻¹` (`F × IJ` times `IJ × IJ`) after the `IJ × IJ` Gram
+/// `Xᵀ X`, so no Gram-based HOSVD does fewer than `2·F·(IJ)² + F·IJ·(IJ + 1)` flops (product plus
+/// the symmetric half of the Gram). The projection `Xᵀ U` timed here has the product's shape.
+fn bench_product(shape: &[usize], repeats: usize) -> Result<(), String> {
+    let t = random_tensor(shape, 3)?;
+    let f = shape[shape.len() - 1];
+    let k: usize = shape[..shape.len() - 1].iter().product();
+    let u = random_tensor(&[f, k], 4)?;
+    let u = nalgebra::DMatrix::from_column_slice(f, k, &u.data);
+    let (ms, _) = median_ms(repeats, || {
+        t.mode_product_transposed(shape.len() - 1, &u)
+            .map_err(|e| e.to_string())
+    })?;
+    let flops = 2.0 * (f * k * k) as f64;
+    let floor = flops + (f * k * (k + 1)) as f64;
+    println!(
+        "tensor  product  {f}×{k} · {k}×{k}  {ms}  ({:.2} GFlop/s; a full HOSVD needs ≥ {:.0} MFlop: ≥ {:.1} ms at that rate)",
+        flops / ms.min / 1e6,
+        floor / 1e6,
+        floor / (flops / ms.min)
+    );
+    Ok(())
+}
+
 fn join(v: &[usize]) -> String {
     let parts: Vec<String> = v.iter().map(|d| d.to_string()).collect();
     parts.join("×")
@@ -145,6 +172,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
             if quick { 3 } else { 21 },
             1,
         )?;
+        bench_product(&[15, 6, 5761], if quick { 5 } else { 21 })?;
     }
     if !quick {
         // Dominated by the 2000 × 2000 eigen-decomposition of the feature-mode Gram matrix.
