@@ -15,6 +15,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::tensor::kernels::mul;
+
 use super::options::{PINV_RCOND, RIDGE_GRID, TRANSFER_MAX};
 use super::{Centring, ModelError, ModelOptions, Ridge, Transfer};
 
@@ -202,14 +204,14 @@ impl Fold {
         if let Some(q) = opts.cell_rank.filter(|&q| q < cells) {
             let (_, av) = sorted_eigen(gram_cells);
             let aq = av.columns(0, q).into_owned();
-            fold.pi = &aq * aq.transpose();
+            fold.pi = mul(&aq, &aq.transpose());
             fold.aq = Some(aq);
             fold.projected = true;
         }
         // bb[c][c'] = Pᵀ W_{c,c'} P with W_{c,c'} = Σ_{a,b} Π[c,a] Π[c',b] kc[a][b]: project every
         // block to r × r first, then mix the cells one index at a time (separable, in place).
         let pt = fold.p.transpose();
-        let kp: Vec<DMatrix<f64>> = kc.iter().map(|m| &pt * m * &fold.p).collect();
+        let kp: Vec<DMatrix<f64>> = kc.iter().map(|m| mul(&mul(&pt, m), &fold.p)).collect();
         fold.bb = if fold.projected {
             let r = fold.p.ncols();
             let mix = |src: &[DMatrix<f64>], first: bool| {

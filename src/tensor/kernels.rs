@@ -228,6 +228,20 @@ pub(crate) fn matmul(a: Strided<'_>, b: Strided<'_>) -> DMatrix<f64> {
     out
 }
 
+/// Returns `A B`, through [`matmul`] wherever nalgebra's own product would call matrixmultiply.
+///
+/// Natively that is the same call, hence the same bits; in wasm it is the f64x2 kernel instead of
+/// matrixmultiply's scalar one. Products with a dimension of at most 5 keep nalgebra's loops.
+pub(crate) fn mul(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    // nalgebra's threshold for handing a dynamic product to matrixmultiply (blas_uninit.rs).
+    const SMALL_DIM: usize = 5;
+    if a.nrows() > SMALL_DIM && a.ncols() > SMALL_DIM && b.ncols() > SMALL_DIM {
+        matmul(Strided::of(a), Strided::of(b))
+    } else {
+        a * b
+    }
+}
+
 /// Returns the mode-n unfolding as a strided matrix when it is one (`L = 1` or `R = 1`).
 pub(crate) fn unfolding_view(data: &[f64], s: Split) -> Option<Strided<'_>> {
     if s.left == 1 {
