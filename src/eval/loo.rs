@@ -9,7 +9,8 @@
 use nalgebra::DMatrix;
 
 use crate::model::gram::{
-    needs_selection, ridge_candidates, Fold, FoldOptions, InnerErrors, InnerFolds, Query, Selection,
+    inner_ids, needs_selection, ridge_candidates, Fold, FoldOptions, InnerErrors, InnerFolds,
+    Query, Selection,
 };
 use crate::model::kernel::KernelRows;
 use crate::model::split::{select_split, split_coefficients};
@@ -296,6 +297,7 @@ impl HeldOut {
         roles: Roles,
         r: usize,
         variants: &[Variant],
+        pairs: &mut PairFolds,
     ) -> Result<HeldOut, EvalError> {
         let mut folds: Vec<SharedFold> = Vec::new();
         for v in variants {
@@ -330,7 +332,7 @@ impl HeldOut {
             }
             if needs_selection(&o) {
                 if shared.inner.is_none() {
-                    shared.inner = Some(InnerFolds::new(&loo.k, &ids, options)?);
+                    shared.inner = Some(pairs.inner(&loo.k, &ids, r, v.repeats, options)?);
                 }
                 for rho in ridge_candidates(o.ridge) {
                     if !shared.rhos.contains(&rho) {
@@ -343,6 +345,48 @@ impl HeldOut {
             folds,
             errors: Vec::new(),
         })
+    }
+}
+
+/// Inner folds that two held-out rows share: the fold on every row but `r` and `u` is the inner
+/// fold leaving `u` out when `r` is held out and the one leaving `r` out when `u` is held out (the
+/// same rows in the same order, hence the same fold). It is built at the first of the two rows and
+/// handed over at the second; one [`LeaveOneOut::run`] owns the store.
+#[derive(Default)]
+struct PairFolds {
+    /// `((repeats, options, first row, second row), fold)` waiting for the second row.
+    waiting: Vec<((Repeats, FoldOptions, usize, usize), Fold)>,
+}
+
+impl PairFolds {
+    /// Returns the inner folds of training rows `ids` (every row but `r`), as
+    /// [`InnerFolds::new`] builds them.
+    fn inner(
+        &mut self,
+        k: &DMatrix<f64>,
+        ids: &[Vec<usize>],
+        r: usize,
+        repeats: Repeats,
+        options: FoldOptions,
+    ) -> Result<InnerFolds, EvalError> {
+        if ids.len() < 2 {
+            return Ok(InnerFolds::new(k, ids, options)?);
+        }
+        let mut folds = Vec::with_capacity(ids.len());
+        for (t, own) in ids.iter().enumerate() {
+            let u = if t < r { t } else { t + 1 };
+            let key = (repeats, options, u.min(r), u.max(r));
+            let fold = match self.waiting.iter().position(|(w, _)| *w == key) {
+                Some(at) => self.waiting.swap_remove(at).1,
+                None => {
+                    let fold = Fold::new(k, inner_ids(ids, t), options)?;
+                    self.waiting.push((key, fold.clone()));
+                    fold
+                }
+            };
+            folds.push((own.clone(), fold));
+        }
+        Ok(InnerFolds::from_folds(k, folds)?)
     }
 }
 
@@ -621,8 +665,9 @@ impl<'a> LeaveOneOut<'a> {
             ));
         }
         let mut accs = vec![[Acc::default(), Acc::default()]; variants.len()];
+        let mut pairs = PairFolds::default();
         for r in 0..self.shape(roles).0 {
-            let mut held = HeldOut::new(self, roles, r, variants)?;
+            let mut held = HeldOut::new(self, roles, r, variants, &mut pairs)?;
             for (variant, acc) in variants.iter().zip(&mut accs) {
                 self.run_row(roles, r, variant, &mut held, acc)?;
             }

@@ -600,6 +600,15 @@ pub fn needs_selection(options: &ModelOptions) -> bool {
     options.ridge == Ridge::Auto || options.transfer == Transfer::Auto
 }
 
+/// Returns the training rows of the inner fold that leaves row `t` of `ids` out (in order).
+pub fn inner_ids(ids: &[Vec<usize>], t: usize) -> Vec<Vec<usize>> {
+    ids.iter()
+        .enumerate()
+        .filter(|(u, _)| *u != t)
+        .map(|(_, r)| r.clone())
+        .collect()
+}
+
 /// Inner folds over a set of training rows: one fold per left-out row, kept for reuse.
 #[derive(Clone, Debug)]
 pub struct InnerFolds {
@@ -624,14 +633,17 @@ impl InnerFolds {
             )));
         }
         for t in 0..ids.len() {
-            let rest: Vec<Vec<usize>> = ids
-                .iter()
-                .enumerate()
-                .filter(|(u, _)| *u != t)
-                .map(|(_, r)| r.clone())
-                .collect();
-            folds.push((ids[t].clone(), Fold::new(k, rest, opts)?));
+            folds.push((ids[t].clone(), Fold::new(k, inner_ids(ids, t), opts)?));
         }
+        InnerFolds::from_folds(k, folds)
+    }
+
+    /// Wraps already built inner folds: `folds[t]` is `(row t's vectors, the fold on the others)`,
+    /// the fold [`InnerFolds::new`] builds on [`inner_ids`]`(ids, t)`.
+    pub fn from_folds(
+        k: &DMatrix<f64>,
+        folds: Vec<(Vec<usize>, Fold)>,
+    ) -> Result<InnerFolds, ModelError> {
         let queries = folds
             .iter()
             .map(|(own, fold)| {
