@@ -452,3 +452,29 @@ pub(crate) fn mode_product(data: &[f64], s: Split, us: Strided<'_>) -> Vec<f64> 
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Checks that [`mul`] gives nalgebra's product bit for bit natively, on both sides of its
+    /// size threshold.
+    #[cfg(not(target_arch = "wasm32"))]
+    #[test]
+    fn mul_matches_nalgebra_bits() {
+        let value = |i: usize| ((i as f64) * 0.618_033_988_75).fract() - 0.5;
+        for (m, k, n) in [
+            (4, 9, 9),
+            (9, 5, 9),
+            (9, 9, 3),
+            (6, 6, 6),
+            (14, 14, 11),
+            (20, 7, 13),
+        ] {
+            let a = DMatrix::from_fn(m, k, |i, j| value(i * 31 + j * 7 + 1));
+            let b = DMatrix::from_fn(k, n, |i, j| value(i * 17 + j * 5 + 1000));
+            let want = &a * &b;
+            assert_eq!(mul(&a, &b).as_slice(), want.as_slice(), "{m}×{k}×{n}");
+        }
+    }
+}
