@@ -15,6 +15,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::tensor::kernels::mul;
+
 use super::options::{PINV_RCOND, RIDGE_GRID, TRANSFER_MAX};
 use super::{Centring, ModelError, ModelOptions, Ridge, Transfer};
 
@@ -202,14 +204,14 @@ impl Fold {
         if let Some(q) = opts.cell_rank.filter(|&q| q < cells) {
             let (_, av) = sorted_eigen(gram_cells);
             let aq = av.columns(0, q).into_owned();
-            fold.pi = &aq * aq.transpose();
+            fold.pi = mul(&aq, &aq.transpose());
             fold.aq = Some(aq);
             fold.projected = true;
         }
         // bb[c][c'] = Pᵀ W_{c,c'} P with W_{c,c'} = Σ_{a,b} Π[c,a] Π[c',b] kc[a][b]: project every
         // block to r × r first, then mix the cells one index at a time (separable, in place).
         let pt = fold.p.transpose();
-        let kp: Vec<DMatrix<f64>> = kc.iter().map(|m| &pt * m * &fold.p).collect();
+        let kp: Vec<DMatrix<f64>> = kc.iter().map(|m| mul(&mul(&pt, m), &fold.p)).collect();
         fold.bb = if fold.projected {
             let r = fold.p.ncols();
             let mix = |src: &[DMatrix<f64>], first: bool| {
@@ -598,6 +600,15 @@ pub fn needs_selection(options: &ModelOptions) -> bool {
     options.ridge == Ridge::Auto || options.transfer == Transfer::Auto
 }
 
+/// Returns the training rows of the inner fold that leaves row `t` of `ids` out (in order).
+pub fn inner_ids(ids: &[Vec<usize>], t: usize) -> Vec<Vec<usize>> {
+    ids.iter()
+        .enumerate()
+        .filter(|(u, _)| *u != t)
+        .map(|(_, r)| r.clone())
+        .collect()
+}
+
 /// Inner folds over a set of training rows: one fold per left-out row, kept for reuse.
 #[derive(Clone, Debug)]
 pub struct InnerFolds {
@@ -622,14 +633,17 @@ impl InnerFolds {
             )));
         }
         for t in 0..ids.len() {
-            let rest: Vec<Vec<usize>> = ids
-                .iter()
-                .enumerate()
-                .filter(|(u, _)| *u != t)
-                .map(|(_, r)| r.clone())
-                .collect();
-            folds.push((ids[t].clone(), Fold::new(k, rest, opts)?));
+            folds.push((ids[t].clone(), Fold::new(k, inner_ids(ids, t), opts)?));
         }
+        InnerFolds::from_folds(k, folds)
+    }
+
+    /// Wraps already built inner folds: `folds[t]` is `(row t's vectors, the fold on the others)`,
+    /// the fold [`InnerFolds::new`] builds on [`inner_ids`]`(ids, t)`.
+    pub fn from_folds(
+        k: &DMatrix<f64>,
+        folds: Vec<(Vec<usize>, Fold)>,
+    ) -> Result<InnerFolds, ModelError> {
         let queries = folds
             .iter()
             .map(|(own, fold)| {

@@ -228,6 +228,20 @@ pub(crate) fn matmul(a: Strided<'_>, b: Strided<'_>) -> DMatrix<f64> {
     out
 }
 
+/// Returns `A B`, through [`matmul`] wherever nalgebra's own product would call matrixmultiply.
+///
+/// Natively that is the same call, hence the same bits; in wasm it is the f64x2 kernel instead of
+/// matrixmultiply's scalar one. Products with a dimension of at most 5 keep nalgebra's loops.
+pub(crate) fn mul(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    // nalgebra's threshold for handing a dynamic product to matrixmultiply (blas_uninit.rs).
+    const SMALL_DIM: usize = 5;
+    if a.nrows() > SMALL_DIM && a.ncols() > SMALL_DIM && b.ncols() > SMALL_DIM {
+        matmul(Strided::of(a), Strided::of(b))
+    } else {
+        a * b
+    }
+}
+
 /// Returns the mode-n unfolding as a strided matrix when it is one (`L = 1` or `R = 1`).
 pub(crate) fn unfolding_view(data: &[f64], s: Split) -> Option<Strided<'_>> {
     if s.left == 1 {
@@ -437,4 +451,30 @@ pub(crate) fn mode_product(data: &[f64], s: Split, us: Strided<'_>) -> Vec<f64> 
         r0 = r1;
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Checks that [`mul`] gives nalgebra's product bit for bit natively, on both sides of its
+    /// size threshold.
+    #[cfg(not(target_arch = "wasm32"))]
+    #[test]
+    fn mul_matches_nalgebra_bits() {
+        let value = |i: usize| ((i as f64) * 0.618_033_988_75).fract() - 0.5;
+        for (m, k, n) in [
+            (4, 9, 9),
+            (9, 5, 9),
+            (9, 9, 3),
+            (6, 6, 6),
+            (14, 14, 11),
+            (20, 7, 13),
+        ] {
+            let a = DMatrix::from_fn(m, k, |i, j| value(i * 31 + j * 7 + 1));
+            let b = DMatrix::from_fn(k, n, |i, j| value(i * 17 + j * 5 + 1000));
+            let want = &a * &b;
+            assert_eq!(mul(&a, &b).as_slice(), want.as_slice(), "{m}×{k}×{n}");
+        }
+    }
 }
