@@ -286,8 +286,47 @@ struct SharedFold {
 /// offset", "full transfer") build each once.
 struct HeldOut {
     folds: Vec<SharedFold>,
+    errors: InnerErrorsMet,
+}
+
+/// Returns the index of the shared fold of `repeats` and `options`.
+fn fold_index(folds: &[SharedFold], repeats: Repeats, options: FoldOptions) -> Option<usize> {
+    folds
+        .iter()
+        .position(|s| s.repeats == repeats && s.options == options)
+}
+
+/// The inner leave-one-out errors of the observed sets met so far, per shared fold.
+#[derive(Default)]
+struct InnerErrorsMet {
     /// `(fold index, errors)`.
-    errors: Vec<(usize, InnerErrors)>,
+    met: Vec<(usize, InnerErrors)>,
+}
+
+impl InnerErrorsMet {
+    /// Returns the hyper-parameters `options` choose for observed cells `obs` on shared fold `f`
+    /// (inner folds `inner`, ridge strengths `rhos`), computing its errors the first time.
+    fn selection(
+        &mut self,
+        k: &DMatrix<f64>,
+        f: usize,
+        inner: &InnerFolds,
+        rhos: &[f64],
+        obs: &[usize],
+        options: &ModelOptions,
+    ) -> Result<Selection, EvalError> {
+        let known = self
+            .met
+            .iter()
+            .find(|(g, e)| *g == f && e.observed() == obs);
+        if let Some((_, e)) = known {
+            return Ok(e.choose(options.ridge, options.transfer));
+        }
+        let e = inner.errors(k, obs, rhos)?;
+        let selection = e.choose(options.ridge, options.transfer);
+        self.met.push((f, e));
+        Ok(selection)
+    }
 }
 
 impl HeldOut {
@@ -306,10 +345,7 @@ impl HeldOut {
             };
             let options = FoldOptions::from_model(&o, roles == Roles::People);
             let ids = loo.train_ids(roles, r, v.repeats);
-            let at = folds
-                .iter()
-                .position(|s| s.repeats == v.repeats && s.options == options);
-            let at = match at {
+            let at = match fold_index(&folds, v.repeats, options) {
                 Some(at) => at,
                 None => {
                     folds.push(SharedFold {
@@ -343,7 +379,7 @@ impl HeldOut {
         }
         Ok(HeldOut {
             folds,
-            errors: Vec::new(),
+            errors: InnerErrorsMet::default(),
         })
     }
 }
@@ -697,9 +733,7 @@ impl<'a> LeaveOneOut<'a> {
         let model = match &options {
             Some(o) => {
                 let fopts = FoldOptions::from_model(o, roles == Roles::People);
-                let f = folds
-                    .iter()
-                    .position(|s| s.repeats == repeats && s.options == fopts)
+                let f = fold_index(folds, repeats, fopts)
                     .ok_or_else(|| EvalError::Data("no fold for a variant".into()))?;
                 let inner = if needs_selection(o) {
                     folds[f].inner.as_ref()
@@ -757,18 +791,8 @@ impl<'a> LeaveOneOut<'a> {
                     Some((o, f, fold, inner, queries)) => {
                         let selection = match inner {
                             Some(inner) => {
-                                let known = errors
-                                    .iter()
-                                    .find(|(g, e)| g == f && e.observed() == obs.as_slice());
-                                match known {
-                                    Some((_, e)) => e.choose(o.ridge, o.transfer),
-                                    None => {
-                                        let e = inner.errors(&self.k, &obs, &folds[*f].rhos)?;
-                                        let selection = e.choose(o.ridge, o.transfer);
-                                        errors.push((*f, e));
-                                        selection
-                                    }
-                                }
+                                let rhos = &folds[*f].rhos;
+                                errors.selection(&self.k, *f, inner, rhos, &obs, o)?
                             }
                             None => fixed_selection(o, cells),
                         };

@@ -63,9 +63,8 @@ pub struct Fold {
     pub p: DMatrix<f64>,
     /// Cell projection `Π = A_q A_qᵀ` (`C × C`).
     pub pi: DMatrix<f64>,
-    /// Whether `Π` is a proper projection (a truncated cell rank), not the identity.
-    projected: bool,
-    /// The kept cell factor `A_q` (`C × q`) when projected: `Π = A_q A_qᵀ`.
+    /// The kept cell factor `A_q` (`C × q`, `Π = A_q A_qᵀ`) when `Π` is a proper projection (a
+    /// truncated cell rank), not the identity.
     aq: Option<DMatrix<f64>>,
     /// `bb[c * C + c'] = ⟨B_c, B_c'⟩` as an `r × r` matrix (rows of `B_c` are basis motions).
     bb: Vec<DMatrix<f64>>,
@@ -180,7 +179,6 @@ impl Fold {
             mm,
             p: DMatrix::zeros(0, 0),
             pi: DMatrix::identity(cells, cells),
-            projected: false,
             aq: None,
             bb: Vec::new(),
         };
@@ -206,13 +204,12 @@ impl Fold {
             let aq = av.columns(0, q).into_owned();
             fold.pi = mul(&aq, &aq.transpose());
             fold.aq = Some(aq);
-            fold.projected = true;
         }
         // bb[c][c'] = Pᵀ W_{c,c'} P with W_{c,c'} = Σ_{a,b} Π[c,a] Π[c',b] kc[a][b]: project every
         // block to r × r first, then mix the cells one index at a time (separable, in place).
         let pt = fold.p.transpose();
         let kp: Vec<DMatrix<f64>> = kc.iter().map(|m| mul(&mul(&pt, m), &fold.p)).collect();
-        fold.bb = if fold.projected {
+        fold.bb = if fold.is_projected() {
             let r = fold.p.ncols();
             let mix = |src: &[DMatrix<f64>], first: bool| {
                 let mut out = vec![DMatrix::zeros(r, r); cells * cells];
@@ -278,7 +275,7 @@ impl Fold {
         check_index("cell", cell, cells)?;
         // q[(t, a)] = ⟨x̄_{t,a}, ȳ⟩, then by[c] = Pᵀ Σ_a Π[c,a] q[:, a].
         let q = DMatrix::from_fn(rows, cells, |t, a| self.cip(k, self.ids[t][a], a, j, cell));
-        let qp = if self.projected {
+        let qp = if self.is_projected() {
             &q * self.pi.transpose()
         } else {
             q
@@ -395,7 +392,7 @@ impl Fold {
 
     /// Returns whether the cell projection is a proper projection (a truncated cell rank).
     pub fn is_projected(&self) -> bool {
-        self.projected
+        self.aq.is_some()
     }
 
     /// Returns the kept cell factor `A_q` (`C × q`, `Π = A_q A_qᵀ`) of a projected fold.

@@ -109,7 +109,7 @@ impl KernelRows {
     /// in the order of `observed`.
     fn distances(&self, k: &DMatrix<f64>, observed: &[(usize, usize)]) -> (DMatrix<f64>, Vec<f64>) {
         let t = self.ids.len();
-        let d2 = |i: usize, j: usize| (k[(i, i)] + k[(j, j)] - 2.0 * k[(i, j)]).max(0.0);
+        let d2 = |i: usize, j: usize| squared_distance(k, i, j);
         let rows = DMatrix::from_fn(t, t, |a, b| {
             observed
                 .iter()
@@ -193,7 +193,7 @@ impl KernelRows {
         // Squared distances between all training rows per observed cell, computed once: every
         // inner fold's distances are sums of their entries (in the order of `observed`, as in
         // [`KernelRows::distances`]).
-        let d2 = |i: usize, j: usize| (k[(i, i)] + k[(j, j)] - 2.0 * k[(i, j)]).max(0.0);
+        let d2 = |i: usize, j: usize| squared_distance(k, i, j);
         let tables: Vec<DMatrix<f64>> = observed
             .iter()
             .map(|&c| DMatrix::from_fn(t, t, |a, b| d2(self.ids[a][c], self.ids[b][c])))
@@ -292,6 +292,11 @@ fn weights(
     ridge: f64,
 ) -> Result<Vec<f64>, ModelError> {
     Bandwidth::new(rows, query, median, scale)?.weights(ridge)
+}
+
+/// Returns `‖x_i − x_j‖²` from the Gram matrix `K` (clamped at 0 against rounding).
+fn squared_distance(k: &DMatrix<f64>, i: usize, j: usize) -> f64 {
+    (k[(i, i)] + k[(j, j)] - 2.0 * k[(i, j)]).max(0.0)
 }
 
 /// The Gaussian kernel of one bandwidth: `K_σ` between the training rows and `k_σ(y)` to the
