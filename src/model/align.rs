@@ -48,16 +48,23 @@ pub fn best_shift(layout: &Layout, f: &[f64], template: &[f64]) -> isize {
     }
     let width = layout.joints.len() * 3;
     let cost = |s: usize, step: usize| -> f64 {
-        let mut sum = 0.0;
+        // Four partial sums over slices: the loop vectorises and its additions overlap.
+        let mut lanes = [0.0; 4];
         for k in (0..n).step_by(step) {
             let a = layout.position_index((k + s) % n, 0, 0);
             let b = layout.position_index(k, 0, 0);
-            for c in 0..width {
-                let d = f[a + c] - template[b + c];
-                sum += d * d;
+            let (x, y) = (&f[a..a + width], &template[b..b + width]);
+            let (xs, ys) = (x.chunks_exact(4), y.chunks_exact(4));
+            for (p, q) in xs.clone().zip(ys.clone()) {
+                for ((l, u), v) in lanes.iter_mut().zip(p).zip(q) {
+                    *l += (u - v) * (u - v);
+                }
+            }
+            for ((l, u), v) in lanes.iter_mut().zip(xs.remainder()).zip(ys.remainder()) {
+                *l += (u - v) * (u - v);
             }
         }
-        sum
+        (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
     };
     let coarse = 4.min(n);
     let mut best = (f64::INFINITY, 0usize);
