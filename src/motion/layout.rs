@@ -258,14 +258,19 @@ impl Layout {
             .metric_joints
             .iter()
             .filter_map(|m| self.joints.iter().position(|j| j == m))
+            .map(|slot| 3 * slot)
             .collect();
-        let mut sum = 0.0;
-        for k in 0..self.frames {
-            for &slot in &slots {
-                let i = self.position_index(k, slot, 0);
-                sum += dist([a[i], a[i + 1], a[i + 2]], [b[i], b[i + 1], b[i + 2]]);
+        let width = 3 * self.joints.len();
+        let p = self.frames * width;
+        // Four partial sums, so that the additions do not wait on each other.
+        let mut sums = [0.0; 4];
+        for (ra, rb) in a[..p].chunks_exact(width).zip(b[..p].chunks_exact(width)) {
+            for (n, &o) in slots.iter().enumerate() {
+                let (x, y) = (&ra[o..o + 3], &rb[o..o + 3]);
+                sums[n % 4] += dist([x[0], x[1], x[2]], [y[0], y[1], y[2]]);
             }
         }
+        let sum = (sums[0] + sums[1]) + (sums[2] + sums[3]);
         sum / (self.frames * slots.len()).max(1) as f64 / self.scales.position
     }
 
