@@ -151,6 +151,10 @@ pub(crate) fn check_ranks(shape: &[usize], ranks: &[usize]) -> Result<Vec<usize>
 /// Validates `t` and rejects NaN and infinities (they would poison every eigen-decomposition).
 pub(crate) fn check_finite(t: &Tensor) -> Result<(), TensorError> {
     t.validate()?;
+    // One branch-free pass (it vectorises); the position is looked up only on failure.
+    if !t.data.iter().fold(false, |bad, v| bad | !v.is_finite()) {
+        return Ok(());
+    }
     if let Some(pos) = t.data.iter().position(|v| !v.is_finite()) {
         let mut index = Vec::with_capacity(t.order());
         let mut rest = pos;
@@ -188,7 +192,7 @@ fn build(t: &Tensor, svds: &[ModeSvd], ranks: &[usize]) -> Result<Hosvd, TensorE
         None => project(t, &factors, &[])?,
     };
     let singular_values: Vec<Vec<f64>> = svds.iter().map(|s| s.sigma.clone()).collect();
-    let error_bound = bound(&singular_values, ranks, t.norm());
+    let error_bound = bound(&singular_values, ranks, || t.norm());
     Ok(Hosvd {
         core,
         factors,
@@ -198,8 +202,9 @@ fn build(t: &Tensor, svds: &[ModeSvd], ranks: &[usize]) -> Result<Hosvd, TensorE
     })
 }
 
-/// Returns the HOSVD bound relative to `norm`.
-fn bound(sigma: &[Vec<f64>], ranks: &[usize], norm: f64) -> f64 {
+/// Returns the HOSVD bound relative to `norm()`, which is called only when something was discarded
+/// (a full-rank decomposition skips that pass over the data).
+fn bound(sigma: &[Vec<f64>], ranks: &[usize], norm: impl FnOnce() -> f64) -> f64 {
     let discarded: f64 = sigma
         .iter()
         .zip(ranks)
@@ -208,7 +213,7 @@ fn bound(sigma: &[Vec<f64>], ranks: &[usize], norm: f64) -> f64 {
     if discarded == 0.0 {
         0.0
     } else {
-        discarded.sqrt() / norm
+        discarded.sqrt() / norm()
     }
 }
 
@@ -270,7 +275,7 @@ fn with_tolerance(
             break;
         }
     }
-    h.error_bound = bound(&h.singular_values, h.ranks(), norm);
+    h.error_bound = bound(&h.singular_values, h.ranks(), || norm);
     h.relative_error = Some(if norm == 0.0 { 0.0 } else { err / norm });
     Ok(h)
 }

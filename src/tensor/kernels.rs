@@ -14,6 +14,7 @@ use nalgebra::DMatrix;
 /// Target size of a gathered chunk, in values (256 KiB: stays in L2 together with its product).
 const CHUNK_VALUES: usize = 32 * 1024;
 /// Row-block size for the symmetric rank-k update (32: about two thirds of a 90 × 90 Gram computed).
+#[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
 const SYRK_BLOCK: usize = 32;
 
 /// The `(L, I_n, R)` split of a shape along mode `n`.
@@ -150,6 +151,16 @@ impl<'a> StridedMut<'a> {
     }
 }
 
+/// Returns the f64x2 kernel's view of a strided matrix.
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+fn view(x: Strided<'_>) -> super::simd::View<'_> {
+    super::simd::View {
+        data: &x.data[x.offset..],
+        rs: x.rs,
+        cs: x.cs,
+    }
+}
+
 /// Computes `C ← α A B + β C` (C is not read when `β = 0`).
 ///
 /// Panics on mismatched shapes or out-of-slice views: those are bugs in this module, never user input.
@@ -176,13 +187,6 @@ pub(crate) fn gemm(alpha: f64, a: Strided<'_>, b: Strided<'_>, beta: f64, c: Str
     }
     #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
     {
-        fn view(x: Strided<'_>) -> super::simd::View<'_> {
-            super::simd::View {
-                data: &x.data[x.offset..],
-                rs: x.rs,
-                cs: x.cs,
-            }
-        }
         let (rows, cols, rs, cs) = (c.rows, c.cols, c.rs, c.cs);
         let out = &mut c.data[c.offset..];
         super::simd::gemm(
@@ -239,6 +243,29 @@ pub(crate) fn mul(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
         matmul(Strided::of(a), Strided::of(b))
     } else {
         a * b
+    }
+}
+
+/// Returns the larger of `m` and `v`, keeping `m` when `v` is NaN, like `f64::max`; a plain
+/// comparison, where wasm's `f64.max` (NaN-propagating) makes `f64::max` a libm call.
+#[inline]
+pub(crate) fn larger(m: f64, v: f64) -> f64 {
+    if v > m {
+        v
+    } else {
+        m
+    }
+}
+
+/// Returns the largest magnitude in `x` (0 when empty), ignoring NaN.
+pub(crate) fn max_abs(x: &[f64]) -> f64 {
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    {
+        super::simd::max_abs(x)
+    }
+    #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+    {
+        x.iter().fold(0.0, |m, v| larger(m, v.abs()))
     }
 }
 
@@ -319,6 +346,27 @@ fn copy(src: Strided<'_>, dst: StridedMut<'_>) {
 /// Adds `X Xᵀ` to the symmetric `g` (`X` is `m × k`), computing only block upper triangles.
 pub(crate) fn syrk(g: &mut DMatrix<f64>, x: Strided<'_>) {
     let m = x.rows;
+    assert!(g.shape() == (m, m) && x.fits(), "syrk shape mismatch");
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    {
+        // The f64x2 kernel skips the tiles below the diagonal itself: one packing of X, and
+        // about half the work of the product.
+        super::simd::syrk_upper(m, x.cols, view(x), g.as_mut_slice(), 1, m);
+        let a = g.as_mut_slice();
+        for j in 0..m {
+            for i in 0..j {
+                a[j + i * m] = a[i + j * m];
+            }
+        }
+    }
+    #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+    syrk_blocks(g, x);
+}
+
+/// Adds `X Xᵀ` to the symmetric `m × m` `g` by [`gemm`] on the blocks above the diagonal.
+#[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+fn syrk_blocks(g: &mut DMatrix<f64>, x: Strided<'_>) {
+    let m = x.rows;
     if m <= SYRK_BLOCK {
         gemm(1.0, x, x.t(), 1.0, StridedMut::of(g));
         return;
@@ -343,6 +391,41 @@ pub(crate) fn syrk(g: &mut DMatrix<f64>, x: Strided<'_>) {
                 g[(i, j)] = g[(j, i)];
             }
         }
+    }
+}
+
+/// Column-block width of [`times_upper`]: narrow enough to skip most of the zero triangle.
+const TRIANGLE_BLOCK: usize = 16;
+
+/// Replaces `T` (`rows × k`, column-major in `block`) by `T W` for upper triangular `W`: about half
+/// the work of a dense product. Column blocks go right to left, so each reads only columns of `T`
+/// not yet replaced.
+pub(crate) fn times_upper(block: &mut [f64], rows: usize, w: &DMatrix<f64>) {
+    let k = w.nrows();
+    assert!(
+        w.ncols() == k && block.len() >= rows * k,
+        "times_upper shape mismatch"
+    );
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    if super::simd::times_upper(block, rows, k, view(Strided::of(w))) {
+        return;
+    }
+    let mut tmp = vec![0.0; rows * TRIANGLE_BLOCK.min(k)];
+    let mut j1 = k;
+    while j1 > 0 {
+        let j0 = j1.saturating_sub(TRIANGLE_BLOCK);
+        let width = j1 - j0;
+        let wb = w.view((0, j0), (j1, width)).into_owned();
+        let out = &mut tmp[..rows * width];
+        gemm(
+            1.0,
+            Strided::col_major(block, rows, j1),
+            Strided::of(&wb),
+            0.0,
+            StridedMut::col_major(out, rows, width),
+        );
+        block[rows * j0..rows * j1].copy_from_slice(out);
+        j1 = j0;
     }
 }
 
@@ -453,13 +536,12 @@ pub(crate) fn mode_product(data: &[f64], s: Split, us: Strided<'_>) -> Vec<f64> 
     out
 }
 
-#[cfg(test)]
+#[cfg(all(test, not(target_arch = "wasm32")))]
 mod tests {
     use super::*;
 
     /// Checks that [`mul`] gives nalgebra's product bit for bit natively, on both sides of its
     /// size threshold.
-    #[cfg(not(target_arch = "wasm32"))]
     #[test]
     fn mul_matches_nalgebra_bits() {
         let value = |i: usize| ((i as f64) * 0.618_033_988_75).fract() - 0.5;

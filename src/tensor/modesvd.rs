@@ -3,7 +3,7 @@
 use nalgebra::DMatrix;
 
 use super::dense::frobenius;
-use super::kernels::{self, Split};
+use super::kernels::{self, larger, Split};
 
 /// Which Gram matrix was decomposed, with its eigenvectors sorted by decreasing eigenvalue.
 enum Basis {
@@ -285,7 +285,7 @@ fn cholesky_qr(y: &mut DMatrix<f64>, a: usize, b: usize) -> Option<DMatrix<f64>>
     let worst = (0..k)
         .flat_map(|j| (0..k).map(move |i| (i, j)))
         .map(|(i, j)| (c[(i, j)] - if i == j { 1.0 } else { 0.0 }).abs())
-        .fold(0.0f64, f64::max);
+        .fold(0.0f64, larger);
     if worst <= ORTHO_LOSS {
         return Some(DMatrix::identity(k, k));
     }
@@ -295,35 +295,8 @@ fn cholesky_qr(y: &mut DMatrix<f64>, a: usize, b: usize) -> Option<DMatrix<f64>>
     if linv.iter().any(|v| !v.is_finite()) {
         return None;
     }
-    times_upper(block, rows, &linv.transpose());
+    kernels::times_upper(block, rows, &linv.transpose());
     Some(l.transpose())
-}
-
-/// Column-block width of [`times_upper`]: narrow enough to skip most of the zero triangle.
-const TRIANGLE_BLOCK: usize = 16;
-
-/// Replaces `T` (`rows × k`, column-major in `block`) by `T W` for upper triangular `W`: about half
-/// the work of a dense product. Column blocks go right to left, so each reads only columns of `T`
-/// not yet replaced.
-fn times_upper(block: &mut [f64], rows: usize, w: &DMatrix<f64>) {
-    let k = w.nrows();
-    let mut tmp = vec![0.0; rows * TRIANGLE_BLOCK.min(k)];
-    let mut j1 = k;
-    while j1 > 0 {
-        let j0 = j1.saturating_sub(TRIANGLE_BLOCK);
-        let width = j1 - j0;
-        let wb = w.view((0, j0), (j1, width)).into_owned();
-        let out = &mut tmp[..rows * width];
-        kernels::gemm(
-            1.0,
-            kernels::Strided::col_major(block, rows, j1),
-            kernels::Strided::of(&wb),
-            0.0,
-            kernels::StridedMut::col_major(out, rows, width),
-        );
-        block[rows * j0..rows * j1].copy_from_slice(out);
-        j1 = j0;
-    }
 }
 
 /// Flips each column so that its entry of largest magnitude is positive (first one on near-ties);
@@ -332,7 +305,7 @@ pub(crate) fn apply_sign_rule(u: &mut DMatrix<f64>) -> Vec<bool> {
     let rows = u.nrows().max(1);
     let mut flipped = vec![false; u.ncols()];
     for (col, f) in u.as_mut_slice().chunks_exact_mut(rows).zip(&mut flipped) {
-        let max = col.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let max = kernels::max_abs(col);
         if let Some(&lead) = col.iter().find(|v| v.abs() >= max * (1.0 - 1e-9)) {
             if lead < 0.0 {
                 col.iter_mut().for_each(|v| *v = -*v);
