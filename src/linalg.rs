@@ -48,6 +48,9 @@ pub(crate) fn symmetric_eigen(mut m: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
 
 /// Reduces the full symmetric `n × n` column-major `a` to tridiagonal form `Qᵀ A Q`; returns the
 /// diagonal, the subdiagonal (`n - 1` values) and `Q`. `a` is overwritten.
+// Out of line, like the tridiagonal QR: V8 compiles each wasm function on its own, a large merged
+// body late (see `tensor::modesvd`).
+#[inline(never)]
 fn tridiagonalize(a: &mut [f64], n: usize) -> (Vec<f64>, Vec<f64>, DMatrix<f64>) {
     let mut e = vec![0.0; n.saturating_sub(1)];
     let mut reflectors: Vec<(Vec<f64>, f64)> = Vec::with_capacity(n.saturating_sub(2));
@@ -104,6 +107,7 @@ fn tridiagonalize(a: &mut [f64], n: usize) -> (Vec<f64>, Vec<f64>, DMatrix<f64>)
 
 /// Diagonalises the symmetric tridiagonal matrix `(d, e)` in place by implicit QR steps with
 /// Wilkinson shifts, applying every rotation to the columns of the `n × n` column-major `z`.
+#[inline(never)]
 fn tridiagonal_qr(d: &mut [f64], e: &mut [f64], z: &mut [f64], n: usize) {
     let negligible =
         |e: f64, a: f64, b: f64| e == 0.0 || e.abs() <= f64::EPSILON * (a.abs() + b.abs());

@@ -149,6 +149,7 @@ pub(crate) fn check_ranks(shape: &[usize], ranks: &[usize]) -> Result<Vec<usize>
 }
 
 /// Validates `t` and rejects NaN and infinities (they would poison every eigen-decomposition).
+#[inline(never)]
 pub(crate) fn check_finite(t: &Tensor) -> Result<(), TensorError> {
     t.validate()?;
     // One branch-free pass (it vectorises); the position is looked up only on failure.

@@ -400,6 +400,7 @@ const TRIANGLE_BLOCK: usize = 16;
 /// Replaces `T` (`rows × k`, column-major in `block`) by `T W` for upper triangular `W`: about half
 /// the work of a dense product. Column blocks go right to left, so each reads only columns of `T`
 /// not yet replaced.
+#[inline(never)]
 pub(crate) fn times_upper(block: &mut [f64], rows: usize, w: &DMatrix<f64>) {
     let k = w.nrows();
     assert!(
@@ -437,6 +438,7 @@ pub(crate) fn row_gram(data: &[f64], s: Split) -> DMatrix<f64> {
 }
 
 /// Returns `X(n)ᵀ X(n)` (`rest × rest`); used only when `I_n > rest`, so the rest is the small side.
+#[inline(never)]
 pub(crate) fn col_gram(data: &[f64], s: Split) -> DMatrix<f64> {
     let rest = s.rest();
     let mut g = DMatrix::zeros(rest, rest);
@@ -453,6 +455,7 @@ pub(crate) fn col_gram(data: &[f64], s: Split) -> DMatrix<f64> {
 
 /// Returns the partial trace `G_n[i, i'] = Σ_{l,r} G[(l,i,r), (l,i',r)]` of a Gram matrix indexed
 /// by the multi-index of a tensor whose split along mode `n` is `s`.
+#[inline(never)]
 pub(crate) fn partial_trace(g: &DMatrix<f64>, s: Split) -> DMatrix<f64> {
     let mut out = DMatrix::zeros(s.size, s.size);
     for r in 0..s.right {
@@ -472,6 +475,7 @@ pub(crate) fn partial_trace(g: &DMatrix<f64>, s: Split) -> DMatrix<f64> {
 }
 
 /// Returns `X(n) · V` for `V` of shape `rest × k`.
+#[inline(never)]
 pub(crate) fn unfolding_times(data: &[f64], s: Split, v: &DMatrix<f64>) -> DMatrix<f64> {
     let mut out = DMatrix::zeros(s.size, v.ncols());
     let vs = Strided::of(v);

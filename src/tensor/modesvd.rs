@@ -1,4 +1,8 @@
 //! Left singular vectors of one unfolding from the smaller Gram matrix.
+//!
+//! Each pass over the data is its own function (`#[inline(never)]` where LLVM would merge them):
+//! V8 compiles and tiers up every wasm function on its own, and one body holding all of them took
+//! about 100 ms of optimising compilation, so the second HOSVD still ran in baseline code.
 
 use nalgebra::DMatrix;
 
@@ -138,6 +142,7 @@ struct Orthonormalized {
 
 impl Orthonormalized {
     /// Returns `Uᵀ X` for `X = Y Vᵀ` (see [`ModeSvd::factor_and_projection`]).
+    #[inline(never)]
     fn projection(&self, v: &DMatrix<f64>, gram: &DMatrix<f64>) -> DMatrix<f64> {
         let k = self.norms.len();
         let h = self.head;
@@ -181,18 +186,10 @@ const ORTHO_LOSS: f64 = 1e-13;
 /// left of them after Gram–Schmidt, or by a unit vector when nothing is left.
 ///
 /// Also returns how `Y` maps to the result when every column was trusted and Cholesky-QR held.
+#[inline(never)]
 fn orthonormalize(mut y: DMatrix<f64>, sigma_max: f64) -> (DMatrix<f64>, Option<Orthonormalized>) {
     let (rows, k) = y.shape();
-    let floor = sigma_max * TRUST;
-    let mut norms = Vec::with_capacity(k);
-    for col in y.as_mut_slice().chunks_exact_mut(rows.max(1)).take(k) {
-        let norm = frobenius(col);
-        if !(norm > floor && norm > 0.0) {
-            break;
-        }
-        col.iter_mut().for_each(|v| *v /= norm);
-        norms.push(norm);
-    }
+    let norms = normalize_leading(&mut y, sigma_max * TRUST);
     let trusted = norms.len();
     let loss = |n: f64| 8.0 * f64::EPSILON * (sigma_max / n).powi(2);
     let head = norms.iter().take_while(|&&n| loss(n) <= ORTHO_LOSS).count();
@@ -238,7 +235,25 @@ fn orthonormalize(mut y: DMatrix<f64>, sigma_max: f64) -> (DMatrix<f64>, Option<
     (y, shape)
 }
 
+/// Normalises the leading columns of `y` whose norm exceeds `floor` (stopping at the first that
+/// does not) and returns their norms.
+#[inline(never)]
+fn normalize_leading(y: &mut DMatrix<f64>, floor: f64) -> Vec<f64> {
+    let (rows, k) = y.shape();
+    let mut norms = Vec::with_capacity(k);
+    for col in y.as_mut_slice().chunks_exact_mut(rows.max(1)).take(k) {
+        let norm = frobenius(col);
+        if !(norm > floor && norm > 0.0) {
+            break;
+        }
+        col.iter_mut().for_each(|v| *v /= norm);
+        norms.push(norm);
+    }
+    norms
+}
+
 /// Removes from columns `head..end` of `y` their components along columns `0..head` (twice).
+#[inline(never)]
 fn orthogonalize_against_head(y: &mut DMatrix<f64>, head: usize, end: usize) {
     if head == 0 {
         return;
@@ -257,6 +272,7 @@ fn orthogonalize_against_head(y: &mut DMatrix<f64>, head: usize, end: usize) {
 
 /// Orthogonalises the unit vector `c` against columns `0..j` of `y` twice; stores it in column `j`
 /// and returns true when a sound direction is left.
+#[inline(never)]
 fn place_orthogonal(y: &mut DMatrix<f64>, j: usize, c: &nalgebra::DVector<f64>) -> bool {
     let mut c = c.clone();
     for _ in 0..2 {
@@ -275,6 +291,7 @@ fn place_orthogonal(y: &mut DMatrix<f64>, j: usize, c: &nalgebra::DVector<f64>) 
 /// Orthonormalises columns `a..b` of `y` in place (`T ← T R⁻¹` with `TᵀT = RᵀR`) and returns the
 /// `R` applied (the identity when already orthonormal); `None` when the Cholesky factorisation
 /// fails (columns too close to dependent).
+#[inline(never)]
 fn cholesky_qr(y: &mut DMatrix<f64>, a: usize, b: usize) -> Option<DMatrix<f64>> {
     let rows = y.nrows();
     let k = b - a;
@@ -301,6 +318,7 @@ fn cholesky_qr(y: &mut DMatrix<f64>, a: usize, b: usize) -> Option<DMatrix<f64>>
 
 /// Flips each column so that its entry of largest magnitude is positive (first one on near-ties);
 /// returns which columns were flipped.
+#[inline(never)]
 pub(crate) fn apply_sign_rule(u: &mut DMatrix<f64>) -> Vec<bool> {
     let rows = u.nrows().max(1);
     let mut flipped = vec![false; u.ncols()];
