@@ -100,6 +100,7 @@ pub(crate) fn gemm(
 
 /// Adds `α a bᵀ` to C (`a` a contiguous column, C column-major): bit for bit the tile path with
 /// `kc = 1`, `c + α (0 + a_i b_j)`, without packing.
+#[inline(never)]
 fn rank_one(m: usize, n: usize, alpha: f64, a: View<'_>, b: View<'_>, c: &mut [f64], csc: usize) {
     let col = &a.data[..m];
     let zero = f64x2_splat(0.0);
@@ -127,6 +128,7 @@ fn rank_one(m: usize, n: usize, alpha: f64, a: View<'_>, b: View<'_>, c: &mut [f
 /// Adds `α a B` to the row `c` (`a` `1 × k`, `B` `k × n` column-major): dot products with columns of
 /// B read in place, two columns per `f64x2`. Bit for bit the tile path: per `KC` block each sum
 /// starts from zero and runs over `p` in order, then `c + α · sum`.
+#[inline(never)]
 fn row_times(k: usize, n: usize, alpha: f64, a: View<'_>, b: View<'_>, c: &mut [f64], csc: usize) {
     const PAIRS: usize = 4;
     let zero = f64x2_splat(0.0);
