@@ -13,6 +13,8 @@
 //! are eigenvectors of the mode Gram matrices, which are sums of blocks of `K`. Synthesized motions
 //! are linear combinations of the vectors: [`Fold::coefficients`] returns them.
 
+use std::sync::{Arc, Mutex};
+
 use nalgebra::{DMatrix, DVector};
 
 use crate::tensor::kernels::mul;
@@ -68,6 +70,8 @@ pub struct Fold {
     aq: Option<DMatrix<f64>>,
     /// `bb[c * C + c'] = ⟨B_c, B_c'⟩` as an `r × r` matrix (rows of `B_c` are basis motions).
     bb: Vec<DMatrix<f64>>,
+    /// The ridge systems solved so far.
+    systems: Systems,
 }
 
 /// A vector seen from a fold: held-out data centred by the fold's mean of cell `cell`.
@@ -105,34 +109,93 @@ pub(crate) fn sorted_eigen(m: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
 }
 
 /// Solves `min ‖d − Bᵀp‖² + μ‖p‖²` from `M = B Bᵀ` and `b = B d` for every `ρ` of `rhos`
-/// (`μ = ρ·trace(M)/r`) with one eigen-decomposition, dropping directions with eigenvalue
-/// `≤ PINV_RCOND² · max` (the pseudo-inverse's rule, squared because `M`'s eigenvalues are squared
-/// singular values).
+/// (`μ = ρ·trace(M)/r`) with one eigen-decomposition (see [`RidgeEigen`]).
 pub(crate) fn ridge_solve_many(
     m: &DMatrix<f64>,
     b: &DVector<f64>,
     rhos: &[f64],
 ) -> Vec<DVector<f64>> {
-    let r = m.nrows();
-    let (values, vectors) = sorted_eigen(m.clone());
-    let max = values.first().copied().unwrap_or(0.0).max(0.0);
-    let trace = m.trace().max(0.0) / r.max(1) as f64;
-    let kept: Vec<(f64, f64, usize)> = values
-        .iter()
-        .enumerate()
-        .filter(|(_, &s)| s > PINV_RCOND * PINV_RCOND * max && s > 0.0)
-        .map(|(k, &s)| (s, vectors.column(k).dot(b), k))
-        .collect();
-    rhos.iter()
-        .map(|&rho| {
-            let mu = rho * trace;
-            let mut p = DVector::zeros(r);
-            for &(s, ub, k) in &kept {
-                p.axpy(ub / (s + mu), &vectors.column(k), 1.0);
-            }
-            p
-        })
-        .collect()
+    RidgeEigen::new(m).solve_many(b, rhos)
+}
+
+/// The eigen-decomposition of a ridge system `M = B Bᵀ`: what its solves for any right-hand side
+/// and ridge strength share. Directions with eigenvalue `≤ PINV_RCOND² · max` are dropped (the
+/// pseudo-inverse's rule, squared because `M`'s eigenvalues are squared singular values).
+#[derive(Debug)]
+pub(crate) struct RidgeEigen {
+    /// `trace(M)/r`, the unit of the ridge strength.
+    trace: f64,
+    /// The kept eigenvalues, with the index of their eigenvector.
+    kept: Vec<(f64, usize)>,
+    /// The eigenvectors as columns.
+    vectors: DMatrix<f64>,
+}
+
+impl RidgeEigen {
+    /// Decomposes `M`.
+    pub(crate) fn new(m: &DMatrix<f64>) -> RidgeEigen {
+        let r = m.nrows();
+        let (values, vectors) = sorted_eigen(m.clone());
+        let max = values.first().copied().unwrap_or(0.0).max(0.0);
+        let kept = values
+            .iter()
+            .enumerate()
+            .filter(|(_, &s)| s > PINV_RCOND * PINV_RCOND * max && s > 0.0)
+            .map(|(k, &s)| (s, k))
+            .collect();
+        RidgeEigen {
+            trace: m.trace().max(0.0) / r.max(1) as f64,
+            kept,
+            vectors,
+        }
+    }
+
+    /// Solves for right-hand side `b` and every `ρ` of `rhos`.
+    pub(crate) fn solve_many(&self, b: &DVector<f64>, rhos: &[f64]) -> Vec<DVector<f64>> {
+        let projected: Vec<(f64, f64, usize)> = self
+            .kept
+            .iter()
+            .map(|&(s, k)| (s, self.vectors.column(k).dot(b), k))
+            .collect();
+        rhos.iter()
+            .map(|&rho| {
+                let mu = rho * self.trace;
+                let mut p = DVector::zeros(self.vectors.nrows());
+                for &(s, ub, k) in &projected {
+                    p.axpy(ub / (s + mu), &self.vectors.column(k), 1.0);
+                }
+                p
+            })
+            .collect()
+    }
+}
+
+/// Most systems a fold keeps decomposed (one per observed set met; a table meets at most one per
+/// cell and scheme, an interactive model may meet many).
+const SYSTEMS_KEPT: usize = 64;
+
+/// The ridge systems a fold has decomposed, by observed cells (in the order they were summed):
+/// `M = Σ_O B_c B_cᵀ` depends on those cells only, not on the observed vectors, so every held-out
+/// row, ridge strength and model variant solving on the fold shares one decomposition. Clones of
+/// a fold share the store (the fold's `bb`, all `M` depends on, never changes after
+/// [`Fold::new`]).
+#[derive(Clone, Debug, Default)]
+struct Systems(Arc<Mutex<Vec<(Vec<usize>, Arc<RidgeEigen>)>>>);
+
+impl Systems {
+    /// Returns the decomposition of the system of `cells`, built by `build` the first time.
+    fn get(&self, cells: &[usize], build: impl FnOnce() -> RidgeEigen) -> Arc<RidgeEigen> {
+        let mut kept = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, e)) = kept.iter().find(|(c, _)| c == cells) {
+            return Arc::clone(e);
+        }
+        let eigen = Arc::new(build());
+        if kept.len() == SYSTEMS_KEPT {
+            kept.remove(0);
+        }
+        kept.push((cells.to_vec(), Arc::clone(&eigen)));
+        eigen
+    }
 }
 
 impl Fold {
@@ -181,6 +244,7 @@ impl Fold {
             pi: DMatrix::identity(cells, cells),
             aq: None,
             bb: Vec::new(),
+            systems: Systems::default(),
         };
         // Centred Gram of the model cells, as blocks kc[c][c'] (rows × rows).
         let kc: Vec<DMatrix<f64>> = (0..cells * cells)
@@ -331,13 +395,20 @@ impl Fold {
     ) -> Result<Vec<Solution>, ModelError> {
         self.check_queries(observed)?;
         let r = self.p.ncols();
-        let mut m = DMatrix::zeros(r, r);
+        let cells: Vec<usize> = observed.iter().map(|q| q.cell).collect();
+        let eigen = self.systems.get(&cells, || {
+            let mut m = DMatrix::zeros(r, r);
+            for &c in &cells {
+                m += self.bb(c, c);
+            }
+            RidgeEigen::new(&m)
+        });
         let mut b = DVector::zeros(r);
         for q in observed {
-            m += self.bb(q.cell, q.cell);
             b += &q.by[q.cell];
         }
-        Ok(ridge_solve_many(&m, &b, rhos)
+        Ok(eigen
+            .solve_many(&b, rhos)
             .into_iter()
             .zip(rhos)
             .map(|(p, &rho)| Solution { p, rho })

@@ -14,7 +14,7 @@
 //! Everything runs on the Gram matrix `K` of the vectors: a synthesized motion is a coefficient
 //! vector over them (see [`super::gram`]).
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 use super::options::TRANSFER_MAX;
 use super::ModelError;
@@ -104,22 +104,20 @@ impl KernelRows {
         Ok(())
     }
 
-    /// Returns the squared distances between training rows over the observed cells and from each
-    /// row to the observed vectors (`observed`: `(cell, vector)` pairs), each summed over the cells
-    /// in the order of `observed`.
-    fn distances(&self, k: &DMatrix<f64>, observed: &[(usize, usize)]) -> (DMatrix<f64>, Vec<f64>) {
+    /// Returns the squared distances between training rows over the cells `cells`, summed in their
+    /// order.
+    fn row_distances(
+        &self,
+        k: &DMatrix<f64>,
+        cells: impl Iterator<Item = usize> + Clone,
+    ) -> DMatrix<f64> {
         let t = self.ids.len();
-        let d2 = |i: usize, j: usize| squared_distance(k, i, j);
-        let rows = DMatrix::from_fn(t, t, |a, b| {
-            observed
-                .iter()
-                .map(|&(c, _)| d2(self.ids[a][c], self.ids[b][c]))
+        DMatrix::from_fn(t, t, |a, b| {
+            cells
+                .clone()
+                .map(|c| squared_distance(k, self.ids[a][c], self.ids[b][c]))
                 .sum()
-        });
-        let query = (0..t)
-            .map(|a| observed.iter().map(|&(c, j)| d2(self.ids[a][c], j)).sum())
-            .collect();
-        (rows, query)
+        })
     }
 
     /// Synthesizes every cell for the observed `(cell, vector)` pairs with bandwidth factor `scale`
@@ -132,23 +130,23 @@ impl KernelRows {
         ridge: f64,
     ) -> Result<KernelFit, ModelError> {
         self.check(k, observed)?;
-        let (rows, query) = self.distances(k, observed);
-        self.fit_from(&rows, &query, observed, scale, ridge)
-    }
-
-    fn fit_from(
-        &self,
-        rows: &DMatrix<f64>,
-        query: &[f64],
-        observed: &[(usize, usize)],
-        scale: f64,
-        ridge: f64,
-    ) -> Result<KernelFit, ModelError> {
-        let w = weights(rows, query, median_distance(rows), scale, ridge)?;
+        let rows = self.row_distances(k, observed.iter().map(|&(c, _)| c));
+        let query = self.ids.iter().map(|r| {
+            observed
+                .iter()
+                .map(|&(c, j)| squared_distance(k, r[c], j))
+                .sum()
+        });
+        let median = SortedDistances::new(&rows).median(None);
+        let mut kernel = Bandwidth::default();
+        kernel.fill(self.ids.len(), |a, b| rows[(a, b)], query, median, scale)?;
+        let mut solver = RidgeSolver::<1>::default();
+        solver.solve(&kernel, &[ridge])?;
+        let w = solver.weights(0);
         let base = (0..self.cells())
             .map(|e| {
                 let mut coef = vec![0.0; self.m];
-                for (r, wt) in self.ids.iter().zip(&w) {
+                for (r, wt) in self.ids.iter().zip(w) {
                     coef[r[e]] += wt;
                 }
                 coef
@@ -158,7 +156,7 @@ impl KernelRows {
         let f = 1.0 / observed.len() as f64;
         for &(c, j) in observed {
             residual[j] += f;
-            for (r, wt) in self.ids.iter().zip(&w) {
+            for (r, wt) in self.ids.iter().zip(w) {
                 residual[r[c]] -= f * wt;
             }
         }
@@ -167,6 +165,10 @@ impl KernelRows {
 
     /// Chooses the bandwidth, the ridge and every target's transfer weight for the observed cells
     /// by leave-one-row-out squared error inside these rows.
+    ///
+    /// Every inner fold (row `u` left out) is the full problem without `u`'s row and column: the
+    /// distances, their sorted list and the error forms are built once over all rows (see
+    /// [`FullForms`]), each fold restricts them.
     pub fn select(
         &self,
         k: &DMatrix<f64>,
@@ -190,42 +192,33 @@ impl KernelRows {
         let n = observed.len() as f64;
         // The Gram matrix and the cells, checked before the tables index them (vector 0 exists).
         self.check(k, &observed.iter().map(|&c| (c, 0)).collect::<Vec<_>>())?;
-        // Squared distances between all training rows per observed cell, computed once: every
-        // inner fold's distances are sums of their entries (in the order of `observed`, as in
-        // [`KernelRows::distances`]).
-        let d2 = |i: usize, j: usize| squared_distance(k, i, j);
-        let tables: Vec<DMatrix<f64>> = observed
-            .iter()
-            .map(|&c| DMatrix::from_fn(t, t, |a, b| d2(self.ids[a][c], self.ids[b][c])))
-            .collect();
-        let mut mw = vec![0.0; t - 1];
+        // An inner fold's distances between its rows and to the left-out row are entries of the
+        // distances between all rows (the same sums, in the order of `observed`).
+        let dist = self.row_distances(k, observed.iter().copied());
+        let sorted = SortedDistances::new(&dist);
+        let forms = FullForms::new(k, &self.ids, observed, &targets);
+        let mut fold = FoldForms::default();
+        let mut kernel = Bandwidth::default();
+        let mut solver = RidgeSolver::<{ KERNEL_RIDGES.len() }>::default();
         for u in 0..t {
             let kept: Vec<usize> = (0..t).filter(|&x| x != u).collect();
-            let rest = KernelRows {
-                ids: kept.iter().map(|&x| self.ids[x].clone()).collect(),
-                m: self.m,
-            };
-            let own = &self.ids[u];
-            let obs: Vec<(usize, usize)> = observed.iter().map(|&c| (c, own[c])).collect();
-            rest.check(k, &obs)?;
-            let rows = DMatrix::from_fn(t - 1, t - 1, |a, b| {
-                tables.iter().map(|d| d[(kept[a], kept[b])]).sum()
-            });
-            let query: Vec<f64> = kept
-                .iter()
-                .map(|&a| tables.iter().map(|d| d[(a, u)]).sum())
-                .collect();
-            let median = median_distance(&rows);
-            let terms = InnerTerms::new(k, &rest, own, observed, &targets);
+            forms.restrict(u, &kept, &mut fold);
+            let median = sorted.median(Some(u));
             for (si, &scale) in KERNEL_SCALES.iter().enumerate() {
-                let kernel = Bandwidth::new(&rows, &query, median, scale)?;
-                for (ri, &ridge) in KERNEL_RIDGES.iter().enumerate() {
-                    let w = DVector::from_vec(kernel.weights(ridge)?);
-                    let mut quad = |m: &DMatrix<f64>| quad_form(m, &w, &mut mw);
-                    let vv = (terms.vv.0 - w.dot(&terms.vv.1) + quad(&terms.vv.2)) / (n * n);
-                    for (&e, tt) in targets.iter().zip(&terms.targets) {
-                        let uu = quad(&tt.uu.2) - 2.0 * w.dot(&tt.uu.1) + tt.uu.0;
-                        let uv = (w.dot(&tt.uv.1) - quad(&tt.uv.2) - tt.uv.0) / n;
+                let query = kept.iter().map(|&a| dist[(a, u)]);
+                kernel.fill(
+                    kept.len(),
+                    |a, b| dist[(kept[a], kept[b])],
+                    query,
+                    median,
+                    scale,
+                )?;
+                solver.solve(&kernel, &KERNEL_RIDGES)?;
+                for ri in 0..KERNEL_RIDGES.len() {
+                    let w = solver.weights(ri);
+                    let vv = fold.vv(w, n);
+                    for (ti, &e) in targets.iter().enumerate() {
+                        let (uu, uv) = fold.target(w, ti, n);
                         let a = &mut acc[si * KERNEL_RIDGES.len() + ri][e];
                         a.0 += uu;
                         a.1 += uv;
@@ -264,34 +257,44 @@ impl KernelRows {
     }
 }
 
-/// Returns the median squared distance between distinct rows (1 when every row coincides: any
-/// positive scale then gives the same flat weights).
-fn median_distance(rows: &DMatrix<f64>) -> f64 {
-    let t = rows.nrows();
-    let mut off: Vec<f64> = (0..t)
-        .flat_map(|a| (0..t).filter(move |&b| b != a).map(move |b| (a, b)))
-        .map(|(a, b)| rows[(a, b)])
-        .filter(|d| *d > 0.0)
-        .collect();
-    crate::order::sort_by(&mut off, f64::total_cmp);
-    let n = off.len();
-    match n {
-        0 => 1.0,
-        _ if n % 2 == 1 => off[n / 2],
-        _ => 0.5 * (off[n / 2 - 1] + off[n / 2]),
-    }
+/// The positive squared distances between distinct rows, sorted, with the rows they join: the
+/// median of the rows without any one row is a filtered walk, not a new sort.
+struct SortedDistances {
+    /// `(d², a, b)` for every ordered pair `a ≠ b` with `d² > 0`, in non-decreasing `d²`.
+    pairs: Vec<(f64, usize, usize)>,
 }
 
-/// Returns the row weights `w_t = a_t + (1 − Σa)/T` with `a = (K_σ + μ I)⁻¹ k_σ(y)`, so that the
-/// synthesis of cell `e` is `Σ_t w_t x_{t,e}` (the mean plus the kernel regression).
-fn weights(
-    rows: &DMatrix<f64>,
-    query: &[f64],
-    median: f64,
-    scale: f64,
-    ridge: f64,
-) -> Result<Vec<f64>, ModelError> {
-    Bandwidth::new(rows, query, median, scale)?.weights(ridge)
+impl SortedDistances {
+    fn new(rows: &DMatrix<f64>) -> SortedDistances {
+        let t = rows.nrows();
+        let off: Vec<(f64, usize, usize)> = (0..t)
+            .flat_map(|a| (0..t).filter(move |&b| b != a).map(move |b| (a, b)))
+            .map(|(a, b)| (rows[(a, b)], a, b))
+            .filter(|p| p.0 > 0.0)
+            .collect();
+        let order = crate::order::stable_order(off.len(), &|x, y| off[x].0.total_cmp(&off[y].0));
+        SortedDistances {
+            pairs: order.iter().map(|&i| off[i]).collect(),
+        }
+    }
+
+    /// Returns the median squared distance between distinct rows other than `without` (1 when
+    /// every row coincides: any positive scale then gives the same flat weights).
+    fn median(&self, without: Option<usize>) -> f64 {
+        let kept = || {
+            self.pairs
+                .iter()
+                .filter(move |&&(_, a, b)| without.map_or(true, |u| a != u && b != u))
+                .map(|p| p.0)
+        };
+        let n = kept().count();
+        let nth = |i: usize| kept().nth(i).unwrap_or(1.0);
+        match n {
+            0 => 1.0,
+            _ if n % 2 == 1 => nth(n / 2),
+            _ => 0.5 * (nth(n / 2 - 1) + nth(n / 2)),
+        }
+    }
 }
 
 /// Returns `‖x_i − x_j‖²` from the Gram matrix `K` (clamped at 0 against rounding).
@@ -299,75 +302,195 @@ fn squared_distance(k: &DMatrix<f64>, i: usize, j: usize) -> f64 {
     (k[(i, i)] + k[(j, j)] - 2.0 * k[(i, j)]).max(0.0)
 }
 
-/// The Gaussian kernel of one bandwidth: `K_σ` between the training rows and `k_σ(y)` to the
-/// observed vectors, shared by every ridge strength of that bandwidth.
+/// The Gaussian kernel of one bandwidth: `K_σ` between the training rows (its lower triangle,
+/// all the factorisation reads) and `k_σ(y)` to the observed vectors, shared by every ridge
+/// strength of that bandwidth. Its buffers are reused from bandwidth to bandwidth.
+#[derive(Default)]
 struct Bandwidth {
-    gram: DMatrix<f64>,
-    kq: DVector<f64>,
+    n: usize,
+    /// Column-major `n × n`; only the lower triangle (with the diagonal) is set.
+    gram: Vec<f64>,
+    kq: Vec<f64>,
 }
 
 impl Bandwidth {
-    fn new(
-        rows: &DMatrix<f64>,
-        query: &[f64],
+    /// Sets the kernel of `n` rows with squared distances `rows(a, b)` (read for `a ≥ b`) and
+    /// `query` to the observed vectors, for bandwidth factor `scale` of `median`.
+    fn fill(
+        &mut self,
+        n: usize,
+        rows: impl Fn(usize, usize) -> f64,
+        query: impl Iterator<Item = f64>,
         median: f64,
         scale: f64,
-    ) -> Result<Bandwidth, ModelError> {
+    ) -> Result<(), ModelError> {
         if !(scale.is_finite() && scale > 0.0) {
             return Err(ModelError::Options(format!(
                 "kernel bandwidth must be finite and > 0, got {scale}"
             )));
         }
         let width = 2.0 * scale * median;
-        Ok(Bandwidth {
-            gram: rows.map(|d| (-d / width).exp()),
-            kq: DVector::from_iterator(query.len(), query.iter().map(|d| (-d / width).exp())),
-        })
-    }
-
-    /// Returns the row weights for ridge strength `ridge` (see [`weights`]).
-    fn weights(&self, ridge: f64) -> Result<Vec<f64>, ModelError> {
-        if !(ridge.is_finite() && ridge > 0.0) {
-            return Err(ModelError::Options(format!(
-                "kernel ridge must be finite and > 0, got {ridge}"
-            )));
+        self.n = n;
+        self.gram.resize(n * n, 0.0);
+        for b in 0..n {
+            for a in b..n {
+                self.gram[a + b * n] = (-rows(a, b) / width).exp();
+            }
         }
-        let t = self.gram.nrows();
-        let mut gram = self.gram.clone();
-        for a in 0..t {
-            gram[(a, a)] += ridge;
-        }
-        let a = gram
-            .cholesky()
-            .map(|c| c.solve(&self.kq))
-            .ok_or_else(|| ModelError::Numeric("kernel matrix is not positive definite".into()))?;
-        let shift = (1.0 - a.sum()) / t as f64;
-        Ok(a.iter().map(|x| x + shift).collect())
+        self.kq.clear();
+        self.kq.extend(query.map(|d| (-d / width).exp()));
+        Ok(())
     }
 }
 
-/// Returns `wᵀ M w` (`M` square, the size of `w`) with exactly the operations of nalgebra's
-/// `w.dot(&(M * w))`: its column-by-column `gemv`, then `dot`'s eight-way unrolled sum. The
-/// selection is a comparison of such sums, so it keeps its bits; `y` is the product's buffer.
-fn quad_form(m: &DMatrix<f64>, w: &DVector<f64>, y: &mut [f64]) -> f64 {
-    let (a, w) = (m.as_slice(), w.as_slice());
-    let n = w.len();
-    if n == 0 {
-        return 0.0;
-    }
-    for (yi, c) in y.iter_mut().zip(&a[..n]) {
-        *yi = c * w[0];
-    }
-    for (col, &x) in a.chunks_exact(n).zip(w).skip(1) {
-        for (yi, c) in y.iter_mut().zip(col) {
-            *yi += c * x;
+/// Buffers of the ridge solves of one bandwidth for `L` ridge strengths at once, one lane each:
+/// the lanes' operations are independent, so they run interleaved instead of one after another.
+struct RidgeSolver<const L: usize> {
+    chol: Vec<[f64; L]>,
+    a: Vec<[f64; L]>,
+    /// The row weights of lane `l` at `l n..(l + 1) n`.
+    w: Vec<f64>,
+}
+
+impl<const L: usize> Default for RidgeSolver<L> {
+    fn default() -> Self {
+        RidgeSolver {
+            chol: Vec::new(),
+            a: Vec::new(),
+            w: Vec::new(),
         }
     }
+}
+
+impl<const L: usize> RidgeSolver<L> {
+    /// Computes the row weights `w_t = a_t + (1 − Σa)/T` with `a = (K_σ + μ I)⁻¹ k_σ(y)` for every
+    /// ridge strength `μ` of `ridges`, so that the synthesis of cell `e` is `Σ_t w_t x_{t,e}` (the
+    /// mean plus the kernel regression); [`RidgeSolver::weights`] returns them.
+    fn solve(&mut self, kernel: &Bandwidth, ridges: &[f64; L]) -> Result<(), ModelError> {
+        if let Some(bad) = ridges.iter().find(|r| !(r.is_finite() && **r > 0.0)) {
+            return Err(ModelError::Options(format!(
+                "kernel ridge must be finite and > 0, got {bad}"
+            )));
+        }
+        let n = kernel.n;
+        self.chol.clear();
+        self.chol.extend(kernel.gram.iter().map(|&g| [g; L]));
+        for a in 0..n {
+            for (x, r) in self.chol[a + a * n].iter_mut().zip(ridges) {
+                *x += r;
+            }
+        }
+        self.a.clear();
+        self.a.extend(kernel.kq.iter().map(|&q| [q; L]));
+        if !cholesky_solve(&mut self.chol, &mut self.a, n) {
+            return Err(ModelError::Numeric(
+                "kernel matrix is not positive definite".into(),
+            ));
+        }
+        self.w.clear();
+        for l in 0..L {
+            let sum = self.a.iter().fold(0.0, |s, x| s + x[l]);
+            let shift = (1.0 - sum) / n as f64;
+            self.w.extend(self.a.iter().map(|x| x[l] + shift));
+        }
+        Ok(())
+    }
+
+    /// Returns the row weights of ridge strength `l` of the last [`RidgeSolver::solve`].
+    fn weights(&self, l: usize) -> &[f64] {
+        let n = self.a.len();
+        &self.w[l * n..(l + 1) * n]
+    }
+}
+
+/// Solves `A x = b` in place for `L` symmetric positive definite matrices `A` at once (lane `l` of
+/// every entry belongs to system `l`; column-major `n × n`, only the lower triangle read and
+/// overwritten by the Cholesky factor) with exactly the operations of nalgebra's `Cholesky::new(A)`
+/// and `solve` per lane: the selection compares sums of such solutions, so it keeps their bits.
+/// Returns `false` (as `Cholesky::new` returns `None`) when a pivot of any lane is not positive.
+fn cholesky_solve<const L: usize>(l: &mut [[f64; L]], b: &mut [[f64; L]], n: usize) -> bool {
+    for j in 0..n {
+        let (left, right) = l.split_at_mut(j * n);
+        let col_j = &mut right[j..n];
+        for k in 0..j {
+            let col_k = &left[k * n..(k + 1) * n];
+            let f = col_k[j].map(|x| -x);
+            for (y, x) in col_j.iter_mut().zip(&col_k[j..]) {
+                for ((y, x), f) in y.iter_mut().zip(x).zip(&f) {
+                    *y += f * x;
+                }
+            }
+        }
+        if col_j[0].iter().any(|d| !(*d > 0.0)) {
+            return false;
+        }
+        let denom = col_j[0].map(f64::sqrt);
+        col_j[0] = denom;
+        for v in &mut col_j[1..] {
+            for (v, d) in v.iter_mut().zip(&denom) {
+                *v /= d;
+            }
+        }
+    }
+    for i in 0..n {
+        let col = &l[i * n..(i + 1) * n];
+        let mut coeff = b[i];
+        for (c, d) in coeff.iter_mut().zip(&col[i]) {
+            *c /= d;
+        }
+        b[i] = coeff;
+        let f = coeff.map(|c| -c);
+        for (y, x) in b[i + 1..].iter_mut().zip(&col[i + 1..]) {
+            for ((y, x), f) in y.iter_mut().zip(x).zip(&f) {
+                *y += f * x;
+            }
+        }
+    }
+    for i in (0..n).rev() {
+        let col = &l[i * n..(i + 1) * n];
+        let d = lane_dot(&col[i + 1..], &b[i + 1..]);
+        for ((bi, d), c) in b[i].iter_mut().zip(&d).zip(&col[i]) {
+            *bi = (*bi - d) / c;
+        }
+    }
+    true
+}
+
+/// Returns [`dot`] per lane.
+fn lane_dot<const L: usize>(a: &[[f64; L]], b: &[[f64; L]]) -> [f64; L] {
+    let n = a.len().min(b.len());
+    let mut acc = [[0.0; L]; 8];
+    let mut i = 0;
+    while n - i >= 8 {
+        for (k, s) in acc.iter_mut().enumerate() {
+            for ((s, x), y) in s.iter_mut().zip(&a[i + k]).zip(&b[i + k]) {
+                *s += x * y;
+            }
+        }
+        i += 8;
+    }
+    let mut res = [0.0; L];
+    for p in 0..4 {
+        for ((r, x), y) in res.iter_mut().zip(&acc[p]).zip(&acc[p + 4]) {
+            *r += x + y;
+        }
+    }
+    for k in i..n {
+        for ((r, x), y) in res.iter_mut().zip(&a[k]).zip(&b[k]) {
+            *r += x * y;
+        }
+    }
+    res
+}
+
+/// Returns `Σ a_i b_i` summed as nalgebra's `dot`: eight interleaved partial sums, then the tail.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
     let mut acc = [0.0; 8];
     let mut i = 0;
     while n - i >= 8 {
         for (k, s) in acc.iter_mut().enumerate() {
-            *s += w[i + k] * y[i + k];
+            *s += a[i + k] * b[i + k];
         }
         i += 8;
     }
@@ -377,91 +500,200 @@ fn quad_form(m: &DMatrix<f64>, w: &DVector<f64>, y: &mut [f64]) -> f64 {
     res += acc[2] + acc[6];
     res += acc[3] + acc[7];
     for k in i..n {
-        res += w[k] * y[k];
+        res += a[k] * b[k];
     }
     res
 }
 
-/// A quadratic form in the row weights `w`: `(constant, linear, matrix)`.
-type Form = (f64, DVector<f64>, DMatrix<f64>);
-
-/// Per target of an inner fold: `‖u‖² = wᵀ M w − 2 wᵀ l + c` and `n ⟨u, v⟩ = wᵀ l − wᵀ M w − c`.
-struct TargetForms {
-    uu: Form,
-    uv: Form,
+/// Writes `y = M w` for every matrix `M` of `stack` (the matrices stacked vertically, column-major,
+/// `y.len()` rows and `w.len()` columns) with the operations of nalgebra's column-by-column `gemv`
+/// per entry, so that `dot(w, M w)` has the bits of nalgebra's `w.dot(&(M * w))`.
+fn stacked_product(stack: &[f64], w: &[f64], y: &mut [f64]) {
+    let rows = y.len();
+    let Some((&w0, rest)) = w.split_first() else {
+        y.fill(0.0);
+        return;
+    };
+    let (first, others) = stack.split_at(rows);
+    for (yi, c) in y.iter_mut().zip(first) {
+        *yi = c * w0;
+    }
+    for (col, &x) in others.chunks_exact(rows).zip(rest) {
+        for (yi, c) in y.iter_mut().zip(col) {
+            *yi += c * x;
+        }
+    }
 }
 
-/// The parts of one inner fold's error terms that do not depend on the kernel's weights, so that
-/// every grid point costs a few `T × T` products: `u` is the synthesis of a target minus the
-/// held-out row's vector, `v` the mean residual of its observed vectors.
-struct InnerTerms {
-    /// `n² ‖v‖² = c − wᵀ l + wᵀ M w`.
-    vv: Form,
-    targets: Vec<TargetForms>,
+/// The error forms of the selection over all training rows. With the row weights `w` of an inner
+/// fold, `‖v‖²`, `‖u‖²` and `⟨u, v⟩` are quadratic forms `c − 2ᵃ wᵀ l + wᵀ M w` whose parts are
+/// entries of these matrices: `M` without the left-out row `u`'s row and column, `l` the column
+/// `u` of a linear matrix without row `u`, `c = M[u, u]` (`u` is the synthesis of a target minus
+/// the held-out row's vector, `v` the mean residual of its observed vectors).
+struct FullForms {
+    /// `n² ‖v‖²` first, then per target `‖u‖²` and `−n ⟨u, v⟩`'s matrix.
+    quads: Vec<DMatrix<f64>>,
+    /// The linear matrices, in the order of `quads`.
+    lins: Vec<DMatrix<f64>>,
 }
 
-impl InnerTerms {
+impl FullForms {
     fn new(
         k: &DMatrix<f64>,
-        rest: &KernelRows,
-        own: &[usize],
+        ids: &[Vec<usize>],
         observed: &[usize],
         targets: &[usize],
-    ) -> InnerTerms {
-        let t = rest.ids.len();
-        let col = |c: usize| -> Vec<usize> { rest.ids.iter().map(|r| r[c]).collect() };
-        let block = |a: &[usize], b: &[usize]| DMatrix::from_fn(t, t, |i, j| k[(a[i], b[j])]);
-        let cross = |a: &[usize], j: usize| DVector::from_iterator(t, a.iter().map(|&i| k[(i, j)]));
-        let obs_cols: Vec<Vec<usize>> = observed.iter().map(|&c| col(c)).collect();
-        let mut vv = (0.0, DVector::zeros(t), DMatrix::zeros(t, t));
-        for (ca, &c) in obs_cols.iter().zip(observed) {
-            for (cb, &d) in obs_cols.iter().zip(observed) {
-                vv.0 += k[(own[c], own[d])];
-                vv.1 += cross(ca, own[d]) + cross(cb, own[c]);
-                vv.2 += block(ca, cb);
+    ) -> FullForms {
+        let t = ids.len();
+        // Σ over cell pairs of f(cell, cell') per row pair, added from 0 in the order of `pairs`.
+        let sum = |pairs: &[(usize, usize)], f: &dyn Fn(usize, usize, usize, usize) -> f64| {
+            DMatrix::from_fn(t, t, |a, b| {
+                pairs.iter().fold(0.0, |s, &(c, d)| s + f(a, b, c, d))
+            })
+        };
+        let kk = |a: usize, c: usize, b: usize, d: usize| k[(ids[a][c], ids[b][d])];
+        let both = |a, b, c, d| kk(a, c, b, d) + kk(a, d, b, c);
+        let obs_pairs: Vec<(usize, usize)> = observed
+            .iter()
+            .flat_map(|&c| observed.iter().map(move |&d| (c, d)))
+            .collect();
+        let mut quads = vec![sum(&obs_pairs, &|a, b, c, d| kk(a, c, b, d))];
+        let mut lins = vec![sum(&obs_pairs, &both)];
+        for &e in targets {
+            let with_e: Vec<(usize, usize)> = observed.iter().map(|&c| (e, c)).collect();
+            let uu = DMatrix::from_fn(t, t, |a, b| kk(a, e, b, e));
+            quads.push(uu.clone());
+            lins.push(uu);
+            quads.push(sum(&with_e, &|a, b, c, d| kk(a, c, b, d)));
+            lins.push(sum(&with_e, &both));
+        }
+        FullForms { quads, lins }
+    }
+
+    /// Sets `fold` to the forms of the inner fold that leaves row `u` out (`kept`: the others).
+    fn restrict(&self, u: usize, kept: &[usize], fold: &mut FoldForms) {
+        let n = kept.len();
+        let rows = n * self.quads.len();
+        fold.n = n;
+        fold.stack.clear();
+        for &b in kept {
+            for m in &self.quads {
+                fold.stack.extend(kept.iter().map(|&a| m[(a, b)]));
             }
         }
-        let targets = targets
-            .iter()
-            .map(|&e| {
-                let ce = col(e);
-                let mut uv = (0.0, DVector::zeros(t), DMatrix::zeros(t, t));
-                for (co, &c) in obs_cols.iter().zip(observed) {
-                    uv.0 += k[(own[e], own[c])];
-                    uv.1 += cross(&ce, own[c]) + cross(co, own[e]);
-                    uv.2 += block(&ce, co);
-                }
-                TargetForms {
-                    uu: (k[(own[e], own[e])], cross(&ce, own[e]), block(&ce, &ce)),
-                    uv,
-                }
-            })
-            .collect();
-        InnerTerms { vv, targets }
+        fold.lins.clear();
+        for m in &self.lins {
+            fold.lins.extend(kept.iter().map(|&a| m[(a, u)]));
+        }
+        fold.consts.clear();
+        fold.consts.extend(self.quads.iter().map(|m| m[(u, u)]));
+        fold.y.resize(rows, 0.0);
+    }
+}
+
+/// The error forms of one inner fold (see [`FullForms`]), with the buffer of their products.
+#[derive(Default)]
+struct FoldForms {
+    /// Number of rows of the inner fold.
+    n: usize,
+    /// The quadratic forms' matrices stacked vertically (column-major, `S n × n`).
+    stack: Vec<f64>,
+    /// The linear vectors, one after the other.
+    lins: Vec<f64>,
+    /// The constants.
+    consts: Vec<f64>,
+    /// `M w` for every stacked matrix, after [`FoldForms::vv`].
+    y: Vec<f64>,
+}
+
+impl FoldForms {
+    /// Returns the quadratic and the linear part of form `s` for weights `w`.
+    fn parts(&self, w: &[f64], s: usize) -> (f64, f64) {
+        let at = s * self.n..(s + 1) * self.n;
+        (dot(w, &self.y[at.clone()]), dot(w, &self.lins[at]))
+    }
+
+    /// Computes every product for weights `w` and returns `‖v‖²` (`n` observed vectors).
+    fn vv(&mut self, w: &[f64], n: f64) -> f64 {
+        stacked_product(&self.stack, w, &mut self.y);
+        let (quad, lin) = self.parts(w, 0);
+        (self.consts[0] - lin + quad) / (n * n)
+    }
+
+    /// Returns `(‖u‖², ⟨u, v⟩)` of target `t` for the weights of the last [`FoldForms::vv`].
+    fn target(&self, w: &[f64], t: usize, n: f64) -> (f64, f64) {
+        let (quad, lin) = self.parts(w, 1 + 2 * t);
+        let uu = quad - 2.0 * lin + self.consts[1 + 2 * t];
+        let (quad, lin) = self.parts(w, 2 + 2 * t);
+        let uv = (lin - quad - self.consts[2 + 2 * t]) / n;
+        (uu, uv)
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::quad_form;
+    use super::{cholesky_solve, dot, stacked_product};
     use nalgebra::{DMatrix, DVector};
 
+    /// Returns a deterministic value in [-1, 1) for index `i`.
+    fn value(i: usize) -> f64 {
+        let x = (i as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        (x >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
     #[test]
-    fn quad_form_has_the_bits_of_nalgebras_product_and_dot() {
-        let value = |i: usize| {
-            let x = (i as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-            (x >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        };
+    fn stacked_products_have_the_bits_of_nalgebras_product_and_dot() {
         for n in 1..=21 {
-            let m = DMatrix::from_fn(n, n, |i, j| value(i * 31 + j * 7 + n));
-            let w = DVector::from_fn(n, |i, _| value(1000 + i * 13 + n));
-            let mut y = vec![0.0; n];
-            let want = w.dot(&(&m * &w));
-            assert_eq!(
-                quad_form(&m, &w, &mut y).to_bits(),
-                want.to_bits(),
-                "n = {n}"
-            );
+            let ms: Vec<DMatrix<f64>> = (0..3)
+                .map(|s| DMatrix::from_fn(n, n, |i, j| value(i * 31 + j * 7 + n + 1000 * s)))
+                .collect();
+            let w = DVector::from_fn(n, |i, _| value(5000 + i * 13 + n));
+            let mut stack = Vec::new();
+            for j in 0..n {
+                for m in &ms {
+                    stack.extend(m.column(j).iter());
+                }
+            }
+            let mut y = vec![0.0; 3 * n];
+            stacked_product(&stack, w.as_slice(), &mut y);
+            for (s, m) in ms.iter().enumerate() {
+                let got = dot(w.as_slice(), &y[s * n..(s + 1) * n]);
+                let want = w.dot(&(m * &w));
+                assert_eq!(got.to_bits(), want.to_bits(), "n = {n}, matrix {s}");
+            }
         }
+    }
+
+    #[test]
+    fn cholesky_solve_has_the_bits_of_nalgebras_cholesky_in_every_lane() {
+        const L: usize = 3;
+        for n in 1..=21 {
+            let x = DMatrix::from_fn(n, n + 2, |i, j| value(i * 17 + j * 5 + n));
+            let a = &x * x.transpose();
+            let ridges = [1e-3, 0.1, 10.0];
+            let b = DVector::from_fn(n, |i, _| value(900 + i + n));
+            // The upper triangle is never read.
+            let mut l: Vec<[f64; L]> = (0..n * n)
+                .map(|i| ridges.map(|r| a[i] + if i % (n + 1) == 0 { r } else { 0.0 }))
+                .collect();
+            for j in 1..n {
+                for i in 0..j {
+                    l[i + j * n] = [f64::NAN; L];
+                }
+            }
+            let mut got: Vec<[f64; L]> = b.iter().map(|&v| [v; L]).collect();
+            assert!(cholesky_solve(&mut l, &mut got, n));
+            for (lane, r) in ridges.iter().enumerate() {
+                let shifted = &a + DMatrix::identity(n, n) * *r;
+                let want = shifted.cholesky().unwrap().solve(&b);
+                for (g, w) in got.iter().zip(want.iter()) {
+                    assert_eq!(g[lane].to_bits(), w.to_bits(), "n = {n}, lane {lane}");
+                }
+            }
+        }
+        let mut singular = vec![[1.0]; 4];
+        assert!(!cholesky_solve(&mut singular, &mut [[1.0], [1.0]], 2));
+        let mut negative = vec![[-1.0]];
+        assert!(!cholesky_solve(&mut negative, &mut [[1.0]], 1));
     }
 }
