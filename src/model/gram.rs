@@ -13,7 +13,8 @@
 //! are eigenvectors of the mode Gram matrices, which are sums of blocks of `K`. Synthesized motions
 //! are linear combinations of the vectors: [`Fold::coefficients`] returns them.
 
-use std::sync::{Arc, Mutex};
+use std::borrow::Cow;
+use std::sync::{Arc, Mutex, OnceLock};
 
 use nalgebra::{DMatrix, DVector};
 
@@ -170,31 +171,82 @@ impl RidgeEigen {
     }
 }
 
-/// Most systems a fold keeps decomposed (one per observed set met; a table meets at most one per
-/// cell and scheme, an interactive model may meet many).
+/// Most systems a fold keeps (one per observed set met; a table meets at most one per cell and
+/// scheme, an interactive model may meet many).
 const SYSTEMS_KEPT: usize = 64;
 
-/// The ridge systems a fold has decomposed, by observed cells (in the order they were summed):
-/// `M = Σ_O B_c B_cᵀ` depends on those cells only, not on the observed vectors, so every held-out
-/// row, ridge strength and model variant solving on the fold shares one decomposition. Clones of
-/// a fold share the store (the fold's `bb`, all `M` depends on, never changes after
-/// [`Fold::new`]).
+/// The ridge system of a fold for one observed set of cells, and what of its error terms depends
+/// on the cells only: `M = Σ_O B_c B_cᵀ` is not a function of the observed vectors, so every
+/// held-out row, ridge strength and model variant solving on the fold shares it.
+#[derive(Debug)]
+struct System {
+    /// The decomposition of `M`.
+    eigen: RidgeEigen,
+    /// The error terms' matrices, built when inner leave-one-out first needs them.
+    forms: OnceLock<CellForms>,
+}
+
+/// The signature-independent matrices of the error terms of an observed set of `n` cells `O`
+/// (see [`CaseTerms`]): `vv2 = Σ_{a,b ∈ O} BB[a][b] / n²` and, per cell `e` not in `O`,
+/// `uv2[e] = −Σ_{a ∈ O} BB[e][a] / n`.
+#[derive(Debug)]
+struct CellForms {
+    vv2: DMatrix<f64>,
+    uv2: Vec<Option<DMatrix<f64>>>,
+}
+
+impl CellForms {
+    fn new(fold: &Fold, cells: &[usize]) -> CellForms {
+        let r = fold.p.ncols();
+        let mut vv2 = DMatrix::zeros(r, r);
+        for &a in cells {
+            for &b in cells {
+                vv2 += fold.bb(a, b);
+            }
+        }
+        let n = cells.len().max(1) as f64;
+        let uv2 = (0..fold.cells())
+            .map(|e| (!cells.contains(&e)).then(|| CellForms::target(fold, cells, e)))
+            .collect();
+        CellForms {
+            vv2: vv2 * (1.0 / (n * n)),
+            uv2,
+        }
+    }
+
+    /// Returns `uv2` of target `e` for the observed `cells`.
+    fn target(fold: &Fold, cells: &[usize], e: usize) -> DMatrix<f64> {
+        let r = fold.p.ncols();
+        let mut uv2 = DMatrix::zeros(r, r);
+        for &a in cells {
+            uv2 -= fold.bb(e, a);
+        }
+        uv2 / cells.len().max(1) as f64
+    }
+}
+
+/// The systems a fold has met, by observed cells (in the order they were summed). Clones of a
+/// fold share the store: the fold's `bb`, all a system depends on, never changes after
+/// [`Fold::new`].
 #[derive(Clone, Debug, Default)]
-struct Systems(Arc<Mutex<Vec<(Vec<usize>, Arc<RidgeEigen>)>>>);
+struct Systems(Arc<Mutex<Vec<(Vec<usize>, Arc<System>)>>>);
 
 impl Systems {
-    /// Returns the decomposition of the system of `cells`, built by `build` the first time.
-    fn get(&self, cells: &[usize], build: impl FnOnce() -> RidgeEigen) -> Arc<RidgeEigen> {
+    /// Returns the system of `cells`, decomposing `build()` the first time.
+    fn get(&self, cells: &[usize], build: impl FnOnce() -> DMatrix<f64>) -> Arc<System> {
         let mut kept = self.0.lock().unwrap_or_else(|e| e.into_inner());
         if let Some((_, e)) = kept.iter().find(|(c, _)| c == cells) {
             return Arc::clone(e);
         }
-        let eigen = Arc::new(build());
+        let system = Arc::new(System {
+            eigen: RidgeEigen::new(&build()),
+            forms: OnceLock::new(),
+        });
         if kept.len() == SYSTEMS_KEPT {
             kept.remove(0);
         }
-        kept.push((cells.to_vec(), Arc::clone(&eigen)));
-        eigen
+        kept.push((cells.to_vec(), Arc::clone(&system)));
+        system
     }
 }
 
@@ -394,25 +446,43 @@ impl Fold {
         rhos: &[f64],
     ) -> Result<Vec<Solution>, ModelError> {
         self.check_queries(observed)?;
-        let r = self.p.ncols();
+        Ok(self.solve_system(&self.system(observed), observed, rhos))
+    }
+
+    /// Returns the ridge system of the observed queries' cells (queries checked).
+    fn system(&self, observed: &[&Query]) -> Arc<System> {
         let cells: Vec<usize> = observed.iter().map(|q| q.cell).collect();
-        let eigen = self.systems.get(&cells, || {
+        self.systems.get(&cells, || {
+            let r = self.p.ncols();
             let mut m = DMatrix::zeros(r, r);
             for &c in &cells {
                 m += self.bb(c, c);
             }
-            RidgeEigen::new(&m)
-        });
-        let mut b = DVector::zeros(r);
+            m
+        })
+    }
+
+    /// Solves the system of the observed queries for every ridge strength of `rhos`.
+    fn solve_system(&self, system: &System, observed: &[&Query], rhos: &[f64]) -> Vec<Solution> {
+        let mut b = DVector::zeros(self.p.ncols());
         for q in observed {
             b += &q.by[q.cell];
         }
-        Ok(eigen
+        system
+            .eigen
             .solve_many(&b, rhos)
             .into_iter()
             .zip(rhos)
             .map(|(p, &rho)| Solution { p, rho })
-            .collect())
+            .collect()
+    }
+
+    /// Returns the cell forms of a system of the observed queries.
+    fn forms<'a>(&self, system: &'a System, observed: &[&Query]) -> &'a CellForms {
+        system.forms.get_or_init(|| {
+            let cells: Vec<usize> = observed.iter().map(|q| q.cell).collect();
+            CellForms::new(self, &cells)
+        })
     }
 
     /// Returns `(‖u‖², ⟨u, v⟩, ‖v‖²)` for target cell `e` with truth `z`: `u` is the synthesized
@@ -428,8 +498,12 @@ impl Fold {
         self.check_solution(sol, e)?;
         self.check_queries(observed)?;
         self.check_queries(&[z])?;
-        let terms = CaseTerms::new(self, k, observed, &[(e, z)]);
-        Ok(terms.eval(&sol.p, 0))
+        let system = self.system(observed);
+        let terms = CaseTerms::new(self, self.forms(&system, observed), k, observed, &[(e, z)]);
+        let sols = [sol];
+        let ps = interleave(&sols);
+        let ([uu], [uv]) = terms.target(&sols, &ps, 0);
+        Ok((uu, uv, terms.vv(&sols, &ps)[0]))
     }
 
     /// Returns the synthesized motion for cell `e` as coefficients over the `m` vectors:
@@ -551,57 +625,70 @@ fn check_index(what: &str, i: usize, len: usize) -> Result<(), ModelError> {
     }
 }
 
-/// `p^T M p` without allocating.
-fn quad(m: &DMatrix<f64>, p: &DVector<f64>) -> f64 {
-    let p = p.as_slice();
-    let mut sum = 0.0;
-    for (col, pj) in m.as_slice().chunks_exact(p.len().max(1)).zip(p) {
-        let mut inner = 0.0;
-        for (c, pi) in col.iter().zip(p) {
-            inner += c * pi;
+/// Ridge strengths whose error terms are evaluated together, one lane each: their operations are
+/// independent, so they run interleaved (an `f64x2` per operation in WebAssembly).
+const LANES: usize = 2;
+
+/// Returns `pᵀ M p` for the `L` vectors `p` of `ps` at once (`ps[i][l]`: entry `i` of vector `l`),
+/// each summed column by column, `Σ_j (Σ_i M[i, j] p_i) p_j`, from 0 in index order.
+fn quads<const L: usize>(m: &DMatrix<f64>, ps: &[[f64; L]]) -> [f64; L] {
+    let mut sum = [0.0; L];
+    for (col, pj) in m.as_slice().chunks_exact(ps.len().max(1)).zip(ps) {
+        let mut inner = [0.0; L];
+        for (c, pi) in col.iter().zip(ps) {
+            for (s, p) in inner.iter_mut().zip(pi) {
+                *s += c * p;
+            }
         }
-        sum += inner * pj;
+        for ((s, i), p) in sum.iter_mut().zip(&inner).zip(pj) {
+            *s += i * p;
+        }
     }
     sum
 }
 
+/// Returns `p · v` for every solution of `sols` (nalgebra's `dot`, lane by lane).
+fn dots<const L: usize>(sols: &[&Solution; L], v: &DVector<f64>) -> [f64; L] {
+    sols.map(|s| s.p.dot(v))
+}
+
 /// Per target of a case: `(uu0, uu1, uu2 = BB[e][e], uv0, uv1, uv2)`.
-type TargetTerms = (
+type TargetTerms<'a> = (
+    f64,
+    &'a DVector<f64>,
+    &'a DMatrix<f64>,
     f64,
     DVector<f64>,
-    DMatrix<f64>,
-    f64,
-    DVector<f64>,
-    DMatrix<f64>,
+    Cow<'a, DMatrix<f64>>,
 );
 
 /// The parts of the error terms of one observed set that do not depend on the signature, summed
 /// once so that every ridge strength and target costs a few `r × r` forms (see
 /// [`Fold::error_terms`]): with `v` the mean residual over the observed set,
-/// `‖v‖² = vv0 − p·vv1 + pᵀ vv2 p`, and per target `‖u‖²` and `⟨u, v⟩` likewise.
-struct CaseTerms {
-    vv: (f64, DVector<f64>, DMatrix<f64>),
-    targets: Vec<TargetTerms>,
+/// `‖v‖² = vv0 − p·vv1 + pᵀ vv2 p`, and per target `‖u‖²` and `⟨u, v⟩` likewise. The matrices
+/// are the fold's and its system's ([`CellForms`]).
+struct CaseTerms<'a> {
+    vv: (f64, DVector<f64>, &'a DMatrix<f64>),
+    targets: Vec<TargetTerms<'a>>,
 }
 
-impl CaseTerms {
+impl<'a> CaseTerms<'a> {
     fn new(
-        fold: &Fold,
+        fold: &'a Fold,
+        forms: &'a CellForms,
         k: &DMatrix<f64>,
         observed: &[&Query],
-        targets: &[(usize, &Query)],
-    ) -> CaseTerms {
+        targets: &[(usize, &'a Query)],
+    ) -> CaseTerms<'a> {
         let r = fold.p.ncols();
         let n = observed.len().max(1) as f64;
         let mut vv0 = 0.0;
         let mut vv1 = DVector::zeros(r);
-        let mut vv2 = DMatrix::zeros(r, r);
         for a in observed {
             for b in observed {
                 vv0 += fold.cip(k, a.j, a.cell, b.j, b.cell);
                 vv1 += &b.by[a.cell];
                 vv1 += &a.by[b.cell];
-                vv2 += fold.bb(a.cell, b.cell);
             }
         }
         let f = 1.0 / (n * n);
@@ -610,48 +697,62 @@ impl CaseTerms {
             .map(|&(e, z)| {
                 let mut uv0 = 0.0;
                 let mut uv1 = DVector::zeros(r);
-                let mut uv2 = DMatrix::zeros(r, r);
                 for a in observed {
                     uv0 -= fold.cip(k, z.j, e, a.j, a.cell);
                     uv1 += &a.by[e];
                     uv1 += &z.by[a.cell];
-                    uv2 -= fold.bb(e, a.cell);
                 }
+                let uv2 = match forms.uv2.get(e) {
+                    Some(Some(m)) => Cow::Borrowed(m),
+                    _ => {
+                        let cells: Vec<usize> = observed.iter().map(|q| q.cell).collect();
+                        Cow::Owned(CellForms::target(fold, &cells, e))
+                    }
+                };
                 (
                     fold.cip(k, z.j, e, z.j, e),
-                    z.by[e].clone(),
-                    fold.bb(e, e).clone(),
+                    &z.by[e],
+                    fold.bb(e, e),
                     uv0 / n,
                     uv1 / n,
-                    uv2 / n,
+                    uv2,
                 )
             })
             .collect();
         CaseTerms {
-            vv: (vv0 * f, vv1 * f, vv2 * f),
+            vv: (vv0 * f, vv1 * f, &forms.vv2),
             targets,
         }
     }
 
-    /// Returns `(‖u‖², ⟨u, v⟩, ‖v‖²)` of target `t` for signature `p`.
-    fn eval(&self, p: &DVector<f64>, t: usize) -> (f64, f64, f64) {
-        let (uu, uv) = self.target(p, t);
-        (uu, uv, self.vv(p))
-    }
-
-    /// Returns `‖v‖²` for signature `p` (the same for every target).
-    fn vv(&self, p: &DVector<f64>) -> f64 {
+    /// Returns `‖v‖²` for every solution of `sols` (the same for every target).
+    fn vv<const L: usize>(&self, sols: &[&Solution; L], ps: &[[f64; L]]) -> [f64; L] {
         let (vv0, vv1, vv2) = &self.vv;
-        vv0 - p.dot(vv1) + quad(vv2, p)
+        let (lin, quad) = (dots(sols, vv1), quads(vv2, ps));
+        std::array::from_fn(|l| vv0 - lin[l] + quad[l])
     }
 
-    /// Returns `(‖u‖², ⟨u, v⟩)` of target `t` for signature `p`.
-    fn target(&self, p: &DVector<f64>, t: usize) -> (f64, f64) {
+    /// Returns `(‖u‖², ⟨u, v⟩)` of target `t` for every solution of `sols`.
+    fn target<const L: usize>(
+        &self,
+        sols: &[&Solution; L],
+        ps: &[[f64; L]],
+        t: usize,
+    ) -> ([f64; L], [f64; L]) {
         let (uu0, uu1, uu2, uv0, uv1, uv2) = &self.targets[t];
-        let uu = quad(uu2, p) - 2.0 * p.dot(uu1) + uu0;
-        let uv = p.dot(uv1) + quad(uv2, p) + uv0;
-        (uu, uv)
+        let (uu_lin, uu_quad) = (dots(sols, uu1), quads(uu2, ps));
+        let (uv_lin, uv_quad) = (dots(sols, uv1), quads(uv2, ps));
+        (
+            std::array::from_fn(|l| uu_quad[l] - 2.0 * uu_lin[l] + uu0),
+            std::array::from_fn(|l| uv_lin[l] + uv_quad[l] + uv0),
+        )
     }
+}
+
+/// Returns the signatures of `sols` interleaved: entry `i` of lane `l` is `sols[l].p[i]`.
+fn interleave<const L: usize>(sols: &[&Solution; L]) -> Vec<[f64; L]> {
+    let r = sols.first().map_or(0, |s| s.p.len());
+    (0..r).map(|i| sols.map(|s| s.p[i])).collect()
 }
 
 /// The ridge strengths to try and how the transfer weight is chosen, from model options.
@@ -753,15 +854,24 @@ impl InnerFolds {
         for ((_, fold), queries) in self.folds.iter().zip(&self.queries) {
             let obs: Vec<&Query> = observed.iter().filter_map(|&c| queries.get(c)).collect();
             let pairs: Vec<(usize, &Query)> = targets.iter().map(|&e| (e, &queries[e])).collect();
-            let terms = CaseTerms::new(fold, k, &obs, &pairs);
-            for (ri, sol) in fold.solve_many(&obs, &rhos)?.iter().enumerate() {
-                let vv = terms.vv(&sol.p);
+            fold.check_queries(&obs)?;
+            let system = fold.system(&obs);
+            let terms = CaseTerms::new(fold, fold.forms(&system, &obs), k, &obs, &pairs);
+            let sols = fold.solve_system(&system, &obs, &rhos);
+            for (c, chunk) in sols.chunks(LANES).enumerate() {
+                // A short last chunk repeats its last solution in the spare lanes.
+                let lanes: [&Solution; LANES] =
+                    std::array::from_fn(|l| &chunk[l.min(chunk.len() - 1)]);
+                let ps = interleave(&lanes);
+                let vv = terms.vv(&lanes, &ps);
                 for (t, &e) in targets.iter().enumerate() {
-                    let (uu, uv) = terms.target(&sol.p, t);
-                    let a = &mut acc[ri][e];
-                    a.0 += uu;
-                    a.1 += uv;
-                    a.2 += vv;
+                    let (uu, uv) = terms.target(&lanes, &ps, t);
+                    for l in 0..chunk.len() {
+                        let a = &mut acc[c * LANES + l][e];
+                        a.0 += uu[l];
+                        a.1 += uv[l];
+                        a.2 += vv[l];
+                    }
                 }
             }
         }
