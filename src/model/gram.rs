@@ -300,12 +300,7 @@ impl Fold {
         };
         // Centred Gram of the model cells, as blocks kc[c][c'] (rows × rows).
         let kc: Vec<DMatrix<f64>> = (0..cells * cells)
-            .map(|cc| {
-                let (c, d) = (cc / cells, cc % cells);
-                DMatrix::from_fn(rows, rows, |t, u| {
-                    fold.cip(k, fold.ids[t][c], c, fold.ids[u][d], d)
-                })
-            })
+            .map(|cc| fold.centred_block(k, cc / cells, cc % cells))
             .collect();
         let mut gram_rows = DMatrix::zeros(rows, rows);
         for c in 0..cells {
@@ -364,6 +359,29 @@ impl Fold {
     /// Returns the number of training rows.
     pub fn rows(&self) -> usize {
         self.ids.len()
+    }
+
+    /// Returns the centred inner products of the training vectors of cells `c` and `d`, entry
+    /// `(t, u)` being [`Fold::cip`] of row `t`'s vector of `c` and row `u`'s of `d`.
+    fn centred_block(&self, k: &DMatrix<f64>, c: usize, d: usize) -> DMatrix<f64> {
+        let rows = self.rows();
+        let left: Vec<usize> = self.ids.iter().map(|r| r[c]).collect();
+        let mut block = DMatrix::zeros(rows, rows);
+        for (col, row) in block.as_mut_slice().chunks_exact_mut(rows).zip(&self.ids) {
+            let j = row[d];
+            let kj = k.column(j);
+            if self.centred {
+                let (mu_c, mu_d, mm) = (self.mu[c][j], &self.mu[d], self.mm[(c, d)]);
+                for (x, &i) in col.iter_mut().zip(&left) {
+                    *x = kj[i] - mu_c - mu_d[i] + mm;
+                }
+            } else {
+                for (x, &i) in col.iter_mut().zip(&left) {
+                    *x = kj[i];
+                }
+            }
+        }
+        block
     }
 
     /// Returns the centred inner product `⟨x_i − m_c, x_j − m_d⟩` (plain `K[i, j]` uncentred).
