@@ -648,19 +648,40 @@ fn check_index(what: &str, i: usize, len: usize) -> Result<(), ModelError> {
 const LANES: usize = 2;
 
 /// Returns `pᵀ M p` for the `L` vectors `p` of `ps` at once (`ps[i][l]`: entry `i` of vector `l`),
-/// each summed column by column, `Σ_j (Σ_i M[i, j] p_i) p_j`, from 0 in index order.
+/// each summed column by column, `Σ_j (Σ_i M[i, j] p_i) p_j`, from 0 in index order. The inner sums
+/// of four columns run side by side (independent chains of additions).
 fn quads<const L: usize>(m: &DMatrix<f64>, ps: &[[f64; L]]) -> [f64; L] {
+    let (r, a) = (ps.len(), m.as_slice());
     let mut sum = [0.0; L];
-    for (col, pj) in m.as_slice().chunks_exact(ps.len().max(1)).zip(ps) {
+    let mut add = |inner: &[f64; L], pj: &[f64; L]| {
+        for ((s, i), p) in sum.iter_mut().zip(inner).zip(pj) {
+            *s += i * p;
+        }
+    };
+    let mut j = 0;
+    while j + 4 <= r {
+        let mut inner = [[0.0; L]; 4];
+        for (i, pi) in ps.iter().enumerate() {
+            for (q, s) in inner.iter_mut().enumerate() {
+                let c = a[i + (j + q) * r];
+                for (s, p) in s.iter_mut().zip(pi) {
+                    *s += c * p;
+                }
+            }
+        }
+        for (q, s) in inner.iter().enumerate() {
+            add(s, &ps[j + q]);
+        }
+        j += 4;
+    }
+    for (col, pj) in a[j * r..].chunks_exact(r.max(1)).zip(&ps[j..]) {
         let mut inner = [0.0; L];
         for (c, pi) in col.iter().zip(ps) {
             for (s, p) in inner.iter_mut().zip(pi) {
                 *s += c * p;
             }
         }
-        for ((s, i), p) in sum.iter_mut().zip(&inner).zip(pj) {
-            *s += i * p;
-        }
+        add(&inner, pj);
     }
     sum
 }
