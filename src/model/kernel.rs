@@ -142,11 +142,11 @@ impl KernelRows {
         kernel.fill(self.ids.len(), |a, b| rows[(a, b)], query, median, scale)?;
         let mut solver = RidgeSolver::<1>::default();
         solver.solve(&kernel, &[ridge])?;
-        let w = solver.weights(0);
+        let w: Vec<f64> = solver.weights().iter().map(|x| x[0]).collect();
         let base = (0..self.cells())
             .map(|e| {
                 let mut coef = vec![0.0; self.m];
-                for (r, wt) in self.ids.iter().zip(w) {
+                for (r, wt) in self.ids.iter().zip(&w) {
                     coef[r[e]] += wt;
                 }
                 coef
@@ -156,7 +156,7 @@ impl KernelRows {
         let f = 1.0 / observed.len() as f64;
         for &(c, j) in observed {
             residual[j] += f;
-            for (r, wt) in self.ids.iter().zip(w) {
+            for (r, wt) in self.ids.iter().zip(&w) {
                 residual[r[c]] -= f * wt;
             }
         }
@@ -197,7 +197,7 @@ impl KernelRows {
         let dist = self.row_distances(k, observed.iter().copied());
         let sorted = SortedDistances::new(&dist);
         let forms = FullForms::new(k, &self.ids, observed, &targets);
-        let mut fold = FoldForms::default();
+        let mut fold = FoldForms::<{ KERNEL_RIDGES.len() }>::default();
         let mut kernel = Bandwidth::default();
         let mut solver = RidgeSolver::<{ KERNEL_RIDGES.len() }>::default();
         for u in 0..t {
@@ -214,15 +214,15 @@ impl KernelRows {
                     scale,
                 )?;
                 solver.solve(&kernel, &KERNEL_RIDGES)?;
-                for ri in 0..KERNEL_RIDGES.len() {
-                    let w = solver.weights(ri);
-                    let vv = fold.vv(w, n);
-                    for (ti, &e) in targets.iter().enumerate() {
-                        let (uu, uv) = fold.target(w, ti, n);
+                let w = solver.weights();
+                let vv = fold.vv(w, n);
+                for (ti, &e) in targets.iter().enumerate() {
+                    let (uu, uv) = fold.target(w, ti, n);
+                    for ri in 0..KERNEL_RIDGES.len() {
                         let a = &mut acc[si * KERNEL_RIDGES.len() + ri][e];
-                        a.0 += uu;
-                        a.1 += uv;
-                        a.2 += vv;
+                        a.0 += uu[ri];
+                        a.1 += uv[ri];
+                        a.2 += vv[ri];
                     }
                 }
             }
@@ -265,6 +265,7 @@ struct SortedDistances {
 }
 
 impl SortedDistances {
+    #[inline(never)]
     fn new(rows: &DMatrix<f64>) -> SortedDistances {
         let t = rows.nrows();
         let off: Vec<(f64, usize, usize)> = (0..t)
@@ -280,6 +281,7 @@ impl SortedDistances {
 
     /// Returns the median squared distance between distinct rows other than `without` (1 when
     /// every row coincides: any positive scale then gives the same flat weights).
+    #[inline(never)]
     fn median(&self, without: Option<usize>) -> f64 {
         let kept = || {
             self.pairs
@@ -316,6 +318,7 @@ struct Bandwidth {
 impl Bandwidth {
     /// Sets the kernel of `n` rows with squared distances `rows(a, b)` (read for `a ≥ b`) and
     /// `query` to the observed vectors, for bandwidth factor `scale` of `median`.
+    #[inline(never)]
     fn fill(
         &mut self,
         n: usize,
@@ -348,8 +351,8 @@ impl Bandwidth {
 struct RidgeSolver<const L: usize> {
     chol: Vec<[f64; L]>,
     a: Vec<[f64; L]>,
-    /// The row weights of lane `l` at `l n..(l + 1) n`.
-    w: Vec<f64>,
+    /// The row weights, interleaved as the solutions.
+    w: Vec<[f64; L]>,
 }
 
 impl<const L: usize> Default for RidgeSolver<L> {
@@ -387,19 +390,23 @@ impl<const L: usize> RidgeSolver<L> {
                 "kernel matrix is not positive definite".into(),
             ));
         }
-        self.w.clear();
-        for l in 0..L {
+        let shift: [f64; L] = std::array::from_fn(|l| {
             let sum = self.a.iter().fold(0.0, |s, x| s + x[l]);
-            let shift = (1.0 - sum) / n as f64;
-            self.w.extend(self.a.iter().map(|x| x[l] + shift));
-        }
+            (1.0 - sum) / n as f64
+        });
+        self.w.clear();
+        self.w.extend(
+            self.a
+                .iter()
+                .map(|x| std::array::from_fn(|l| x[l] + shift[l])),
+        );
         Ok(())
     }
 
-    /// Returns the row weights of ridge strength `l` of the last [`RidgeSolver::solve`].
-    fn weights(&self, l: usize) -> &[f64] {
-        let n = self.a.len();
-        &self.w[l * n..(l + 1) * n]
+    /// Returns the row weights of the last [`RidgeSolver::solve`], lane `l` of entry `t` being
+    /// row `t`'s weight for ridge strength `l`.
+    fn weights(&self) -> &[[f64; L]] {
+        &self.w
     }
 }
 
@@ -408,6 +415,7 @@ impl<const L: usize> RidgeSolver<L> {
 /// overwritten by the Cholesky factor) with exactly the operations of nalgebra's `Cholesky::new(A)`
 /// and `solve` per lane: the selection compares sums of such solutions, so it keeps their bits.
 /// Returns `false` (as `Cholesky::new` returns `None`) when a pivot of any lane is not positive.
+#[inline(never)]
 fn cholesky_solve<const L: usize>(l: &mut [[f64; L]], b: &mut [[f64; L]], n: usize) -> bool {
     for j in 0..n {
         let (left, right) = l.split_at_mut(j * n);
@@ -456,7 +464,9 @@ fn cholesky_solve<const L: usize>(l: &mut [[f64; L]], b: &mut [[f64; L]], n: usi
     true
 }
 
-/// Returns [`dot`] per lane.
+/// Returns `Σ a_i b_i` per lane, summed as nalgebra's `dot`: eight interleaved partial sums, then
+/// the tail.
+#[inline(never)]
 fn lane_dot<const L: usize>(a: &[[f64; L]], b: &[[f64; L]]) -> [f64; L] {
     let n = a.len().min(b.len());
     let mut acc = [[0.0; L]; 8];
@@ -483,46 +493,46 @@ fn lane_dot<const L: usize>(a: &[[f64; L]], b: &[[f64; L]]) -> [f64; L] {
     res
 }
 
-/// Returns `Σ a_i b_i` summed as nalgebra's `dot`: eight interleaved partial sums, then the tail.
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let mut acc = [0.0; 8];
-    let mut i = 0;
-    while n - i >= 8 {
-        for (k, s) in acc.iter_mut().enumerate() {
-            *s += a[i + k] * b[i + k];
-        }
-        i += 8;
+/// Writes `y = M w` for every matrix `M` of `stack` (the matrices stacked vertically, column-major,
+/// `y.len()` rows and `w.len()` columns) and each of the `L` weight vectors of `w` (interleaved as
+/// [`RidgeSolver::weights`]) with the operations of nalgebra's column-by-column `gemv` per entry
+/// (`y_i = M[i, 0] w_0`, then `+= M[i, j] w_j` in column order), so that [`lane_dot`]`(w, M w)`
+/// has the bits of nalgebra's `w.dot(&(M * w))` in every lane. Two rows at a time keep their sums
+/// in registers across the columns.
+fn stacked_product<const L: usize>(stack: &[f64], w: &[[f64; L]], y: &mut [[f64; L]]) {
+    let rows = y.len();
+    let mut pairs = y.chunks_exact_mut(2);
+    for (b, out) in pairs.by_ref().enumerate() {
+        let acc: [[f64; L]; 2] = stacked_rows(stack, rows, 2 * b, w);
+        out.copy_from_slice(&acc);
     }
-    let mut res = 0.0;
-    res += acc[0] + acc[4];
-    res += acc[1] + acc[5];
-    res += acc[2] + acc[6];
-    res += acc[3] + acc[7];
-    for k in i..n {
-        res += a[k] * b[k];
+    if let [last] = pairs.into_remainder() {
+        [*last] = stacked_rows(stack, rows, rows - 1, w);
     }
-    res
 }
 
-/// Writes `y = M w` for every matrix `M` of `stack` (the matrices stacked vertically, column-major,
-/// `y.len()` rows and `w.len()` columns) with the operations of nalgebra's column-by-column `gemv`
-/// per entry, so that `dot(w, M w)` has the bits of nalgebra's `w.dot(&(M * w))`.
-fn stacked_product(stack: &[f64], w: &[f64], y: &mut [f64]) {
-    let rows = y.len();
-    let Some((&w0, rest)) = w.split_first() else {
-        y.fill(0.0);
-        return;
+/// Returns rows `at..at + R` of [`stacked_product`].
+fn stacked_rows<const R: usize, const L: usize>(
+    stack: &[f64],
+    rows: usize,
+    at: usize,
+    w: &[[f64; L]],
+) -> [[f64; L]; R] {
+    let mut acc = [[0.0; L]; R];
+    let Some((w0, rest)) = w.split_first() else {
+        return acc;
     };
-    let (first, others) = stack.split_at(rows);
-    for (yi, c) in y.iter_mut().zip(first) {
-        *yi = c * w0;
+    for (a, c) in acc.iter_mut().zip(&stack[at..at + R]) {
+        *a = w0.map(|x| c * x);
     }
-    for (col, &x) in others.chunks_exact(rows).zip(rest) {
-        for (yi, c) in y.iter_mut().zip(col) {
-            *yi += c * x;
+    for (col, wj) in stack[rows..].chunks_exact(rows).zip(rest) {
+        for (a, c) in acc.iter_mut().zip(&col[at..at + R]) {
+            for (s, x) in a.iter_mut().zip(wj) {
+                *s += c * x;
+            }
         }
     }
+    acc
 }
 
 /// The error forms of the selection over all training rows. With the row weights `w` of an inner
@@ -571,9 +581,8 @@ impl FullForms {
     }
 
     /// Sets `fold` to the forms of the inner fold that leaves row `u` out (`kept`: the others).
-    fn restrict(&self, u: usize, kept: &[usize], fold: &mut FoldForms) {
+    fn restrict<const L: usize>(&self, u: usize, kept: &[usize], fold: &mut FoldForms<L>) {
         let n = kept.len();
-        let rows = n * self.quads.len();
         fold.n = n;
         fold.stack.clear();
         for &b in kept {
@@ -583,56 +592,73 @@ impl FullForms {
         }
         fold.lins.clear();
         for m in &self.lins {
-            fold.lins.extend(kept.iter().map(|&a| m[(a, u)]));
+            fold.lins.extend(kept.iter().map(|&a| [m[(a, u)]; L]));
         }
         fold.consts.clear();
         fold.consts.extend(self.quads.iter().map(|m| m[(u, u)]));
-        fold.y.resize(rows, 0.0);
+        fold.y.resize(n * self.quads.len(), [0.0; L]);
     }
 }
 
-/// The error forms of one inner fold (see [`FullForms`]), with the buffer of their products.
-#[derive(Default)]
-struct FoldForms {
+/// The error forms of one inner fold (see [`FullForms`]) for `L` weight vectors at once, with the
+/// buffer of their products.
+struct FoldForms<const L: usize> {
     /// Number of rows of the inner fold.
     n: usize,
     /// The quadratic forms' matrices stacked vertically (column-major, `S n × n`).
     stack: Vec<f64>,
-    /// The linear vectors, one after the other.
-    lins: Vec<f64>,
+    /// The linear vectors, one after the other, every entry repeated in each lane.
+    lins: Vec<[f64; L]>,
     /// The constants.
     consts: Vec<f64>,
-    /// `M w` for every stacked matrix, after [`FoldForms::vv`].
-    y: Vec<f64>,
+    /// `M w` for every stacked matrix and lane, after [`FoldForms::vv`].
+    y: Vec<[f64; L]>,
 }
 
-impl FoldForms {
+impl<const L: usize> Default for FoldForms<L> {
+    fn default() -> Self {
+        FoldForms {
+            n: 0,
+            stack: Vec::new(),
+            lins: Vec::new(),
+            consts: Vec::new(),
+            y: Vec::new(),
+        }
+    }
+}
+
+impl<const L: usize> FoldForms<L> {
     /// Returns the quadratic and the linear part of form `s` for weights `w`.
-    fn parts(&self, w: &[f64], s: usize) -> (f64, f64) {
+    fn parts(&self, w: &[[f64; L]], s: usize) -> ([f64; L], [f64; L]) {
         let at = s * self.n..(s + 1) * self.n;
-        (dot(w, &self.y[at.clone()]), dot(w, &self.lins[at]))
+        (
+            lane_dot(w, &self.y[at.clone()]),
+            lane_dot(w, &self.lins[at]),
+        )
     }
 
     /// Computes every product for weights `w` and returns `‖v‖²` (`n` observed vectors).
-    fn vv(&mut self, w: &[f64], n: f64) -> f64 {
+    fn vv(&mut self, w: &[[f64; L]], n: f64) -> [f64; L] {
         stacked_product(&self.stack, w, &mut self.y);
         let (quad, lin) = self.parts(w, 0);
-        (self.consts[0] - lin + quad) / (n * n)
+        std::array::from_fn(|l| (self.consts[0] - lin[l] + quad[l]) / (n * n))
     }
 
     /// Returns `(‖u‖², ⟨u, v⟩)` of target `t` for the weights of the last [`FoldForms::vv`].
-    fn target(&self, w: &[f64], t: usize, n: f64) -> (f64, f64) {
-        let (quad, lin) = self.parts(w, 1 + 2 * t);
-        let uu = quad - 2.0 * lin + self.consts[1 + 2 * t];
-        let (quad, lin) = self.parts(w, 2 + 2 * t);
-        let uv = (lin - quad - self.consts[2 + 2 * t]) / n;
-        (uu, uv)
+    fn target(&self, w: &[[f64; L]], t: usize, n: f64) -> ([f64; L], [f64; L]) {
+        let (uu_quad, uu_lin) = self.parts(w, 1 + 2 * t);
+        let (uv_quad, uv_lin) = self.parts(w, 2 + 2 * t);
+        let (uu0, uv0) = (self.consts[1 + 2 * t], self.consts[2 + 2 * t]);
+        (
+            std::array::from_fn(|l| uu_quad[l] - 2.0 * uu_lin[l] + uu0),
+            std::array::from_fn(|l| (uv_lin[l] - uv_quad[l] - uv0) / n),
+        )
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{cholesky_solve, dot, stacked_product};
+    use super::{cholesky_solve, lane_dot, stacked_product};
     use nalgebra::{DMatrix, DVector};
 
     /// Returns a deterministic value in [-1, 1) for index `i`.
@@ -647,19 +673,24 @@ mod tests {
             let ms: Vec<DMatrix<f64>> = (0..3)
                 .map(|s| DMatrix::from_fn(n, n, |i, j| value(i * 31 + j * 7 + n + 1000 * s)))
                 .collect();
-            let w = DVector::from_fn(n, |i, _| value(5000 + i * 13 + n));
+            let ws: Vec<DVector<f64>> = (0..2)
+                .map(|l| DVector::from_fn(n, |i, _| value(5000 + i * 13 + n + 77 * l)))
+                .collect();
+            let lanes: Vec<[f64; 2]> = (0..n).map(|i| [ws[0][i], ws[1][i]]).collect();
             let mut stack = Vec::new();
             for j in 0..n {
                 for m in &ms {
                     stack.extend(m.column(j).iter());
                 }
             }
-            let mut y = vec![0.0; 3 * n];
-            stacked_product(&stack, w.as_slice(), &mut y);
+            let mut y = vec![[0.0; 2]; 3 * n];
+            stacked_product(&stack, &lanes, &mut y);
             for (s, m) in ms.iter().enumerate() {
-                let got = dot(w.as_slice(), &y[s * n..(s + 1) * n]);
-                let want = w.dot(&(m * &w));
-                assert_eq!(got.to_bits(), want.to_bits(), "n = {n}, matrix {s}");
+                let got = lane_dot(&lanes, &y[s * n..(s + 1) * n]);
+                for (l, w) in ws.iter().enumerate() {
+                    let want = w.dot(&(m * w));
+                    assert_eq!(got[l].to_bits(), want.to_bits(), "n = {n}, matrix {s}");
+                }
             }
         }
     }
