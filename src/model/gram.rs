@@ -134,7 +134,6 @@ pub(crate) struct RidgeEigen {
 
 impl RidgeEigen {
     /// Decomposes `M`.
-    #[inline(never)]
     pub(crate) fn new(m: &DMatrix<f64>) -> RidgeEigen {
         let r = m.nrows();
         let (values, vectors) = sorted_eigen(m.clone());
@@ -153,7 +152,6 @@ impl RidgeEigen {
     }
 
     /// Solves for right-hand side `b` and every `ρ` of `rhos`.
-    #[inline(never)]
     pub(crate) fn solve_many(&self, b: &DVector<f64>, rhos: &[f64]) -> Vec<DVector<f64>> {
         let projected: Vec<(f64, f64, usize)> = self
             .kept
@@ -198,7 +196,6 @@ struct CellForms {
 }
 
 impl CellForms {
-    #[inline(never)]
     fn new(fold: &Fold, cells: &[usize]) -> CellForms {
         let r = fold.p.ncols();
         let mut vv2 = DMatrix::zeros(r, r);
@@ -255,7 +252,6 @@ impl Systems {
 
 impl Fold {
     /// Fits the model on training rows: `ids[t][c]` is the vector of row `t`, cell `c` in `k`.
-    #[inline(never)]
     pub fn new(
         k: &DMatrix<f64>,
         ids: Vec<Vec<usize>>,
@@ -398,7 +394,6 @@ impl Fold {
     }
 
     /// Prepares vector `j` as data of cell `cell` (centred by that cell's mean).
-    #[inline(never)]
     pub fn query(&self, k: &DMatrix<f64>, j: usize, cell: usize) -> Result<Query, ModelError> {
         let (rows, cells) = (self.rows(), self.cells());
         if k.shape() != (self.m, self.m) {
@@ -486,7 +481,6 @@ impl Fold {
     }
 
     /// Solves the system of the observed queries for every ridge strength of `rhos`.
-    #[inline(never)]
     fn solve_system(&self, system: &System, observed: &[&Query], rhos: &[f64]) -> Vec<Solution> {
         let mut b = DVector::zeros(self.p.ncols());
         for q in observed {
@@ -656,7 +650,6 @@ const LANES: usize = 2;
 /// Returns `pᵀ M p` for the `L` vectors `p` of `ps` at once (`ps[i][l]`: entry `i` of vector `l`),
 /// each summed column by column, `Σ_j (Σ_i M[i, j] p_i) p_j`, from 0 in index order. The inner sums
 /// of four columns run side by side (independent chains of additions).
-#[inline(never)]
 fn quads<const L: usize>(m: &DMatrix<f64>, ps: &[[f64; L]]) -> [f64; L] {
     let (r, a) = (ps.len(), m.as_slice());
     let mut sum = [0.0; L];
@@ -719,7 +712,6 @@ struct CaseTerms<'a> {
 }
 
 impl<'a> CaseTerms<'a> {
-    #[inline(never)]
     fn new(
         fold: &'a Fold,
         forms: &'a CellForms,
@@ -773,7 +765,6 @@ impl<'a> CaseTerms<'a> {
     }
 
     /// Returns `‖v‖²` for every solution of `sols` (the same for every target).
-    #[inline(never)]
     fn vv<const L: usize>(&self, sols: &[&Solution; L], ps: &[[f64; L]]) -> [f64; L] {
         let (vv0, vv1, vv2) = &self.vv;
         let (lin, quad) = (dots(sols, vv1), quads(vv2, ps));
@@ -781,7 +772,6 @@ impl<'a> CaseTerms<'a> {
     }
 
     /// Returns `(‖u‖², ⟨u, v⟩)` of target `t` for every solution of `sols`.
-    #[inline(never)]
     fn target<const L: usize>(
         &self,
         sols: &[&Solution; L],
@@ -799,7 +789,6 @@ impl<'a> CaseTerms<'a> {
 }
 
 /// Returns the signatures of `sols` interleaved: entry `i` of lane `l` is `sols[l].p[i]`.
-#[inline(never)]
 fn interleave<const L: usize>(sols: &[&Solution; L]) -> Vec<[f64; L]> {
     let r = sols.first().map_or(0, |s| s.p.len());
     (0..r).map(|i| sols.map(|s| s.p[i])).collect()
@@ -891,7 +880,6 @@ impl InnerFolds {
     /// `rhos`, from which [`InnerErrors::choose`] picks `ρ` and `λ` under any ridge rule whose
     /// candidates are among them and any transfer rule (each strength's terms are computed on their
     /// own, so they do not depend on which others are asked for).
-    #[inline(never)]
     pub fn errors(
         &self,
         k: &DMatrix<f64>,

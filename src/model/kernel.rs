@@ -265,7 +265,6 @@ struct SortedDistances {
 }
 
 impl SortedDistances {
-    #[inline(never)]
     fn new(rows: &DMatrix<f64>) -> SortedDistances {
         let t = rows.nrows();
         let off: Vec<(f64, usize, usize)> = (0..t)
@@ -281,7 +280,6 @@ impl SortedDistances {
 
     /// Returns the median squared distance between distinct rows other than `without` (1 when
     /// every row coincides: any positive scale then gives the same flat weights).
-    #[inline(never)]
     fn median(&self, without: Option<usize>) -> f64 {
         let kept = || {
             self.pairs
@@ -318,7 +316,6 @@ struct Bandwidth {
 impl Bandwidth {
     /// Sets the kernel of `n` rows with squared distances `rows(a, b)` (read for `a ≥ b`) and
     /// `query` to the observed vectors, for bandwidth factor `scale` of `median`.
-    #[inline(never)]
     fn fill(
         &mut self,
         n: usize,
@@ -415,7 +412,6 @@ impl<const L: usize> RidgeSolver<L> {
 /// overwritten by the Cholesky factor) with exactly the operations of nalgebra's `Cholesky::new(A)`
 /// and `solve` per lane: the selection compares sums of such solutions, so it keeps their bits.
 /// Returns `false` (as `Cholesky::new` returns `None`) when a pivot of any lane is not positive.
-#[inline(never)]
 fn cholesky_solve<const L: usize>(l: &mut [[f64; L]], b: &mut [[f64; L]], n: usize) -> bool {
     for j in 0..n {
         let (left, right) = l.split_at_mut(j * n);
@@ -466,7 +462,6 @@ fn cholesky_solve<const L: usize>(l: &mut [[f64; L]], b: &mut [[f64; L]], n: usi
 
 /// Returns `Σ a_i b_i` per lane, summed as nalgebra's `dot`: eight interleaved partial sums, then
 /// the tail.
-#[inline(never)]
 fn lane_dot<const L: usize>(a: &[[f64; L]], b: &[[f64; L]]) -> [f64; L] {
     let n = a.len().min(b.len());
     let mut acc = [[0.0; L]; 8];
