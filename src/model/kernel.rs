@@ -122,6 +122,9 @@ impl KernelRows {
 
     /// Synthesizes every cell for the observed `(cell, vector)` pairs with bandwidth factor `scale`
     /// and ridge `ridge`.
+    // Not inlined (nor is `select`): a caller's loop over cases gains nothing from it, and V8
+    // compiles a wasm function past a size limit with a slower register allocator.
+    #[inline(never)]
     pub fn fit(
         &self,
         k: &DMatrix<f64>,
@@ -164,11 +167,8 @@ impl KernelRows {
     }
 
     /// Chooses the bandwidth, the ridge and every target's transfer weight for the observed cells
-    /// by leave-one-row-out squared error inside these rows.
-    ///
-    /// Every inner fold (row `u` left out) is the full problem without `u`'s row and column: the
-    /// distances, their sorted list and the error forms are built once over all rows (see
-    /// [`FullForms`]), each fold restricts them.
+    /// by leave-one-row-out squared error inside these rows (see [`InnerErrors`]).
+    #[inline(never)]
     pub fn select(
         &self,
         k: &DMatrix<f64>,
@@ -182,78 +182,113 @@ impl KernelRows {
             )));
         }
         let targets: Vec<usize> = (0..cells).filter(|e| !observed.contains(e)).collect();
-        // Scale-major, as the accumulation below indexes it.
-        let grid: Vec<(f64, f64)> = KERNEL_SCALES
-            .iter()
-            .flat_map(|&s| KERNEL_RIDGES.iter().map(move |&r| (s, r)))
-            .collect();
-        // acc[grid point][e] = Σ over inner folds of (‖u‖², ⟨u, v⟩, ‖v‖²).
-        let mut acc = vec![vec![(0.0, 0.0, 0.0); cells]; grid.len()];
-        let n = observed.len() as f64;
         // The Gram matrix and the cells, checked before the tables index them (vector 0 exists).
         self.check(k, &observed.iter().map(|&c| (c, 0)).collect::<Vec<_>>())?;
-        // An inner fold's distances between its rows and to the left-out row are entries of the
-        // distances between all rows (the same sums, in the order of `observed`).
-        let dist = self.row_distances(k, observed.iter().copied());
-        let sorted = SortedDistances::new(&dist);
-        let forms = FullForms::new(k, &self.ids, observed, &targets);
-        let mut fold = FoldForms::<{ KERNEL_RIDGES.len() }>::default();
-        let mut kernel = Bandwidth::default();
-        let mut solver = RidgeSolver::<{ KERNEL_RIDGES.len() }>::default();
+        let mut inner = InnerErrors::new(self, k, observed, &targets);
+        // acc[grid point][e] = Σ over inner folds of (‖u‖², ⟨u, v⟩, ‖v‖²), grid points scale-major.
+        let mut acc = vec![vec![(0.0, 0.0, 0.0); cells]; KERNEL_SCALES.len() * KERNEL_RIDGES.len()];
         for u in 0..t {
-            let kept: Vec<usize> = (0..t).filter(|&x| x != u).collect();
-            forms.restrict(u, &kept, &mut fold);
-            let median = sorted.median(Some(u));
-            for (si, &scale) in KERNEL_SCALES.iter().enumerate() {
-                let query = kept.iter().map(|&a| dist[(a, u)]);
-                kernel.fill(
-                    kept.len(),
-                    |a, b| dist[(kept[a], kept[b])],
-                    query,
-                    median,
-                    scale,
-                )?;
-                solver.solve(&kernel, &KERNEL_RIDGES)?;
-                let w = solver.weights();
-                let vv = fold.vv(w, n);
-                for (ti, &e) in targets.iter().enumerate() {
-                    let (uu, uv) = fold.target(w, ti, n);
-                    for ri in 0..KERNEL_RIDGES.len() {
-                        let a = &mut acc[si * KERNEL_RIDGES.len() + ri][e];
-                        a.0 += uu[ri];
-                        a.1 += uv[ri];
-                        a.2 += vv[ri];
-                    }
+            inner.add(u, &mut acc)?;
+        }
+        choose(&acc, &targets, cells)
+    }
+}
+
+/// Returns the grid point with the smallest summed squared error (`acc` as in
+/// [`KernelRows::select`]), every target's transfer weight chosen in `[0, TRANSFER_MAX]`.
+fn choose(
+    acc: &[Vec<(f64, f64, f64)>],
+    targets: &[usize],
+    cells: usize,
+) -> Result<KernelSelection, ModelError> {
+    let mut best: Option<(f64, KernelSelection)> = None;
+    for (g, point) in acc.iter().enumerate() {
+        let mut total = 0.0;
+        let mut lambda = vec![0.0; cells];
+        for &e in targets {
+            let (uu, uv, vv) = point[e];
+            let l = if vv > 0.0 {
+                (-uv / vv).clamp(0.0, TRANSFER_MAX)
+            } else {
+                0.0
+            };
+            lambda[e] = l;
+            total += uu + 2.0 * l * uv + l * l * vv;
+        }
+        if best.as_ref().map_or(true, |(b, _)| total < *b) {
+            let selection = KernelSelection {
+                scale: KERNEL_SCALES[g / KERNEL_RIDGES.len()],
+                ridge: KERNEL_RIDGES[g % KERNEL_RIDGES.len()],
+                lambda,
+            };
+            best = Some((total, selection));
+        }
+    }
+    best.map(|(_, s)| s)
+        .ok_or_else(|| ModelError::Numeric("no kernel candidate".into()))
+}
+
+/// The leave-one-row-out errors of a kernel selection: every inner fold (row `u` left out) is the
+/// full problem without `u`'s row and column, so the distances, their sorted list and the error
+/// forms are built once over all rows (see [`FullForms`]) and each fold restricts them.
+struct InnerErrors<'a> {
+    /// Squared distances between all training rows over the observed cells (in their order,
+    /// the sums an inner fold's distances between its rows and to the left-out row are).
+    dist: DMatrix<f64>,
+    sorted: SortedDistances,
+    forms: FullForms,
+    targets: &'a [usize],
+    /// Number of observed cells.
+    n: f64,
+    fold: FoldForms<{ KERNEL_RIDGES.len() }>,
+    kernel: Bandwidth,
+    solver: RidgeSolver<{ KERNEL_RIDGES.len() }>,
+}
+
+impl<'a> InnerErrors<'a> {
+    fn new(
+        rows: &KernelRows,
+        k: &DMatrix<f64>,
+        observed: &[usize],
+        targets: &'a [usize],
+    ) -> InnerErrors<'a> {
+        let dist = rows.row_distances(k, observed.iter().copied());
+        InnerErrors {
+            sorted: SortedDistances::new(&dist),
+            dist,
+            forms: FullForms::new(k, &rows.ids, observed, targets),
+            targets,
+            n: observed.len() as f64,
+            fold: FoldForms::default(),
+            kernel: Bandwidth::default(),
+            solver: RidgeSolver::default(),
+        }
+    }
+
+    /// Adds the errors of the inner fold that leaves row `u` out to `acc`, for every grid point.
+    fn add(&mut self, u: usize, acc: &mut [Vec<(f64, f64, f64)>]) -> Result<(), ModelError> {
+        let kept: Vec<usize> = (0..self.dist.nrows()).filter(|&x| x != u).collect();
+        self.forms.restrict(u, &kept, &mut self.fold);
+        let median = self.sorted.median(Some(u));
+        let dist = &self.dist;
+        for (si, &scale) in KERNEL_SCALES.iter().enumerate() {
+            let query = kept.iter().map(|&a| dist[(a, u)]);
+            let rows = |a: usize, b: usize| dist[(kept[a], kept[b])];
+            self.kernel.fill(kept.len(), rows, query, median, scale)?;
+            self.solver.solve(&self.kernel, &KERNEL_RIDGES)?;
+            let w = self.solver.weights();
+            let vv = self.fold.vv(w, self.n);
+            for (ti, &e) in self.targets.iter().enumerate() {
+                let (uu, uv) = self.fold.target(w, ti, self.n);
+                for ri in 0..KERNEL_RIDGES.len() {
+                    let a = &mut acc[si * KERNEL_RIDGES.len() + ri][e];
+                    a.0 += uu[ri];
+                    a.1 += uv[ri];
+                    a.2 += vv[ri];
                 }
             }
         }
-        let mut best: Option<(f64, KernelSelection)> = None;
-        for (g, &(scale, ridge)) in grid.iter().enumerate() {
-            let mut total = 0.0;
-            let mut lambda = vec![0.0; cells];
-            for &e in &targets {
-                let (uu, uv, vv) = acc[g][e];
-                let l = if vv > 0.0 {
-                    (-uv / vv).clamp(0.0, TRANSFER_MAX)
-                } else {
-                    0.0
-                };
-                lambda[e] = l;
-                total += uu + 2.0 * l * uv + l * l * vv;
-            }
-            if best.as_ref().map_or(true, |(b, _)| total < *b) {
-                best = Some((
-                    total,
-                    KernelSelection {
-                        scale,
-                        ridge,
-                        lambda,
-                    },
-                ));
-            }
-        }
-        best.map(|(_, s)| s)
-            .ok_or_else(|| ModelError::Numeric("no kernel candidate".into()))
+        Ok(())
     }
 }
 
