@@ -153,11 +153,7 @@ impl RidgeEigen {
 
     /// Solves for right-hand side `b` and every `ρ` of `rhos`.
     pub(crate) fn solve_many(&self, b: &DVector<f64>, rhos: &[f64]) -> Vec<DVector<f64>> {
-        let projected: Vec<(f64, f64, usize)> = self
-            .kept
-            .iter()
-            .map(|&(s, k)| (s, self.vectors.column(k).dot(b), k))
-            .collect();
+        let projected = self.project(b);
         rhos.iter()
             .map(|&rho| {
                 let mu = rho * self.trace;
@@ -167,6 +163,35 @@ impl RidgeEigen {
                 }
                 p
             })
+            .collect()
+    }
+
+    /// Writes the solutions for right-hand side `b` and the `L` strengths `rhos` to `ps`,
+    /// interleaved (entry `i` of lane `l` is `p_i` for `rhos[l]`), with the operations of
+    /// [`RidgeEigen::solve_many`].
+    fn solve_lanes<const L: usize>(
+        &self,
+        b: &DVector<f64>,
+        rhos: &[f64; L],
+        ps: &mut Vec<[f64; L]>,
+    ) {
+        ps.clear();
+        ps.resize(self.vectors.nrows(), [0.0; L]);
+        for (s, ub, k) in self.project(b) {
+            let f = rhos.map(|rho| ub / (s + rho * self.trace));
+            for (p, v) in ps.iter_mut().zip(self.vectors.column(k).iter()) {
+                for (p, f) in p.iter_mut().zip(&f) {
+                    *p += f * v;
+                }
+            }
+        }
+    }
+
+    /// Returns `(value, ⟨vector, b⟩, index)` of every kept direction.
+    fn project(&self, b: &DVector<f64>) -> Vec<(f64, f64, usize)> {
+        self.kept
+            .iter()
+            .map(|&(s, k)| (s, self.vectors.column(k).dot(b), k))
             .collect()
     }
 }
@@ -482,17 +507,22 @@ impl Fold {
 
     /// Solves the system of the observed queries for every ridge strength of `rhos`.
     fn solve_system(&self, system: &System, observed: &[&Query], rhos: &[f64]) -> Vec<Solution> {
-        let mut b = DVector::zeros(self.p.ncols());
-        for q in observed {
-            b += &q.by[q.cell];
-        }
         system
             .eigen
-            .solve_many(&b, rhos)
+            .solve_many(&self.right_hand_side(observed), rhos)
             .into_iter()
             .zip(rhos)
             .map(|(p, &rho)| Solution { p, rho })
             .collect()
+    }
+
+    /// Returns `b = Σ_O B_c ȳ_c`, the right-hand side of the observed queries' system.
+    fn right_hand_side(&self, observed: &[&Query]) -> DVector<f64> {
+        let mut b = DVector::zeros(self.p.ncols());
+        for q in observed {
+            b += &q.by[q.cell];
+        }
+        b
     }
 
     /// Returns the cell forms of a system of the observed queries.
@@ -518,10 +548,9 @@ impl Fold {
         self.check_queries(&[z])?;
         let system = self.system(observed);
         let terms = CaseTerms::new(self, self.forms(&system, observed), k, observed, &[(e, z)]);
-        let sols = [sol];
-        let ps = interleave(&sols);
-        let ([uu], [uv]) = terms.target(&sols, &ps, 0);
-        Ok((uu, uv, terms.vv(&sols, &ps)[0]))
+        let p: Vec<[f64; 1]> = sol.p.iter().map(|&x| [x]).collect();
+        let ([uu], [uv]) = terms.target(&p, 0);
+        Ok((uu, uv, terms.vv(&p)[0]))
     }
 
     /// Returns the synthesized motion for cell `e` as coefficients over the `m` vectors:
@@ -686,9 +715,51 @@ fn quads<const L: usize>(m: &DMatrix<f64>, ps: &[[f64; L]]) -> [f64; L] {
     sum
 }
 
-/// Returns `p · v` for every solution of `sols` (nalgebra's `dot`, lane by lane).
-fn dots<const L: usize>(sols: &[&Solution; L], v: &DVector<f64>) -> [f64; L] {
-    sols.map(|s| s.p.dot(v))
+/// An entry of a vector as every lane of [`lane_dot`] sees it: `[f64; L]` has a value per lane, an
+/// `f64` the same for all.
+pub(crate) trait LaneEntry<const L: usize> {
+    /// Returns the entry in lane `l`.
+    fn lane(&self, l: usize) -> f64;
+}
+
+impl<const L: usize> LaneEntry<L> for f64 {
+    fn lane(&self, _: usize) -> f64 {
+        *self
+    }
+}
+
+impl<const L: usize> LaneEntry<L> for [f64; L] {
+    fn lane(&self, l: usize) -> f64 {
+        self[l]
+    }
+}
+
+/// Returns `Σ a_i b_i` per lane, summed as nalgebra's `dot`: eight interleaved partial sums, then
+/// the tail.
+pub(crate) fn lane_dot<const L: usize, B: LaneEntry<L>>(a: &[[f64; L]], b: &[B]) -> [f64; L] {
+    let n = a.len().min(b.len());
+    let mut acc = [[0.0; L]; 8];
+    let mut i = 0;
+    while n - i >= 8 {
+        for (k, s) in acc.iter_mut().enumerate() {
+            for (l, (s, x)) in s.iter_mut().zip(&a[i + k]).enumerate() {
+                *s += x * b[i + k].lane(l);
+            }
+        }
+        i += 8;
+    }
+    let mut res = [0.0; L];
+    for p in 0..4 {
+        for ((r, x), y) in res.iter_mut().zip(&acc[p]).zip(&acc[p + 4]) {
+            *r += x + y;
+        }
+    }
+    for k in i..n {
+        for (l, (r, x)) in res.iter_mut().zip(&a[k]).enumerate() {
+            *r += x * b[k].lane(l);
+        }
+    }
+    res
 }
 
 /// Per target of a case: `(uu0, uu1, uu2 = BB[e][e], uv0, uv1, uv2)`.
@@ -764,34 +835,24 @@ impl<'a> CaseTerms<'a> {
         }
     }
 
-    /// Returns `‖v‖²` for every solution of `sols` (the same for every target).
-    fn vv<const L: usize>(&self, sols: &[&Solution; L], ps: &[[f64; L]]) -> [f64; L] {
+    /// Returns `‖v‖²` for every signature of `ps` (interleaved, see [`RidgeEigen::solve_lanes`];
+    /// the same for every target).
+    fn vv<const L: usize>(&self, ps: &[[f64; L]]) -> [f64; L] {
         let (vv0, vv1, vv2) = &self.vv;
-        let (lin, quad) = (dots(sols, vv1), quads(vv2, ps));
+        let (lin, quad) = (lane_dot(ps, vv1.as_slice()), quads(vv2, ps));
         std::array::from_fn(|l| vv0 - lin[l] + quad[l])
     }
 
-    /// Returns `(‖u‖², ⟨u, v⟩)` of target `t` for every solution of `sols`.
-    fn target<const L: usize>(
-        &self,
-        sols: &[&Solution; L],
-        ps: &[[f64; L]],
-        t: usize,
-    ) -> ([f64; L], [f64; L]) {
+    /// Returns `(‖u‖², ⟨u, v⟩)` of target `t` for every signature of `ps`.
+    fn target<const L: usize>(&self, ps: &[[f64; L]], t: usize) -> ([f64; L], [f64; L]) {
         let (uu0, uu1, uu2, uv0, uv1, uv2) = &self.targets[t];
-        let (uu_lin, uu_quad) = (dots(sols, uu1), quads(uu2, ps));
-        let (uv_lin, uv_quad) = (dots(sols, uv1), quads(uv2, ps));
+        let (uu_lin, uu_quad) = (lane_dot(ps, uu1.as_slice()), quads(uu2, ps));
+        let (uv_lin, uv_quad) = (lane_dot(ps, uv1.as_slice()), quads(uv2, ps));
         (
             std::array::from_fn(|l| uu_quad[l] - 2.0 * uu_lin[l] + uu0),
             std::array::from_fn(|l| uv_lin[l] + uv_quad[l] + uv0),
         )
     }
-}
-
-/// Returns the signatures of `sols` interleaved: entry `i` of lane `l` is `sols[l].p[i]`.
-fn interleave<const L: usize>(sols: &[&Solution; L]) -> Vec<[f64; L]> {
-    let r = sols.first().map_or(0, |s| s.p.len());
-    (0..r).map(|i| sols.map(|s| s.p[i])).collect()
 }
 
 /// The ridge strengths to try and how the transfer weight is chosen, from model options.
@@ -890,21 +951,23 @@ impl InnerFolds {
         let rhos = rhos.to_vec();
         let mut acc = vec![vec![(0.0, 0.0, 0.0); cells]; rhos.len()];
         let targets: Vec<usize> = (0..cells).filter(|e| !observed.contains(e)).collect();
+        let mut obs: Vec<&Query> = Vec::with_capacity(observed.len());
+        let mut ps = Vec::new();
         for ((_, fold), queries) in self.folds.iter().zip(&self.queries) {
-            let obs: Vec<&Query> = observed.iter().filter_map(|&c| queries.get(c)).collect();
+            obs.clear();
+            obs.extend(observed.iter().filter_map(|&c| queries.get(c)));
             let pairs: Vec<(usize, &Query)> = targets.iter().map(|&e| (e, &queries[e])).collect();
             fold.check_queries(&obs)?;
             let system = fold.system(&obs);
             let terms = CaseTerms::new(fold, fold.forms(&system, &obs), k, &obs, &pairs);
-            let sols = fold.solve_system(&system, &obs, &rhos);
-            for (c, chunk) in sols.chunks(LANES).enumerate() {
-                // A short last chunk repeats its last solution in the spare lanes.
-                let lanes: [&Solution; LANES] =
-                    std::array::from_fn(|l| &chunk[l.min(chunk.len() - 1)]);
-                let ps = interleave(&lanes);
-                let vv = terms.vv(&lanes, &ps);
+            let b = fold.right_hand_side(&obs);
+            for (c, chunk) in rhos.chunks(LANES).enumerate() {
+                // A short last chunk repeats its last strength in the spare lanes.
+                let lanes: [f64; LANES] = std::array::from_fn(|l| chunk[l.min(chunk.len() - 1)]);
+                system.eigen.solve_lanes(&b, &lanes, &mut ps);
+                let vv = terms.vv(&ps);
                 for (t, &e) in targets.iter().enumerate() {
-                    let (uu, uv) = terms.target(&lanes, &ps, t);
+                    let (uu, uv) = terms.target(&ps, t);
                     for l in 0..chunk.len() {
                         let a = &mut acc[c * LANES + l][e];
                         a.0 += uu[l];

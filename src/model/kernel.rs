@@ -16,6 +16,7 @@
 
 use nalgebra::DMatrix;
 
+use super::gram::lane_dot;
 use super::options::TRANSFER_MAX;
 use super::ModelError;
 
@@ -495,34 +496,6 @@ fn cholesky_solve<const L: usize>(l: &mut [[f64; L]], b: &mut [[f64; L]], n: usi
     true
 }
 
-/// Returns `Σ a_i b_i` per lane, summed as nalgebra's `dot`: eight interleaved partial sums, then
-/// the tail.
-fn lane_dot<const L: usize>(a: &[[f64; L]], b: &[[f64; L]]) -> [f64; L] {
-    let n = a.len().min(b.len());
-    let mut acc = [[0.0; L]; 8];
-    let mut i = 0;
-    while n - i >= 8 {
-        for (k, s) in acc.iter_mut().enumerate() {
-            for ((s, x), y) in s.iter_mut().zip(&a[i + k]).zip(&b[i + k]) {
-                *s += x * y;
-            }
-        }
-        i += 8;
-    }
-    let mut res = [0.0; L];
-    for p in 0..4 {
-        for ((r, x), y) in res.iter_mut().zip(&acc[p]).zip(&acc[p + 4]) {
-            *r += x + y;
-        }
-    }
-    for k in i..n {
-        for ((r, x), y) in res.iter_mut().zip(&a[k]).zip(&b[k]) {
-            *r += x * y;
-        }
-    }
-    res
-}
-
 /// Writes `y = M w` for every matrix `M` of `stack` (the matrices stacked vertically, column-major,
 /// `y.len()` rows and `w.len()` columns) and each of the `L` weight vectors of `w` (interleaved as
 /// [`RidgeSolver::weights`]) with the operations of nalgebra's column-by-column `gemv` per entry
@@ -622,7 +595,7 @@ impl FullForms {
         }
         fold.lins.clear();
         for m in &self.lins {
-            fold.lins.extend(kept.iter().map(|&a| [m[(a, u)]; L]));
+            fold.lins.extend(kept.iter().map(|&a| m[(a, u)]));
         }
         fold.consts.clear();
         fold.consts.extend(self.quads.iter().map(|m| m[(u, u)]));
@@ -637,8 +610,8 @@ struct FoldForms<const L: usize> {
     n: usize,
     /// The quadratic forms' matrices stacked vertically (column-major, `S n × n`).
     stack: Vec<f64>,
-    /// The linear vectors, one after the other, every entry repeated in each lane.
-    lins: Vec<[f64; L]>,
+    /// The linear vectors, one after the other (the same in every lane).
+    lins: Vec<f64>,
     /// The constants.
     consts: Vec<f64>,
     /// `M w` for every stacked matrix and lane, after [`FoldForms::vv`].
