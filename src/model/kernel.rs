@@ -141,12 +141,16 @@ impl KernelRows {
                 .map(|&(c, j)| squared_distance(k, r[c], j))
                 .sum()
         });
-        let median = SortedDistances::new(&rows).median(None);
+        let median = SortedDistances::new(&rows).median(&[]);
         let mut kernel = Bandwidth::default();
-        kernel.fill(self.ids.len(), |a, b| rows[(a, b)], query, median, scale)?;
+        kernel.fill(self.ids.len(), |a, b| rows[(a, b)], median, scale)?;
         let mut solver = RidgeSolver::<1>::default();
-        solver.solve(&kernel, &[ridge])?;
-        let w: Vec<f64> = solver.weights().iter().map(|x| x[0]).collect();
+        solver.factor(&kernel, &[ridge])?;
+        let w: Vec<f64> = solver
+            .weights(&kernel, query)
+            .iter()
+            .map(|x| x[0])
+            .collect();
         let base = (0..self.cells())
             .map(|e| {
                 let mut coef = vec![0.0; self.m];
@@ -176,27 +180,72 @@ impl KernelRows {
         observed: &[usize],
     ) -> Result<KernelSelection, ModelError> {
         let t = self.ids.len();
-        let cells = self.cells();
+        let mut inner = self.inner_errors(k, observed, t)?;
+        let mut acc = grid_sums(self.cells());
+        for u in 0..t {
+            inner.add(&[u], &mut [(u, &mut acc)])?;
+        }
+        choose(&acc, &inner.targets, self.cells())
+    }
+
+    /// Returns, for every row `r`, what [`KernelRows::select`] returns for these rows without
+    /// row `r` (the same bits), failing if any of them fails.
+    ///
+    /// The inner fold leaving out `u` when `r` is held out has the rows of the one leaving out `r`
+    /// when `u` is held out: both are solved on one kernel factorisation per bandwidth and ridge.
+    /// Every row's sums still take its inner folds in row order (pair `(u, r)`, `u < r`, comes
+    /// before every pair `(r, ·)`).
+    #[inline(never)]
+    pub fn select_each(
+        &self,
+        k: &DMatrix<f64>,
+        observed: &[usize],
+    ) -> Result<Vec<KernelSelection>, ModelError> {
+        let rows = self.ids.len();
+        let mut inner = self.inner_errors(k, observed, rows.saturating_sub(1))?;
+        let mut accs: Vec<_> = (0..rows).map(|_| grid_sums(self.cells())).collect();
+        for a in 0..rows {
+            let (head, tail) = accs.split_at_mut(a + 1);
+            for (b, acc_b) in (a + 1..).zip(tail) {
+                inner.add(&[a, b], &mut [(b, &mut head[a]), (a, acc_b)])?;
+            }
+        }
+        accs.iter()
+            .map(|acc| choose(acc, &inner.targets, self.cells()))
+            .collect()
+    }
+
+    /// Checks a selection on `t` training rows and returns the inner errors over all these rows.
+    fn inner_errors(
+        &self,
+        k: &DMatrix<f64>,
+        observed: &[usize],
+        t: usize,
+    ) -> Result<InnerErrors, ModelError> {
         if t < 3 {
             return Err(ModelError::Options(format!(
                 "choosing the kernel by inner leave-one-out needs at least 3 training rows, got {t}"
             )));
         }
-        let targets: Vec<usize> = (0..cells).filter(|e| !observed.contains(e)).collect();
         // The Gram matrix and the cells, checked before the tables index them (vector 0 exists).
         self.check(k, &observed.iter().map(|&c| (c, 0)).collect::<Vec<_>>())?;
-        let mut inner = InnerErrors::new(self, k, observed, &targets);
-        // acc[grid point][e] = Σ over inner folds of (‖u‖², ⟨u, v⟩, ‖v‖²), grid points scale-major.
-        let mut acc = vec![vec![(0.0, 0.0, 0.0); cells]; KERNEL_SCALES.len() * KERNEL_RIDGES.len()];
-        for u in 0..t {
-            inner.add(u, &mut acc)?;
-        }
-        choose(&acc, &targets, cells)
+        let targets: Vec<usize> = (0..self.cells())
+            .filter(|e| !observed.contains(e))
+            .collect();
+        Ok(InnerErrors::new(self, k, observed, &targets))
     }
 }
 
-/// Returns the grid point with the smallest summed squared error (`acc` as in
-/// [`KernelRows::select`]), every target's transfer weight chosen in `[0, TRANSFER_MAX]`.
+/// Per grid point (scale-major) and cell, a sum over inner folds of `(‖u‖², ⟨u, v⟩, ‖v‖²)`.
+type GridSums = Vec<Vec<(f64, f64, f64)>>;
+
+/// Returns zero sums for every grid point and each of `cells` cells.
+fn grid_sums(cells: usize) -> GridSums {
+    vec![vec![(0.0, 0.0, 0.0); cells]; KERNEL_SCALES.len() * KERNEL_RIDGES.len()]
+}
+
+/// Returns the grid point with the smallest summed squared error, every target's transfer weight
+/// chosen in `[0, TRANSFER_MAX]`.
 fn choose(
     acc: &[Vec<(f64, f64, f64)>],
     targets: &[usize],
@@ -229,63 +278,81 @@ fn choose(
         .ok_or_else(|| ModelError::Numeric("no kernel candidate".into()))
 }
 
-/// The leave-one-row-out errors of a kernel selection: every inner fold (row `u` left out) is the
-/// full problem without `u`'s row and column, so the distances, their sorted list and the error
-/// forms are built once over all rows (see [`FullForms`]) and each fold restricts them.
-struct InnerErrors<'a> {
-    /// Squared distances between all training rows over the observed cells (in their order,
-    /// the sums an inner fold's distances between its rows and to the left-out row are).
+/// The leave-one-row-out errors of kernel selections on some of a set of rows: an inner fold (the
+/// rows but a few) is the full problem without those rows and columns, so the distances, their
+/// sorted list and the error forms are built once over all rows (see [`FullForms`]) and each fold
+/// restricts them.
+struct InnerErrors {
+    /// Squared distances between all rows over the observed cells (in their order, the sums an
+    /// inner fold's distances between its rows and to a left-out row are).
     dist: DMatrix<f64>,
     sorted: SortedDistances,
     forms: FullForms,
-    targets: &'a [usize],
+    /// The target cells (not observed).
+    targets: Vec<usize>,
     /// Number of observed cells.
     n: f64,
     fold: FoldForms<{ KERNEL_RIDGES.len() }>,
+    queries: Vec<QueryForms>,
     kernel: Bandwidth,
     solver: RidgeSolver<{ KERNEL_RIDGES.len() }>,
 }
 
-impl<'a> InnerErrors<'a> {
+impl InnerErrors {
     fn new(
         rows: &KernelRows,
         k: &DMatrix<f64>,
         observed: &[usize],
-        targets: &'a [usize],
-    ) -> InnerErrors<'a> {
+        targets: &[usize],
+    ) -> InnerErrors {
         let dist = rows.row_distances(k, observed.iter().copied());
         InnerErrors {
             sorted: SortedDistances::new(&dist),
             dist,
             forms: FullForms::new(k, &rows.ids, observed, targets),
-            targets,
+            targets: targets.to_vec(),
             n: observed.len() as f64,
             fold: FoldForms::default(),
+            queries: Vec::new(),
             kernel: Bandwidth::default(),
             solver: RidgeSolver::default(),
         }
     }
 
-    /// Adds the errors of the inner fold that leaves row `u` out to `acc`, for every grid point.
-    fn add(&mut self, u: usize, acc: &mut [Vec<(f64, f64, f64)>]) -> Result<(), ModelError> {
-        let kept: Vec<usize> = (0..self.dist.nrows()).filter(|&x| x != u).collect();
-        self.forms.restrict(u, &kept, &mut self.fold);
-        let median = self.sorted.median(Some(u));
+    /// Adds the errors of the inner fold on every row but `excluded`, for every grid point: those
+    /// of left-out row `u` to `acc` for every `(u, acc)` of `left_out`.
+    fn add(
+        &mut self,
+        excluded: &[usize],
+        left_out: &mut [(usize, &mut GridSums)],
+    ) -> Result<(), ModelError> {
+        let kept: Vec<usize> = (0..self.dist.nrows())
+            .filter(|x| !excluded.contains(x))
+            .collect();
+        self.forms.restrict(&kept, &mut self.fold);
+        self.queries
+            .resize_with(left_out.len(), QueryForms::default);
+        for (q, (u, _)) in self.queries.iter_mut().zip(left_out.iter()) {
+            self.forms.query(*u, &kept, q);
+        }
+        let median = self.sorted.median(excluded);
         let dist = &self.dist;
         for (si, &scale) in KERNEL_SCALES.iter().enumerate() {
-            let query = kept.iter().map(|&a| dist[(a, u)]);
             let rows = |a: usize, b: usize| dist[(kept[a], kept[b])];
-            self.kernel.fill(kept.len(), rows, query, median, scale)?;
-            self.solver.solve(&self.kernel, &KERNEL_RIDGES)?;
-            let w = self.solver.weights();
-            let vv = self.fold.vv(w, self.n);
-            for (ti, &e) in self.targets.iter().enumerate() {
-                let (uu, uv) = self.fold.target(w, ti, self.n);
-                for ri in 0..KERNEL_RIDGES.len() {
-                    let a = &mut acc[si * KERNEL_RIDGES.len() + ri][e];
-                    a.0 += uu[ri];
-                    a.1 += uv[ri];
-                    a.2 += vv[ri];
+            self.kernel.fill(kept.len(), rows, median, scale)?;
+            self.solver.factor(&self.kernel, &KERNEL_RIDGES)?;
+            for (q, (u, acc)) in self.queries.iter().zip(left_out.iter_mut()) {
+                let query = kept.iter().map(|&a| dist[(a, *u)]);
+                let w = self.solver.weights(&self.kernel, query);
+                let vv = self.fold.vv(q, w, self.n);
+                for (ti, &e) in self.targets.iter().enumerate() {
+                    let (uu, uv) = self.fold.target(q, w, ti, self.n);
+                    for ri in 0..KERNEL_RIDGES.len() {
+                        let a = &mut acc[si * KERNEL_RIDGES.len() + ri][e];
+                        a.0 += uu[ri];
+                        a.1 += uv[ri];
+                        a.2 += vv[ri];
+                    }
                 }
             }
         }
@@ -316,11 +383,11 @@ impl SortedDistances {
 
     /// Returns the median squared distance between distinct rows other than `without` (1 when
     /// every row coincides: any positive scale then gives the same flat weights).
-    fn median(&self, without: Option<usize>) -> f64 {
+    fn median(&self, without: &[usize]) -> f64 {
         let kept = || {
             self.pairs
                 .iter()
-                .filter(move |&&(_, a, b)| without.map_or(true, |u| a != u && b != u))
+                .filter(move |&&(_, a, b)| !without.contains(&a) && !without.contains(&b))
                 .map(|p| p.0)
         };
         let n = kept().count();
@@ -338,25 +405,25 @@ fn squared_distance(k: &DMatrix<f64>, i: usize, j: usize) -> f64 {
     (k[(i, i)] + k[(j, j)] - 2.0 * k[(i, j)]).max(0.0)
 }
 
-/// The Gaussian kernel of one bandwidth: `K_σ` between the training rows (its lower triangle,
-/// all the factorisation reads) and `k_σ(y)` to the observed vectors, shared by every ridge
-/// strength of that bandwidth. Its buffers are reused from bandwidth to bandwidth.
+/// The Gaussian kernel of one bandwidth between the training rows, `K_σ` (its lower triangle, all
+/// the factorisation reads), shared by every ridge strength and left-out row. Its buffer is
+/// reused from bandwidth to bandwidth.
 #[derive(Default)]
 struct Bandwidth {
     n: usize,
+    /// `2σ²`.
+    width: f64,
     /// Column-major `n × n`; only the lower triangle (with the diagonal) is set.
     gram: Vec<f64>,
-    kq: Vec<f64>,
 }
 
 impl Bandwidth {
-    /// Sets the kernel of `n` rows with squared distances `rows(a, b)` (read for `a ≥ b`) and
-    /// `query` to the observed vectors, for bandwidth factor `scale` of `median`.
+    /// Sets the kernel of `n` rows with squared distances `rows(a, b)` (read for `a ≥ b`) for
+    /// bandwidth factor `scale` of `median`.
     fn fill(
         &mut self,
         n: usize,
         rows: impl Fn(usize, usize) -> f64,
-        query: impl Iterator<Item = f64>,
         median: f64,
         scale: f64,
     ) -> Result<(), ModelError> {
@@ -365,26 +432,28 @@ impl Bandwidth {
                 "kernel bandwidth must be finite and > 0, got {scale}"
             )));
         }
-        let width = 2.0 * scale * median;
+        self.width = 2.0 * scale * median;
         self.n = n;
         self.gram.resize(n * n, 0.0);
         for b in 0..n {
             for a in b..n {
-                self.gram[a + b * n] = (-rows(a, b) / width).exp();
+                self.gram[a + b * n] = (-rows(a, b) / self.width).exp();
             }
         }
-        self.kq.clear();
-        self.kq.extend(query.map(|d| (-d / width).exp()));
         Ok(())
+    }
+
+    /// Returns the kernel `k_σ` of the squared distance `d`.
+    fn of(&self, d: f64) -> f64 {
+        (-d / self.width).exp()
     }
 }
 
-/// Buffers of the ridge solves of one bandwidth for `L` ridge strengths at once, one lane each:
-/// the lanes' operations are independent, so they run interleaved instead of one after another.
+/// The Cholesky factors of one bandwidth's kernel for `L` ridge strengths at once, one lane each
+/// (the lanes' operations are independent, so they run interleaved), and the buffers of solves.
 struct RidgeSolver<const L: usize> {
     chol: Vec<[f64; L]>,
-    a: Vec<[f64; L]>,
-    /// The row weights, interleaved as the solutions.
+    /// The row weights of the last solve, interleaved as the factors.
     w: Vec<[f64; L]>,
 }
 
@@ -392,17 +461,14 @@ impl<const L: usize> Default for RidgeSolver<L> {
     fn default() -> Self {
         RidgeSolver {
             chol: Vec::new(),
-            a: Vec::new(),
             w: Vec::new(),
         }
     }
 }
 
 impl<const L: usize> RidgeSolver<L> {
-    /// Computes the row weights `w_t = a_t + (1 − Σa)/T` with `a = (K_σ + μ I)⁻¹ k_σ(y)` for every
-    /// ridge strength `μ` of `ridges`, so that the synthesis of cell `e` is `Σ_t w_t x_{t,e}` (the
-    /// mean plus the kernel regression); [`RidgeSolver::weights`] returns them.
-    fn solve(&mut self, kernel: &Bandwidth, ridges: &[f64; L]) -> Result<(), ModelError> {
+    /// Factors `K_σ + μ I` for every ridge strength `μ` of `ridges`.
+    fn factor(&mut self, kernel: &Bandwidth, ridges: &[f64; L]) -> Result<(), ModelError> {
         if let Some(bad) = ridges.iter().find(|r| !(r.is_finite() && **r > 0.0)) {
             return Err(ModelError::Options(format!(
                 "kernel ridge must be finite and > 0, got {bad}"
@@ -416,39 +482,43 @@ impl<const L: usize> RidgeSolver<L> {
                 *x += r;
             }
         }
-        self.a.clear();
-        self.a.extend(kernel.kq.iter().map(|&q| [q; L]));
-        if !cholesky_solve(&mut self.chol, &mut self.a, n) {
-            return Err(ModelError::Numeric(
+        if cholesky_factor(&mut self.chol, n) {
+            Ok(())
+        } else {
+            Err(ModelError::Numeric(
                 "kernel matrix is not positive definite".into(),
-            ));
+            ))
         }
-        let shift: [f64; L] = std::array::from_fn(|l| {
-            let sum = self.a.iter().fold(0.0, |s, x| s + x[l]);
-            (1.0 - sum) / n as f64
-        });
-        self.w.clear();
-        self.w.extend(
-            self.a
-                .iter()
-                .map(|x| std::array::from_fn(|l| x[l] + shift[l])),
-        );
-        Ok(())
     }
 
-    /// Returns the row weights of the last [`RidgeSolver::solve`], lane `l` of entry `t` being
-    /// row `t`'s weight for ridge strength `l`.
-    fn weights(&self) -> &[[f64; L]] {
+    /// Returns the row weights `w_t = a_t + (1 − Σa)/T` with `a = (K_σ + μ I)⁻¹ k_σ(y)` for the
+    /// squared distances `query` of the observed vectors to the rows, every ridge strength of the
+    /// last [`RidgeSolver::factor`] in its lane: the synthesis of cell `e` is `Σ_t w_t x_{t,e}`
+    /// (the mean plus the kernel regression).
+    fn weights(&mut self, kernel: &Bandwidth, query: impl Iterator<Item = f64>) -> &[[f64; L]] {
+        let n = kernel.n;
+        self.w.clear();
+        self.w.extend(query.map(|d| [kernel.of(d); L]));
+        cholesky_solve(&self.chol, &mut self.w, n);
+        let shift: [f64; L] = std::array::from_fn(|l| {
+            let sum = self.w.iter().fold(0.0, |s, x| s + x[l]);
+            (1.0 - sum) / n as f64
+        });
+        for x in &mut self.w {
+            for (x, s) in x.iter_mut().zip(&shift) {
+                *x += s;
+            }
+        }
         &self.w
     }
 }
 
-/// Solves `A x = b` in place for `L` symmetric positive definite matrices `A` at once (lane `l` of
-/// every entry belongs to system `l`; column-major `n × n`, only the lower triangle read and
-/// overwritten by the Cholesky factor) with exactly the operations of nalgebra's `Cholesky::new(A)`
-/// and `solve` per lane: the selection compares sums of such solutions, so it keeps their bits.
-/// Returns `false` (as `Cholesky::new` returns `None`) when a pivot of any lane is not positive.
-fn cholesky_solve<const L: usize>(l: &mut [[f64; L]], b: &mut [[f64; L]], n: usize) -> bool {
+/// Factors `L` symmetric positive definite matrices `A = L Lᵀ` at once in place (lane `l` of every
+/// entry belongs to matrix `l`; column-major `n × n`, only the lower triangle read and overwritten
+/// by the factor) with exactly the operations of nalgebra's `Cholesky::new` per lane: the
+/// selection compares sums of the solutions, so it keeps their bits. Returns `false` (as
+/// `Cholesky::new` returns `None`) when a pivot of any lane is not positive.
+fn cholesky_factor<const L: usize>(l: &mut [[f64; L]], n: usize) -> bool {
     for j in 0..n {
         let (left, right) = l.split_at_mut(j * n);
         let col_j = &mut right[j..n];
@@ -472,6 +542,12 @@ fn cholesky_solve<const L: usize>(l: &mut [[f64; L]], b: &mut [[f64; L]], n: usi
             }
         }
     }
+    true
+}
+
+/// Solves `A x = b` in place per lane from the factors of [`cholesky_factor`], with exactly the
+/// operations of nalgebra's `Cholesky::solve`.
+fn cholesky_solve<const L: usize>(l: &[[f64; L]], b: &mut [[f64; L]], n: usize) {
     for i in 0..n {
         let col = &l[i * n..(i + 1) * n];
         let mut coeff = b[i];
@@ -493,7 +569,6 @@ fn cholesky_solve<const L: usize>(l: &mut [[f64; L]], b: &mut [[f64; L]], n: usi
             *bi = (*bi - d) / c;
         }
     }
-    true
 }
 
 /// Writes `y = M w` for every matrix `M` of `stack` (the matrices stacked vertically, column-major,
@@ -583,8 +658,8 @@ impl FullForms {
         FullForms { quads, lins }
     }
 
-    /// Sets `fold` to the forms of the inner fold that leaves row `u` out (`kept`: the others).
-    fn restrict<const L: usize>(&self, u: usize, kept: &[usize], fold: &mut FoldForms<L>) {
+    /// Sets `fold` to the quadratic forms of the inner fold on the rows `kept`.
+    fn restrict<const L: usize>(&self, kept: &[usize], fold: &mut FoldForms<L>) {
         let n = kept.len();
         fold.n = n;
         fold.stack.clear();
@@ -593,27 +668,28 @@ impl FullForms {
                 fold.stack.extend(kept.iter().map(|&a| m[(a, b)]));
             }
         }
-        fold.lins.clear();
-        for m in &self.lins {
-            fold.lins.extend(kept.iter().map(|&a| m[(a, u)]));
-        }
-        fold.consts.clear();
-        fold.consts.extend(self.quads.iter().map(|m| m[(u, u)]));
         fold.y.resize(n * self.quads.len(), [0.0; L]);
+    }
+
+    /// Sets `query` to the linear vectors and constants of left-out row `u` of the inner fold on
+    /// the rows `kept`.
+    fn query(&self, u: usize, kept: &[usize], query: &mut QueryForms) {
+        query.lins.clear();
+        for m in &self.lins {
+            query.lins.extend(kept.iter().map(|&a| m[(a, u)]));
+        }
+        query.consts.clear();
+        query.consts.extend(self.quads.iter().map(|m| m[(u, u)]));
     }
 }
 
-/// The error forms of one inner fold (see [`FullForms`]) for `L` weight vectors at once, with the
-/// buffer of their products.
+/// The quadratic forms of one inner fold (see [`FullForms`]) for `L` weight vectors at once, with
+/// the buffer of their products.
 struct FoldForms<const L: usize> {
     /// Number of rows of the inner fold.
     n: usize,
     /// The quadratic forms' matrices stacked vertically (column-major, `S n × n`).
     stack: Vec<f64>,
-    /// The linear vectors, one after the other (the same in every lane).
-    lins: Vec<f64>,
-    /// The constants.
-    consts: Vec<f64>,
     /// `M w` for every stacked matrix and lane, after [`FoldForms::vv`].
     y: Vec<[f64; L]>,
 }
@@ -623,35 +699,40 @@ impl<const L: usize> Default for FoldForms<L> {
         FoldForms {
             n: 0,
             stack: Vec::new(),
-            lins: Vec::new(),
-            consts: Vec::new(),
             y: Vec::new(),
         }
     }
 }
 
+/// The forms of one left-out row of an inner fold (see [`FullForms`]).
+#[derive(Default)]
+struct QueryForms {
+    /// The linear vectors, one after the other (the same in every lane).
+    lins: Vec<f64>,
+    /// The constants.
+    consts: Vec<f64>,
+}
+
 impl<const L: usize> FoldForms<L> {
-    /// Returns the quadratic and the linear part of form `s` for weights `w`.
-    fn parts(&self, w: &[[f64; L]], s: usize) -> ([f64; L], [f64; L]) {
+    /// Returns the quadratic and the linear part of form `s` of `q` for weights `w`.
+    fn parts(&self, q: &QueryForms, w: &[[f64; L]], s: usize) -> ([f64; L], [f64; L]) {
         let at = s * self.n..(s + 1) * self.n;
-        (
-            lane_dot(w, &self.y[at.clone()]),
-            lane_dot(w, &self.lins[at]),
-        )
+        (lane_dot(w, &self.y[at.clone()]), lane_dot(w, &q.lins[at]))
     }
 
-    /// Computes every product for weights `w` and returns `‖v‖²` (`n` observed vectors).
-    fn vv(&mut self, w: &[[f64; L]], n: f64) -> [f64; L] {
+    /// Computes every product for weights `w` and returns `‖v‖²` of `q` (`n` observed vectors).
+    fn vv(&mut self, q: &QueryForms, w: &[[f64; L]], n: f64) -> [f64; L] {
         stacked_product(&self.stack, w, &mut self.y);
-        let (quad, lin) = self.parts(w, 0);
-        std::array::from_fn(|l| (self.consts[0] - lin[l] + quad[l]) / (n * n))
+        let (quad, lin) = self.parts(q, w, 0);
+        std::array::from_fn(|l| (q.consts[0] - lin[l] + quad[l]) / (n * n))
     }
 
-    /// Returns `(‖u‖², ⟨u, v⟩)` of target `t` for the weights of the last [`FoldForms::vv`].
-    fn target(&self, w: &[[f64; L]], t: usize, n: f64) -> ([f64; L], [f64; L]) {
-        let (uu_quad, uu_lin) = self.parts(w, 1 + 2 * t);
-        let (uv_quad, uv_lin) = self.parts(w, 2 + 2 * t);
-        let (uu0, uv0) = (self.consts[1 + 2 * t], self.consts[2 + 2 * t]);
+    /// Returns `(‖u‖², ⟨u, v⟩)` of target `t` of `q` for the weights of the last
+    /// [`FoldForms::vv`].
+    fn target(&self, q: &QueryForms, w: &[[f64; L]], t: usize, n: f64) -> ([f64; L], [f64; L]) {
+        let (uu_quad, uu_lin) = self.parts(q, w, 1 + 2 * t);
+        let (uv_quad, uv_lin) = self.parts(q, w, 2 + 2 * t);
+        let (uu0, uv0) = (q.consts[1 + 2 * t], q.consts[2 + 2 * t]);
         (
             std::array::from_fn(|l| uu_quad[l] - 2.0 * uu_lin[l] + uu0),
             std::array::from_fn(|l| (uv_lin[l] - uv_quad[l] - uv0) / n),
@@ -661,7 +742,7 @@ impl<const L: usize> FoldForms<L> {
 
 #[cfg(test)]
 mod tests {
-    use super::{cholesky_solve, lane_dot, stacked_product};
+    use super::{cholesky_factor, cholesky_solve, lane_dot, stacked_product, KernelRows};
     use nalgebra::{DMatrix, DVector};
 
     /// Returns a deterministic value in [-1, 1) for index `i`.
@@ -716,7 +797,8 @@ mod tests {
                 }
             }
             let mut got: Vec<[f64; L]> = b.iter().map(|&v| [v; L]).collect();
-            assert!(cholesky_solve(&mut l, &mut got, n));
+            assert!(cholesky_factor(&mut l, n));
+            cholesky_solve(&l, &mut got, n);
             for (lane, r) in ridges.iter().enumerate() {
                 let shifted = &a + DMatrix::identity(n, n) * *r;
                 let want = shifted.cholesky().unwrap().solve(&b);
@@ -726,8 +808,36 @@ mod tests {
             }
         }
         let mut singular = vec![[1.0]; 4];
-        assert!(!cholesky_solve(&mut singular, &mut [[1.0], [1.0]], 2));
+        assert!(!cholesky_factor(&mut singular, 2));
         let mut negative = vec![[-1.0]];
-        assert!(!cholesky_solve(&mut negative, &mut [[1.0]], 1));
+        assert!(!cholesky_factor(&mut negative, 1));
+    }
+
+    #[test]
+    fn select_each_has_the_bits_of_select_without_each_row() {
+        let (rows, cells) = (6, 4);
+        let x = DMatrix::from_fn(9, rows * cells, |i, j| value(i * 41 + j * 3));
+        let k = x.transpose() * &x;
+        let ids: Vec<Vec<usize>> = (0..rows)
+            .map(|t| (0..cells).map(|c| t * cells + c).collect())
+            .collect();
+        let all = KernelRows::new(ids.clone(), k.nrows()).unwrap();
+        for observed in [vec![1], vec![0, 2, 3]] {
+            let each = all.select_each(&k, &observed).unwrap();
+            for (r, got) in each.iter().enumerate() {
+                let rest = ids.iter().enumerate().filter(|(t, _)| *t != r);
+                let rest = KernelRows::new(rest.map(|(_, v)| v.clone()).collect(), k.nrows());
+                assert_eq!(
+                    *got,
+                    rest.unwrap().select(&k, &observed).unwrap(),
+                    "row {r}"
+                );
+            }
+        }
+        let three = KernelRows::new(ids[..3].to_vec(), k.nrows()).unwrap();
+        assert!(
+            three.select_each(&k, &[0]).is_err(),
+            "inner LOO needs 3 rows"
+        );
     }
 }
