@@ -254,7 +254,10 @@ impl CellForms {
 /// fold share the store: the fold's `bb`, all a system depends on, never changes after
 /// [`Fold::new`].
 #[derive(Clone, Debug, Default)]
-struct Systems(Arc<Mutex<Vec<(Vec<usize>, Arc<System>)>>>);
+struct Systems(Arc<Mutex<Vec<CellsSystem>>>);
+
+/// A system with the observed cells it is of.
+type CellsSystem = (Vec<usize>, Arc<System>);
 
 impl Systems {
     /// Returns the system of `cells`, decomposing `build()` the first time.

@@ -531,7 +531,7 @@ fn cholesky_factor<const L: usize>(l: &mut [[f64; L]], n: usize) -> bool {
                 }
             }
         }
-        if col_j[0].iter().any(|d| !(*d > 0.0)) {
+        if col_j[0].iter().any(|d| d.is_nan() || *d <= 0.0) {
             return false;
         }
         let denom = col_j[0].map(f64::sqrt);
