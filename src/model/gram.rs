@@ -13,6 +13,9 @@
 //! are eigenvectors of the mode Gram matrices, which are sums of blocks of `K`. Synthesized motions
 //! are linear combinations of the vectors: [`Fold::coefficients`] returns them.
 
+use std::borrow::Cow;
+use std::sync::{Arc, Mutex, OnceLock};
+
 use nalgebra::{DMatrix, DVector};
 
 use crate::tensor::kernels::mul;
@@ -68,6 +71,8 @@ pub struct Fold {
     aq: Option<DMatrix<f64>>,
     /// `bb[c * C + c'] = ⟨B_c, B_c'⟩` as an `r × r` matrix (rows of `B_c` are basis motions).
     bb: Vec<DMatrix<f64>>,
+    /// The ridge systems solved so far.
+    systems: Systems,
 }
 
 /// A vector seen from a fold: held-out data centred by the fold's mean of cell `cell`.
@@ -105,34 +110,172 @@ pub(crate) fn sorted_eigen(m: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
 }
 
 /// Solves `min ‖d − Bᵀp‖² + μ‖p‖²` from `M = B Bᵀ` and `b = B d` for every `ρ` of `rhos`
-/// (`μ = ρ·trace(M)/r`) with one eigen-decomposition, dropping directions with eigenvalue
-/// `≤ PINV_RCOND² · max` (the pseudo-inverse's rule, squared because `M`'s eigenvalues are squared
-/// singular values).
+/// (`μ = ρ·trace(M)/r`) with one eigen-decomposition (see [`RidgeEigen`]).
 pub(crate) fn ridge_solve_many(
     m: &DMatrix<f64>,
     b: &DVector<f64>,
     rhos: &[f64],
 ) -> Vec<DVector<f64>> {
-    let r = m.nrows();
-    let (values, vectors) = sorted_eigen(m.clone());
-    let max = values.first().copied().unwrap_or(0.0).max(0.0);
-    let trace = m.trace().max(0.0) / r.max(1) as f64;
-    let kept: Vec<(f64, f64, usize)> = values
-        .iter()
-        .enumerate()
-        .filter(|(_, &s)| s > PINV_RCOND * PINV_RCOND * max && s > 0.0)
-        .map(|(k, &s)| (s, vectors.column(k).dot(b), k))
-        .collect();
-    rhos.iter()
-        .map(|&rho| {
-            let mu = rho * trace;
-            let mut p = DVector::zeros(r);
-            for &(s, ub, k) in &kept {
-                p.axpy(ub / (s + mu), &vectors.column(k), 1.0);
+    RidgeEigen::new(m).solve_many(b, rhos)
+}
+
+/// The eigen-decomposition of a ridge system `M = B Bᵀ`: what its solves for any right-hand side
+/// and ridge strength share. Directions with eigenvalue `≤ PINV_RCOND² · max` are dropped (the
+/// pseudo-inverse's rule, squared because `M`'s eigenvalues are squared singular values).
+#[derive(Debug)]
+pub(crate) struct RidgeEigen {
+    /// `trace(M)/r`, the unit of the ridge strength.
+    trace: f64,
+    /// The kept eigenvalues, with the index of their eigenvector.
+    kept: Vec<(f64, usize)>,
+    /// The eigenvectors as columns.
+    vectors: DMatrix<f64>,
+}
+
+impl RidgeEigen {
+    /// Decomposes `M`.
+    pub(crate) fn new(m: &DMatrix<f64>) -> RidgeEigen {
+        let r = m.nrows();
+        let (values, vectors) = sorted_eigen(m.clone());
+        let max = values.first().copied().unwrap_or(0.0).max(0.0);
+        let kept = values
+            .iter()
+            .enumerate()
+            .filter(|(_, &s)| s > PINV_RCOND * PINV_RCOND * max && s > 0.0)
+            .map(|(k, &s)| (s, k))
+            .collect();
+        RidgeEigen {
+            trace: m.trace().max(0.0) / r.max(1) as f64,
+            kept,
+            vectors,
+        }
+    }
+
+    /// Solves for right-hand side `b` and every `ρ` of `rhos`.
+    pub(crate) fn solve_many(&self, b: &DVector<f64>, rhos: &[f64]) -> Vec<DVector<f64>> {
+        let projected = self.project(b);
+        rhos.iter()
+            .map(|&rho| {
+                let mu = rho * self.trace;
+                let mut p = DVector::zeros(self.vectors.nrows());
+                for &(s, ub, k) in &projected {
+                    p.axpy(ub / (s + mu), &self.vectors.column(k), 1.0);
+                }
+                p
+            })
+            .collect()
+    }
+
+    /// Writes the solutions for right-hand side `b` and the `L` strengths `rhos` to `ps`,
+    /// interleaved (entry `i` of lane `l` is `p_i` for `rhos[l]`), with the operations of
+    /// [`RidgeEigen::solve_many`].
+    fn solve_lanes<const L: usize>(
+        &self,
+        b: &DVector<f64>,
+        rhos: &[f64; L],
+        ps: &mut Vec<[f64; L]>,
+    ) {
+        ps.clear();
+        ps.resize(self.vectors.nrows(), [0.0; L]);
+        for (s, ub, k) in self.project(b) {
+            let f = rhos.map(|rho| ub / (s + rho * self.trace));
+            for (p, v) in ps.iter_mut().zip(self.vectors.column(k).iter()) {
+                for (p, f) in p.iter_mut().zip(&f) {
+                    *p += f * v;
+                }
             }
-            p
-        })
-        .collect()
+        }
+    }
+
+    /// Returns `(value, ⟨vector, b⟩, index)` of every kept direction.
+    fn project(&self, b: &DVector<f64>) -> Vec<(f64, f64, usize)> {
+        self.kept
+            .iter()
+            .map(|&(s, k)| (s, self.vectors.column(k).dot(b), k))
+            .collect()
+    }
+}
+
+/// Most systems a fold keeps (one per observed set met; a table meets at most one per cell and
+/// scheme, an interactive model may meet many).
+const SYSTEMS_KEPT: usize = 64;
+
+/// The ridge system of a fold for one observed set of cells, and what of its error terms depends
+/// on the cells only: `M = Σ_O B_c B_cᵀ` is not a function of the observed vectors, so every
+/// held-out row, ridge strength and model variant solving on the fold shares it.
+#[derive(Debug)]
+struct System {
+    /// The decomposition of `M`.
+    eigen: RidgeEigen,
+    /// The error terms' matrices, built when inner leave-one-out first needs them.
+    forms: OnceLock<CellForms>,
+}
+
+/// The signature-independent matrices of the error terms of an observed set of `n` cells `O`
+/// (see [`CaseTerms`]): `vv2 = Σ_{a,b ∈ O} BB[a][b] / n²` and, per cell `e` not in `O`,
+/// `uv2[e] = −Σ_{a ∈ O} BB[e][a] / n`.
+#[derive(Debug)]
+struct CellForms {
+    vv2: DMatrix<f64>,
+    uv2: Vec<Option<DMatrix<f64>>>,
+}
+
+impl CellForms {
+    fn new(fold: &Fold, cells: &[usize]) -> CellForms {
+        let r = fold.p.ncols();
+        let mut vv2 = DMatrix::zeros(r, r);
+        for &a in cells {
+            for &b in cells {
+                vv2 += fold.bb(a, b);
+            }
+        }
+        let n = cells.len().max(1) as f64;
+        let uv2 = (0..fold.cells())
+            .map(|e| (!cells.contains(&e)).then(|| CellForms::target(fold, cells, e)))
+            .collect();
+        CellForms {
+            vv2: vv2 * (1.0 / (n * n)),
+            uv2,
+        }
+    }
+
+    /// Returns `uv2` of target `e` for the observed `cells`.
+    fn target(fold: &Fold, cells: &[usize], e: usize) -> DMatrix<f64> {
+        let r = fold.p.ncols();
+        let mut uv2 = DMatrix::zeros(r, r);
+        for &a in cells {
+            uv2 -= fold.bb(e, a);
+        }
+        uv2 / cells.len().max(1) as f64
+    }
+}
+
+/// The systems a fold has met, by observed cells (in the order they were summed). Clones of a
+/// fold share the store: the fold's `bb`, all a system depends on, never changes after
+/// [`Fold::new`].
+#[derive(Clone, Debug, Default)]
+struct Systems(Arc<Mutex<Vec<CellsSystem>>>);
+
+/// A system with the observed cells it is of.
+type CellsSystem = (Vec<usize>, Arc<System>);
+
+impl Systems {
+    /// Returns the system of `cells`, decomposing `build()` the first time.
+    fn get(&self, cells: &[usize], build: impl FnOnce() -> DMatrix<f64>) -> Arc<System> {
+        let mut kept = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, e)) = kept.iter().find(|(c, _)| c == cells) {
+            return Arc::clone(e);
+        }
+        let system = Arc::new(System {
+            eigen: RidgeEigen::new(&build()),
+            forms: OnceLock::new(),
+        });
+        if kept.len() == SYSTEMS_KEPT {
+            kept.remove(0);
+        }
+        kept.push((cells.to_vec(), Arc::clone(&system)));
+        system
+    }
 }
 
 impl Fold {
@@ -181,15 +324,11 @@ impl Fold {
             pi: DMatrix::identity(cells, cells),
             aq: None,
             bb: Vec::new(),
+            systems: Systems::default(),
         };
         // Centred Gram of the model cells, as blocks kc[c][c'] (rows × rows).
         let kc: Vec<DMatrix<f64>> = (0..cells * cells)
-            .map(|cc| {
-                let (c, d) = (cc / cells, cc % cells);
-                DMatrix::from_fn(rows, rows, |t, u| {
-                    fold.cip(k, fold.ids[t][c], c, fold.ids[u][d], d)
-                })
-            })
+            .map(|cc| fold.centred_block(k, cc / cells, cc % cells))
             .collect();
         let mut gram_rows = DMatrix::zeros(rows, rows);
         for c in 0..cells {
@@ -248,6 +387,29 @@ impl Fold {
     /// Returns the number of training rows.
     pub fn rows(&self) -> usize {
         self.ids.len()
+    }
+
+    /// Returns the centred inner products of the training vectors of cells `c` and `d`, entry
+    /// `(t, u)` being [`Fold::cip`] of row `t`'s vector of `c` and row `u`'s of `d`.
+    fn centred_block(&self, k: &DMatrix<f64>, c: usize, d: usize) -> DMatrix<f64> {
+        let rows = self.rows();
+        let left: Vec<usize> = self.ids.iter().map(|r| r[c]).collect();
+        let mut block = DMatrix::zeros(rows, rows);
+        for (col, row) in block.as_mut_slice().chunks_exact_mut(rows).zip(&self.ids) {
+            let j = row[d];
+            let kj = k.column(j);
+            if self.centred {
+                let (mu_c, mu_d, mm) = (self.mu[c][j], &self.mu[d], self.mm[(c, d)]);
+                for (x, &i) in col.iter_mut().zip(&left) {
+                    *x = kj[i] - mu_c - mu_d[i] + mm;
+                }
+            } else {
+                for (x, &i) in col.iter_mut().zip(&left) {
+                    *x = kj[i];
+                }
+            }
+        }
+        block
     }
 
     /// Returns the centred inner product `⟨x_i − m_c, x_j − m_d⟩` (plain `K[i, j]` uncentred).
@@ -330,18 +492,48 @@ impl Fold {
         rhos: &[f64],
     ) -> Result<Vec<Solution>, ModelError> {
         self.check_queries(observed)?;
-        let r = self.p.ncols();
-        let mut m = DMatrix::zeros(r, r);
-        let mut b = DVector::zeros(r);
-        for q in observed {
-            m += self.bb(q.cell, q.cell);
-            b += &q.by[q.cell];
-        }
-        Ok(ridge_solve_many(&m, &b, rhos)
+        Ok(self.solve_system(&self.system(observed), observed, rhos))
+    }
+
+    /// Returns the ridge system of the observed queries' cells (queries checked).
+    fn system(&self, observed: &[&Query]) -> Arc<System> {
+        let cells: Vec<usize> = observed.iter().map(|q| q.cell).collect();
+        self.systems.get(&cells, || {
+            let r = self.p.ncols();
+            let mut m = DMatrix::zeros(r, r);
+            for &c in &cells {
+                m += self.bb(c, c);
+            }
+            m
+        })
+    }
+
+    /// Solves the system of the observed queries for every ridge strength of `rhos`.
+    fn solve_system(&self, system: &System, observed: &[&Query], rhos: &[f64]) -> Vec<Solution> {
+        system
+            .eigen
+            .solve_many(&self.right_hand_side(observed), rhos)
             .into_iter()
             .zip(rhos)
             .map(|(p, &rho)| Solution { p, rho })
-            .collect())
+            .collect()
+    }
+
+    /// Returns `b = Σ_O B_c ȳ_c`, the right-hand side of the observed queries' system.
+    fn right_hand_side(&self, observed: &[&Query]) -> DVector<f64> {
+        let mut b = DVector::zeros(self.p.ncols());
+        for q in observed {
+            b += &q.by[q.cell];
+        }
+        b
+    }
+
+    /// Returns the cell forms of a system of the observed queries.
+    fn forms<'a>(&self, system: &'a System, observed: &[&Query]) -> &'a CellForms {
+        system.forms.get_or_init(|| {
+            let cells: Vec<usize> = observed.iter().map(|q| q.cell).collect();
+            CellForms::new(self, &cells)
+        })
     }
 
     /// Returns `(‖u‖², ⟨u, v⟩, ‖v‖²)` for target cell `e` with truth `z`: `u` is the synthesized
@@ -357,8 +549,11 @@ impl Fold {
         self.check_solution(sol, e)?;
         self.check_queries(observed)?;
         self.check_queries(&[z])?;
-        let terms = CaseTerms::new(self, k, observed, &[(e, z)]);
-        Ok(terms.eval(&sol.p, 0))
+        let system = self.system(observed);
+        let terms = CaseTerms::new(self, self.forms(&system, observed), k, observed, &[(e, z)]);
+        let p: Vec<[f64; 1]> = sol.p.iter().map(|&x| [x]).collect();
+        let ([uu], [uv]) = terms.target(&p, 0);
+        Ok((uu, uv, terms.vv(&p)[0]))
     }
 
     /// Returns the synthesized motion for cell `e` as coefficients over the `m` vectors:
@@ -480,57 +675,133 @@ fn check_index(what: &str, i: usize, len: usize) -> Result<(), ModelError> {
     }
 }
 
-/// `p^T M p` without allocating.
-fn quad(m: &DMatrix<f64>, p: &DVector<f64>) -> f64 {
-    let p = p.as_slice();
-    let mut sum = 0.0;
-    for (col, pj) in m.as_slice().chunks_exact(p.len().max(1)).zip(p) {
-        let mut inner = 0.0;
-        for (c, pi) in col.iter().zip(p) {
-            inner += c * pi;
+/// Ridge strengths whose error terms are evaluated together, one lane each: their operations are
+/// independent, so they run interleaved (an `f64x2` per operation in WebAssembly).
+const LANES: usize = 2;
+
+/// Returns `pᵀ M p` for the `L` vectors `p` of `ps` at once (`ps[i][l]`: entry `i` of vector `l`),
+/// each summed column by column, `Σ_j (Σ_i M[i, j] p_i) p_j`, from 0 in index order. The inner sums
+/// of four columns run side by side (independent chains of additions).
+fn quads<const L: usize>(m: &DMatrix<f64>, ps: &[[f64; L]]) -> [f64; L] {
+    let (r, a) = (ps.len(), m.as_slice());
+    let mut sum = [0.0; L];
+    let mut add = |inner: &[f64; L], pj: &[f64; L]| {
+        for ((s, i), p) in sum.iter_mut().zip(inner).zip(pj) {
+            *s += i * p;
         }
-        sum += inner * pj;
+    };
+    let mut j = 0;
+    while j + 4 <= r {
+        let mut inner = [[0.0; L]; 4];
+        for (i, pi) in ps.iter().enumerate() {
+            for (q, s) in inner.iter_mut().enumerate() {
+                let c = a[i + (j + q) * r];
+                for (s, p) in s.iter_mut().zip(pi) {
+                    *s += c * p;
+                }
+            }
+        }
+        for (q, s) in inner.iter().enumerate() {
+            add(s, &ps[j + q]);
+        }
+        j += 4;
+    }
+    for (col, pj) in a[j * r..].chunks_exact(r.max(1)).zip(&ps[j..]) {
+        let mut inner = [0.0; L];
+        for (c, pi) in col.iter().zip(ps) {
+            for (s, p) in inner.iter_mut().zip(pi) {
+                *s += c * p;
+            }
+        }
+        add(&inner, pj);
     }
     sum
 }
 
+/// An entry of a vector as every lane of [`lane_dot`] sees it: `[f64; L]` has a value per lane, an
+/// `f64` the same for all.
+pub(crate) trait LaneEntry<const L: usize> {
+    /// Returns the entry in lane `l`.
+    fn lane(&self, l: usize) -> f64;
+}
+
+impl<const L: usize> LaneEntry<L> for f64 {
+    fn lane(&self, _: usize) -> f64 {
+        *self
+    }
+}
+
+impl<const L: usize> LaneEntry<L> for [f64; L] {
+    fn lane(&self, l: usize) -> f64 {
+        self[l]
+    }
+}
+
+/// Returns `Σ a_i b_i` per lane, summed as nalgebra's `dot`: eight interleaved partial sums, then
+/// the tail.
+pub(crate) fn lane_dot<const L: usize, B: LaneEntry<L>>(a: &[[f64; L]], b: &[B]) -> [f64; L] {
+    let n = a.len().min(b.len());
+    let mut acc = [[0.0; L]; 8];
+    let mut i = 0;
+    while n - i >= 8 {
+        for (k, s) in acc.iter_mut().enumerate() {
+            for (l, (s, x)) in s.iter_mut().zip(&a[i + k]).enumerate() {
+                *s += x * b[i + k].lane(l);
+            }
+        }
+        i += 8;
+    }
+    let mut res = [0.0; L];
+    for p in 0..4 {
+        for ((r, x), y) in res.iter_mut().zip(&acc[p]).zip(&acc[p + 4]) {
+            *r += x + y;
+        }
+    }
+    for k in i..n {
+        for (l, (r, x)) in res.iter_mut().zip(&a[k]).enumerate() {
+            *r += x * b[k].lane(l);
+        }
+    }
+    res
+}
+
 /// Per target of a case: `(uu0, uu1, uu2 = BB[e][e], uv0, uv1, uv2)`.
-type TargetTerms = (
+type TargetTerms<'a> = (
+    f64,
+    &'a DVector<f64>,
+    &'a DMatrix<f64>,
     f64,
     DVector<f64>,
-    DMatrix<f64>,
-    f64,
-    DVector<f64>,
-    DMatrix<f64>,
+    Cow<'a, DMatrix<f64>>,
 );
 
 /// The parts of the error terms of one observed set that do not depend on the signature, summed
 /// once so that every ridge strength and target costs a few `r × r` forms (see
 /// [`Fold::error_terms`]): with `v` the mean residual over the observed set,
-/// `‖v‖² = vv0 − p·vv1 + pᵀ vv2 p`, and per target `‖u‖²` and `⟨u, v⟩` likewise.
-struct CaseTerms {
-    vv: (f64, DVector<f64>, DMatrix<f64>),
-    targets: Vec<TargetTerms>,
+/// `‖v‖² = vv0 − p·vv1 + pᵀ vv2 p`, and per target `‖u‖²` and `⟨u, v⟩` likewise. The matrices
+/// are the fold's and its system's ([`CellForms`]).
+struct CaseTerms<'a> {
+    vv: (f64, DVector<f64>, &'a DMatrix<f64>),
+    targets: Vec<TargetTerms<'a>>,
 }
 
-impl CaseTerms {
+impl<'a> CaseTerms<'a> {
     fn new(
-        fold: &Fold,
+        fold: &'a Fold,
+        forms: &'a CellForms,
         k: &DMatrix<f64>,
         observed: &[&Query],
-        targets: &[(usize, &Query)],
-    ) -> CaseTerms {
+        targets: &[(usize, &'a Query)],
+    ) -> CaseTerms<'a> {
         let r = fold.p.ncols();
         let n = observed.len().max(1) as f64;
         let mut vv0 = 0.0;
         let mut vv1 = DVector::zeros(r);
-        let mut vv2 = DMatrix::zeros(r, r);
         for a in observed {
             for b in observed {
                 vv0 += fold.cip(k, a.j, a.cell, b.j, b.cell);
                 vv1 += &b.by[a.cell];
                 vv1 += &a.by[b.cell];
-                vv2 += fold.bb(a.cell, b.cell);
             }
         }
         let f = 1.0 / (n * n);
@@ -539,47 +810,51 @@ impl CaseTerms {
             .map(|&(e, z)| {
                 let mut uv0 = 0.0;
                 let mut uv1 = DVector::zeros(r);
-                let mut uv2 = DMatrix::zeros(r, r);
                 for a in observed {
                     uv0 -= fold.cip(k, z.j, e, a.j, a.cell);
                     uv1 += &a.by[e];
                     uv1 += &z.by[a.cell];
-                    uv2 -= fold.bb(e, a.cell);
                 }
+                let uv2 = match forms.uv2.get(e) {
+                    Some(Some(m)) => Cow::Borrowed(m),
+                    _ => {
+                        let cells: Vec<usize> = observed.iter().map(|q| q.cell).collect();
+                        Cow::Owned(CellForms::target(fold, &cells, e))
+                    }
+                };
                 (
                     fold.cip(k, z.j, e, z.j, e),
-                    z.by[e].clone(),
-                    fold.bb(e, e).clone(),
+                    &z.by[e],
+                    fold.bb(e, e),
                     uv0 / n,
                     uv1 / n,
-                    uv2 / n,
+                    uv2,
                 )
             })
             .collect();
         CaseTerms {
-            vv: (vv0 * f, vv1 * f, vv2 * f),
+            vv: (vv0 * f, vv1 * f, &forms.vv2),
             targets,
         }
     }
 
-    /// Returns `(‖u‖², ⟨u, v⟩, ‖v‖²)` of target `t` for signature `p`.
-    fn eval(&self, p: &DVector<f64>, t: usize) -> (f64, f64, f64) {
-        let (uu, uv) = self.target(p, t);
-        (uu, uv, self.vv(p))
-    }
-
-    /// Returns `‖v‖²` for signature `p` (the same for every target).
-    fn vv(&self, p: &DVector<f64>) -> f64 {
+    /// Returns `‖v‖²` for every signature of `ps` (interleaved, see [`RidgeEigen::solve_lanes`];
+    /// the same for every target).
+    fn vv<const L: usize>(&self, ps: &[[f64; L]]) -> [f64; L] {
         let (vv0, vv1, vv2) = &self.vv;
-        vv0 - p.dot(vv1) + quad(vv2, p)
+        let (lin, quad) = (lane_dot(ps, vv1.as_slice()), quads(vv2, ps));
+        std::array::from_fn(|l| vv0 - lin[l] + quad[l])
     }
 
-    /// Returns `(‖u‖², ⟨u, v⟩)` of target `t` for signature `p`.
-    fn target(&self, p: &DVector<f64>, t: usize) -> (f64, f64) {
+    /// Returns `(‖u‖², ⟨u, v⟩)` of target `t` for every signature of `ps`.
+    fn target<const L: usize>(&self, ps: &[[f64; L]], t: usize) -> ([f64; L], [f64; L]) {
         let (uu0, uu1, uu2, uv0, uv1, uv2) = &self.targets[t];
-        let uu = quad(uu2, p) - 2.0 * p.dot(uu1) + uu0;
-        let uv = p.dot(uv1) + quad(uv2, p) + uv0;
-        (uu, uv)
+        let (uu_lin, uu_quad) = (lane_dot(ps, uu1.as_slice()), quads(uu2, ps));
+        let (uv_lin, uv_quad) = (lane_dot(ps, uv1.as_slice()), quads(uv2, ps));
+        (
+            std::array::from_fn(|l| uu_quad[l] - 2.0 * uu_lin[l] + uu0),
+            std::array::from_fn(|l| uv_lin[l] + uv_quad[l] + uv0),
+        )
     }
 }
 
@@ -679,18 +954,29 @@ impl InnerFolds {
         let rhos = rhos.to_vec();
         let mut acc = vec![vec![(0.0, 0.0, 0.0); cells]; rhos.len()];
         let targets: Vec<usize> = (0..cells).filter(|e| !observed.contains(e)).collect();
+        let mut obs: Vec<&Query> = Vec::with_capacity(observed.len());
+        let mut ps = Vec::new();
         for ((_, fold), queries) in self.folds.iter().zip(&self.queries) {
-            let obs: Vec<&Query> = observed.iter().filter_map(|&c| queries.get(c)).collect();
+            obs.clear();
+            obs.extend(observed.iter().filter_map(|&c| queries.get(c)));
             let pairs: Vec<(usize, &Query)> = targets.iter().map(|&e| (e, &queries[e])).collect();
-            let terms = CaseTerms::new(fold, k, &obs, &pairs);
-            for (ri, sol) in fold.solve_many(&obs, &rhos)?.iter().enumerate() {
-                let vv = terms.vv(&sol.p);
+            fold.check_queries(&obs)?;
+            let system = fold.system(&obs);
+            let terms = CaseTerms::new(fold, fold.forms(&system, &obs), k, &obs, &pairs);
+            let b = fold.right_hand_side(&obs);
+            for (c, chunk) in rhos.chunks(LANES).enumerate() {
+                // A short last chunk repeats its last strength in the spare lanes.
+                let lanes: [f64; LANES] = std::array::from_fn(|l| chunk[l.min(chunk.len() - 1)]);
+                system.eigen.solve_lanes(&b, &lanes, &mut ps);
+                let vv = terms.vv(&ps);
                 for (t, &e) in targets.iter().enumerate() {
-                    let (uu, uv) = terms.target(&sol.p, t);
-                    let a = &mut acc[ri][e];
-                    a.0 += uu;
-                    a.1 += uv;
-                    a.2 += vv;
+                    let (uu, uv) = terms.target(&ps, t);
+                    for l in 0..chunk.len() {
+                        let a = &mut acc[c * LANES + l][e];
+                        a.0 += uu[l];
+                        a.1 += uv[l];
+                        a.2 += vv[l];
+                    }
                 }
             }
         }
