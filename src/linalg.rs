@@ -53,37 +53,46 @@ pub(crate) fn symmetric_eigen(mut m: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
 #[inline(never)]
 fn tridiagonalize(a: &mut [f64], n: usize) -> (Vec<f64>, Vec<f64>, DMatrix<f64>) {
     let mut e = vec![0.0; n.saturating_sub(1)];
-    let mut reflectors: Vec<(Vec<f64>, f64)> = Vec::with_capacity(n.saturating_sub(2));
+    // Reflector k (none for a zero column): `β` and where its `v` (length n − k − 1) starts in
+    // `vs`, one buffer for all (the eigen-decompositions are many and small).
+    let mut vs: Vec<f64> = Vec::with_capacity(n * n / 2);
+    let mut reflectors: Vec<Option<(usize, f64)>> = Vec::with_capacity(n.saturating_sub(2));
+    let mut p = Vec::with_capacity(n);
     for k in 0..n.saturating_sub(2) {
         let x = &a[k + 1 + k * n..(k + 1) * n];
         let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
         if norm == 0.0 {
-            reflectors.push((Vec::new(), 0.0));
+            reflectors.push(None);
             continue;
         }
         let alpha = if x[0] > 0.0 { -norm } else { norm };
-        let mut v = x.to_vec();
+        let start = vs.len();
+        vs.extend_from_slice(x);
+        let v = &mut vs[start..];
         v[0] -= alpha;
         let beta = 2.0 / v.iter().map(|t| t * t).sum::<f64>();
         e[k] = alpha;
         // A22 ← H A22 H with H = I − β v vᵀ: p = β A22 v, w = p − (β/2)(pᵀv) v, A22 −= v wᵀ + w vᵀ.
         let m = n - k - 1;
-        let mut p = vec![0.0; m];
+        p.clear();
+        p.resize(m, 0.0);
         for (j, &vj) in v.iter().enumerate() {
             let col = &a[k + 1 + (k + 1 + j) * n..(k + 2 + j) * n];
             let f = beta * vj;
             p.iter_mut().zip(col).for_each(|(pi, c)| *pi += f * c);
         }
-        let half = 0.5 * beta * p.iter().zip(&v).map(|(x, y)| x * y).sum::<f64>();
-        p.iter_mut().zip(&v).for_each(|(pi, vi)| *pi -= half * vi);
+        let half = 0.5 * beta * p.iter().zip(v.iter()).map(|(x, y)| x * y).sum::<f64>();
+        p.iter_mut()
+            .zip(v.iter())
+            .for_each(|(pi, vi)| *pi -= half * vi);
         for j in 0..m {
             let col = &mut a[k + 1 + (k + 1 + j) * n..(k + 2 + j) * n];
             let (vj, wj) = (v[j], p[j]);
-            for ((c, vi), wi) in col.iter_mut().zip(&v).zip(&p) {
+            for ((c, vi), wi) in col.iter_mut().zip(v.iter()).zip(&p) {
                 *c -= vi * wj + wi * vj;
             }
         }
-        reflectors.push((v, beta));
+        reflectors.push(Some((start, beta)));
     }
     let d: Vec<f64> = (0..n).map(|i| a[i + i * n]).collect();
     if n >= 2 {
@@ -92,10 +101,11 @@ fn tridiagonalize(a: &mut [f64], n: usize) -> (Vec<f64>, Vec<f64>, DMatrix<f64>)
     // Q = H_0 H_1 ⋯, accumulated from the last reflector (each touches rows and columns > k).
     let mut q = DMatrix::identity(n, n);
     let qs = q.as_mut_slice();
-    for (k, (v, beta)) in reflectors.iter().enumerate().rev() {
-        if v.is_empty() {
+    for (k, reflector) in reflectors.iter().enumerate().rev() {
+        let Some((start, beta)) = *reflector else {
             continue;
-        }
+        };
+        let v = &vs[start..start + n - k - 1];
         for j in k + 1..n {
             let col = &mut qs[k + 1 + j * n..(j + 1) * n];
             let s = beta * col.iter().zip(v).map(|(x, y)| x * y).sum::<f64>();
