@@ -18,6 +18,8 @@ pub mod motion;
 mod order;
 pub mod skeleton;
 pub mod tensor;
+#[cfg(test)]
+mod testing;
 
 #[cfg(all(target_arch = "wasm32", target_os = "unknown"))]
 pub mod wasm;

@@ -745,11 +745,7 @@ mod tests {
     use super::{cholesky_factor, cholesky_solve, lane_dot, stacked_product, KernelRows};
     use nalgebra::{DMatrix, DVector};
 
-    /// Returns a deterministic value in [-1, 1) for index `i`.
-    fn value(i: usize) -> f64 {
-        let x = (i as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-        (x >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
+    use crate::testing::value;
 
     #[test]
     fn stacked_products_have_the_bits_of_nalgebras_product_and_dot() {

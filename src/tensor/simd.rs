@@ -451,11 +451,7 @@ pub(crate) fn max_abs(x: &[f64]) -> f64 {
 mod tests {
     use super::{gemm, max_abs, product, syrk_upper, times_upper, Part, View};
 
-    /// Returns a deterministic pseudo-random value in [-1, 1) for index `i`.
-    fn value(i: usize) -> f64 {
-        let x = (i as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-        (x >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
+    use crate::testing::value;
 
     #[test]
     fn matches_the_naive_product_over_edges_blocks_and_strides() {
