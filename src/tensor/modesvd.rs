@@ -98,11 +98,11 @@ impl ModeSvd {
     ///
     /// That is the case for a tall mode at full rank whose columns were all trusted: there
     /// `X = Y Vᵀ` with `Y = X V` and `V` square orthogonal, and orthonormalisation wrote the
-    /// normalised `Y D⁻¹` as `U M` with `M = [[I, C], [0, R]]` (head, Gram–Schmidt, Cholesky-QR). The
-    /// head rows are `D⁻¹ V_hᵀ K` (exact up to the Gram's rounding, which the head's
-    /// `σ_1/σ_j ≤ 8` keeps at the level of a direct product); the tail rows are `R D_t V_tᵀ`, since
-    /// the tail is orthonormal and orthogonal to the head to rounding. This saves the mode's
-    /// `rest² · I_n` product, the largest part of the core.
+    /// normalised `Y D⁻¹` as `U M` with `M = [[I, 0], [0, R]]`: a head left alone and `R` upper
+    /// triangular (the identity when the columns already were orthonormal; after Cholesky-QR the
+    /// head is empty). The head rows are `D⁻¹ V_hᵀ K` (exact up to the Gram's rounding, which the
+    /// head's `σ_1/σ_j ≤ 8` keeps at the level of a direct product); the other rows are
+    /// `R D_t V_tᵀ`. This saves the mode's `rest² · I_n` product, the largest part of the core.
     pub fn factor_and_projection(
         &self,
         data: &[f64],
@@ -132,8 +132,8 @@ impl ModeSvd {
 }
 
 /// How [`orthonormalize`] turned `Y` into `U` when every column was trusted: `Y = U M D` with
-/// `D = diag(norms)`, `M = [[I, C], [0, R]]` and `R` (`tail × tail`, upper triangular) the product
-/// of the Cholesky-QR factors.
+/// `D = diag(norms)`, `M = [[I, 0], [0, R]]` and `R` (`(k − head)²`, upper triangular) the product
+/// of the Cholesky-QR factors (the identity when none was applied).
 struct Orthonormalized {
     norms: Vec<f64>,
     head: usize,
@@ -178,12 +178,13 @@ const ORTHO_LOSS: f64 = 1e-13;
 
 /// Turns `Y = X V` into orthonormal columns spanning the same leading subspaces.
 ///
-/// Column `j` of `Y` normalised is orthogonal to the others to about `8ε·(σ_1/σ_j)²` (Gram
-/// rounding over the product of the singular values). Columns predicted to be worse than
-/// [`ORTHO_LOSS`] (the tail, as singular values decrease) are Gram–Schmidt-ed twice against the good
-/// head and then orthonormalised by Cholesky-QR (twice when badly conditioned), whose triangular
-/// factor keeps every leading subspace. Untrusted columns (rank deficiency) are replaced by what is
-/// left of them after Gram–Schmidt, or by a unit vector when nothing is left.
+/// Column `j` of `Y` normalised is orthogonal to the others to about `8ε·(σ_1/σ_j)²` at worst (Gram
+/// rounding over the product of the singular values). When any column is predicted worse than
+/// [`ORTHO_LOSS`], the actual loss is measured on the Gram of all trusted columns (the prediction is
+/// a worst case, and real data usually stay within rounding), and only then is everything
+/// orthonormalised by Cholesky-QR (twice when badly conditioned), whose triangular factor keeps every
+/// leading subspace. Untrusted columns (rank deficiency) are replaced by what is left of them after
+/// Gram–Schmidt, or by a unit vector when nothing is left.
 ///
 /// Also returns how `Y` maps to the result when every column was trusted and Cholesky-QR held.
 #[inline(never)]
@@ -192,28 +193,33 @@ fn orthonormalize(mut y: DMatrix<f64>, sigma_max: f64) -> (DMatrix<f64>, Option<
     let norms = normalize_leading(&mut y, sigma_max * TRUST);
     let trusted = norms.len();
     let loss = |n: f64| 8.0 * f64::EPSILON * (sigma_max / n).powi(2);
-    let head = norms.iter().take_while(|&&n| loss(n) <= ORTHO_LOSS).count();
+    let mut head = norms.iter().take_while(|&&n| loss(n) <= ORTHO_LOSS).count();
     let mut r = Some(DMatrix::identity(trusted - head, trusted - head));
     if trusted > head {
-        orthogonalize_against_head(&mut y, head, trusted);
         let passes = if loss(norms[trusted - 1]) > 1e-4 {
             2
         } else {
             1
         };
         for _ in 0..passes {
-            if let Some(pass) = cholesky_qr(&mut y, head, trusted) {
-                r = r.map(|r| pass * r);
-            } else {
-                r = None;
-                for j in head..trusted {
-                    let c = y.column(j).into_owned();
-                    let norm = c.norm();
-                    if norm == 0.0 || !place_orthogonal(&mut y, j, &c.unscale(norm)) {
-                        y.column_mut(j).fill(0.0);
-                    }
+            match cholesky_qr(&mut y, trusted) {
+                Pass::Orthonormal => break,
+                Pass::Applied(pass) => {
+                    // The triangular factor now spans every trusted column.
+                    r = r.map(|r| if head > 0 { pass } else { pass * r });
+                    head = 0;
                 }
-                break;
+                Pass::Failed => {
+                    r = None;
+                    for j in head..trusted {
+                        let c = y.column(j).into_owned();
+                        let norm = c.norm();
+                        if norm == 0.0 || !place_orthogonal(&mut y, j, &c.unscale(norm)) {
+                            y.column_mut(j).fill(0.0);
+                        }
+                    }
+                    break;
+                }
             }
         }
     }
@@ -252,24 +258,6 @@ fn normalize_leading(y: &mut DMatrix<f64>, floor: f64) -> Vec<f64> {
     norms
 }
 
-/// Removes from columns `head..end` of `y` their components along columns `0..head` (twice).
-#[inline(never)]
-fn orthogonalize_against_head(y: &mut DMatrix<f64>, head: usize, end: usize) {
-    if head == 0 {
-        return;
-    }
-    let rows = y.nrows();
-    let (h, rest) = y.as_mut_slice().split_at_mut(rows * head);
-    let h = kernels::Strided::col_major(h, rows, head);
-    let m = end - head;
-    for _ in 0..2 {
-        let tail = kernels::Strided::col_major(rest, rows, m);
-        let coef = kernels::matmul(h.t(), tail);
-        let tail = kernels::StridedMut::col_major(rest, rows, m);
-        kernels::gemm(-1.0, h, kernels::Strided::of(&coef), 1.0, tail);
-    }
-}
-
 /// Orthogonalises the unit vector `c` against columns `0..j` of `y` twice; stores it in column `j`
 /// and returns true when a sound direction is left.
 #[inline(never)]
@@ -288,32 +276,41 @@ fn place_orthogonal(y: &mut DMatrix<f64>, j: usize, c: &nalgebra::DVector<f64>) 
     true
 }
 
-/// Orthonormalises columns `a..b` of `y` in place (`T ← T R⁻¹` with `TᵀT = RᵀR`) and returns the
-/// `R` applied (the identity when already orthonormal); `None` when the Cholesky factorisation
-/// fails (columns too close to dependent).
+/// The outcome of one Cholesky-QR pass.
+enum Pass {
+    /// The columns already were orthonormal to [`ORTHO_LOSS`]; nothing changed.
+    Orthonormal,
+    /// `T ← T R⁻¹` was applied; holds `R`.
+    Applied(DMatrix<f64>),
+    /// The Cholesky factorisation failed (columns too close to dependent); nothing changed.
+    Failed,
+}
+
+/// Orthonormalises columns `0..b` of `y` in place (`T ← T R⁻¹` with `TᵀT = RᵀR`) unless they
+/// already are orthonormal.
 #[inline(never)]
-fn cholesky_qr(y: &mut DMatrix<f64>, a: usize, b: usize) -> Option<DMatrix<f64>> {
+fn cholesky_qr(y: &mut DMatrix<f64>, b: usize) -> Pass {
     let rows = y.nrows();
-    let k = b - a;
-    let block = &mut y.as_mut_slice()[rows * a..rows * b];
-    let mut c = DMatrix::zeros(k, k);
-    kernels::syrk(&mut c, kernels::Strided::col_major(block, rows, k).t());
-    // The tail is often better than predicted: leave it alone when it already is orthonormal.
-    let worst = (0..k)
-        .flat_map(|j| (0..k).map(move |i| (i, j)))
+    let block = &mut y.as_mut_slice()[..rows * b];
+    let mut c = DMatrix::zeros(b, b);
+    kernels::syrk(&mut c, kernels::Strided::col_major(block, rows, b).t());
+    let worst = (0..b)
+        .flat_map(|j| (0..b).map(move |i| (i, j)))
         .map(|(i, j)| (c[(i, j)] - if i == j { 1.0 } else { 0.0 }).abs())
         .fold(0.0f64, larger);
     if worst <= ORTHO_LOSS {
-        return Some(DMatrix::identity(k, k));
+        return Pass::Orthonormal;
     }
-    let chol = nalgebra::Cholesky::new(c)?;
+    let Some(chol) = nalgebra::Cholesky::new(c) else {
+        return Pass::Failed;
+    };
     let l = chol.l();
-    let linv = l.solve_lower_triangular(&DMatrix::identity(k, k))?;
-    if linv.iter().any(|v| !v.is_finite()) {
-        return None;
-    }
+    let linv = match l.solve_lower_triangular(&DMatrix::identity(b, b)) {
+        Some(m) if m.iter().all(|v| v.is_finite()) => m,
+        _ => return Pass::Failed,
+    };
     kernels::times_upper(block, rows, &linv.transpose());
-    Some(l.transpose())
+    Pass::Applied(l.transpose())
 }
 
 /// Flips each column so that its entry of largest magnitude is positive (first one on near-ties);
