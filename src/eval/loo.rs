@@ -12,7 +12,7 @@ use crate::model::gram::{
     inner_ids, needs_selection, ridge_candidates, Fold, FoldOptions, InnerErrors, InnerFolds,
     Query, Selection,
 };
-use crate::model::kernel::KernelRows;
+use crate::model::kernel::{KernelRows, KernelSelection};
 use crate::model::split::{select_split, split_coefficients};
 use crate::model::{Method, ModelOptions, Repeats, Ridge, Transfer};
 use crate::tensor::kernels::{matmul, Strided};
@@ -426,6 +426,46 @@ impl PairFolds {
     }
 }
 
+/// Kernel-transfer selections of every held-out row by data repeats and observed cells, computed at
+/// the first row that needs them ([`KernelRows::select_each`]: the two held-out rows of an inner
+/// fold share its factorisations). One [`LeaveOneOut::run`] owns the store.
+#[derive(Default)]
+struct KernelSelections {
+    /// `((repeats, observed cells), selection per held-out row)`.
+    met: Vec<(KernelKey, Vec<KernelSelection>)>,
+}
+
+/// The data repeats and observed cells of kernel-transfer selections.
+type KernelKey = (Repeats, Vec<usize>);
+
+impl KernelSelections {
+    /// Returns the selection for held-out row `r`, observed cells `obs` and `repeats`.
+    fn get(
+        &mut self,
+        loo: &LeaveOneOut<'_>,
+        roles: Roles,
+        repeats: Repeats,
+        obs: &[usize],
+        r: usize,
+    ) -> Result<&KernelSelection, EvalError> {
+        let known = self
+            .met
+            .iter()
+            .position(|((rep, o), _)| *rep == repeats && o == obs);
+        let at = match known {
+            Some(at) => at,
+            None => {
+                // Every row: train_ids without a held-out row.
+                let all = loo.train_ids(roles, usize::MAX, repeats);
+                let each = KernelRows::new(all, loo.k.nrows())?.select_each(&loo.k, obs)?;
+                self.met.push(((repeats, obs.to_vec()), each));
+                self.met.len() - 1
+            }
+        };
+        Ok(&self.met[at].1[r])
+    }
+}
+
 /// A projected fold's explicit vectors of one held-out row (see [`LeaveOneOut::score_low_rank`]).
 struct LowRank<'a> {
     /// The kept cell factor `A_q` (`C × q`).
@@ -702,10 +742,11 @@ impl<'a> LeaveOneOut<'a> {
         }
         let mut accs = vec![[Acc::default(), Acc::default()]; variants.len()];
         let mut pairs = PairFolds::default();
+        let mut kernels = KernelSelections::default();
         for r in 0..self.shape(roles).0 {
             let mut held = HeldOut::new(self, roles, r, variants, &mut pairs)?;
             for (variant, acc) in variants.iter().zip(&mut accs) {
-                self.run_row(roles, r, variant, &mut held, acc)?;
+                self.run_row(roles, r, variant, &mut held, &mut kernels, acc)?;
             }
         }
         Ok(accs)
@@ -723,6 +764,7 @@ impl<'a> LeaveOneOut<'a> {
         r: usize,
         variant: &Variant,
         held: &mut HeldOut,
+        kernels: &mut KernelSelections,
         accs: &mut [Acc; 2],
     ) -> Result<(), EvalError> {
         let cells = self.shape(roles).1;
@@ -781,7 +823,8 @@ impl<'a> LeaveOneOut<'a> {
             for (obs, targets) in observe.sets(cells) {
                 let case = match &model {
                     _ if variant.estimator == Estimator::KernelTransfer => {
-                        self.kernel_case(roles, r, &ids, &obs, &targets, repeats)?
+                        let selection = kernels.get(self, roles, repeats, &obs, r)?;
+                        self.kernel_case(roles, r, &ids, &obs, &targets, repeats, selection)?
                     }
                     Some((o, _, fold, Some(inner), _))
                         if variant.estimator == Estimator::SplitTransfer =>
@@ -995,7 +1038,8 @@ impl<'a> LeaveOneOut<'a> {
         })
     }
 
-    /// Synthesizes the targets of one case with kernel transfer.
+    /// Synthesizes the targets of one case with kernel transfer and its `selection`.
+    #[allow(clippy::too_many_arguments)]
     fn kernel_case(
         &self,
         roles: Roles,
@@ -1004,9 +1048,9 @@ impl<'a> LeaveOneOut<'a> {
         obs: &[usize],
         targets: &[usize],
         repeats: Repeats,
+        selection: &KernelSelection,
     ) -> Result<Case, EvalError> {
         let rows = KernelRows::new(ids.to_vec(), self.k.nrows())?;
-        let selection = rows.select(&self.k, obs)?;
         let observed: Vec<(usize, usize)> = obs
             .iter()
             .map(|&c| (c, self.data_id(roles, r, c, repeats)))
