@@ -6,6 +6,8 @@
 //! `K` alone; only the MPJPE / velocity / duration errors need the explicit vector, which is built
 //! as a sparse combination (the residual shared by every target of a case is built once).
 
+use std::collections::HashMap;
+
 use nalgebra::DMatrix;
 
 use crate::model::gram::{
@@ -219,11 +221,20 @@ impl Acc {
 
 /// One synthesized motion waiting for its explicit vector.
 struct Pred {
+    variant: usize,
     scheme: usize,
     cell: usize,
     base: Vec<f64>,
     resid: Option<usize>,
     lambda: f64,
+}
+
+/// The synthesized motions of one held-out row, of every variant, waiting for their explicit
+/// vectors (see [`LeaveOneOut::score_row`]).
+#[derive(Default)]
+struct RowPreds {
+    residuals: Vec<Vec<f64>>,
+    preds: Vec<Pred>,
 }
 
 /// The synthesized motions of one case: `base + λ · residual` per target cell.
@@ -481,9 +492,14 @@ pub struct LeaveOneOut<'a> {
     /// The data.
     pub data: &'a EvalData,
     metrics: &'a dyn Metrics,
+    /// The metrics on the features they read ([`Metrics::compact`]), when not every feature.
+    compact: Option<Box<dyn Metrics>>,
     /// Representative cycles (`0..n`, person-major), then mean cycles (`n..2n`).
     vectors: Vec<Vec<f64>>,
-    /// The vectors as the columns of `X` (`G × 2n`).
+    /// The representative cycles' features that the metrics read.
+    truths: Vec<Vec<f64>>,
+    /// The vectors' features that the metrics read as the columns of `X` (`G' × 2n`): synthesized
+    /// motions are only built there.
     x: DMatrix<f64>,
     /// `K = Xᵀ X` of `vectors`.
     k: DMatrix<f64>,
@@ -529,6 +545,18 @@ impl<'a> LeaveOneOut<'a> {
         // (same bits), in WebAssembly the f64x2 kernel instead of matrixmultiply's scalar one.
         let xs = Strided::of(&x);
         let k = matmul(xs.t(), xs);
+        let (x, truths, compact) = match metrics.compact() {
+            Some((index, compact)) if index.iter().all(|&i| i < g) => {
+                let x = DMatrix::from_fn(index.len(), 2 * n, |r, c| x[(index[r], c)]);
+                let truths = vectors[..n]
+                    .iter()
+                    .map(|v| index.iter().map(|&i| v[i]).collect())
+                    .collect();
+                (x, truths, Some(compact))
+            }
+            _ => (x, vectors[..n].to_vec(), None),
+        };
+        let g = x.nrows();
         let (people, actions) = (data.people.len(), data.actions.len());
         let mut groups: Vec<Vec<usize>> = Vec::new();
         for half in [0, n] {
@@ -548,7 +576,9 @@ impl<'a> LeaveOneOut<'a> {
         Ok(LeaveOneOut {
             data,
             metrics,
+            compact,
             vectors,
+            truths,
             x,
             k,
             n,
@@ -591,10 +621,25 @@ impl<'a> LeaveOneOut<'a> {
     /// A repeated coefficient vector (a baseline's target mean, the same in every case) is copied,
     /// not recomputed.
     fn explicit_many(&self, coefs: &[&[f64]]) -> DMatrix<f64> {
-        let g = self.data.feature_len;
-        let mut out = DMatrix::zeros(g, coefs.len());
+        let mut out = Vec::new();
+        self.explicit_into(coefs, &mut out);
+        DMatrix::from_vec(self.x.nrows(), coefs.len(), out)
+    }
+
+    /// Builds what [`LeaveOneOut::explicit_many`] returns into the start of `out`, column after
+    /// column, growing `out` if needed (a buffer used again is never cleared).
+    fn explicit_into(&self, coefs: &[&[f64]], out: &mut Vec<f64>) {
+        let g = self.x.nrows();
+        if out.len() < g * coefs.len() {
+            out.resize(g * coefs.len(), 0.0);
+        }
+        // By bits (a signed zero only misses a copy): a lookup, not a scan of the earlier vectors.
+        let mut seen: HashMap<Vec<u64>, usize> = HashMap::with_capacity(coefs.len());
         let first: Vec<usize> = (0..coefs.len())
-            .map(|p| (0..p).find(|&q| coefs[q] == coefs[p]).unwrap_or(p))
+            .map(|p| {
+                let bits = coefs[p].iter().map(|c| c.to_bits()).collect();
+                *seen.entry(bits).or_insert(p)
+            })
             .collect();
         let terms: Vec<Vec<(usize, f64)>> = coefs
             .iter()
@@ -603,7 +648,7 @@ impl<'a> LeaveOneOut<'a> {
             .collect();
         let (x, totals) = (self.x.as_slice(), self.totals.as_slice());
         let m = 2 * self.n;
-        let o = out.as_mut_slice();
+        let o = &mut out[..g * coefs.len()];
         const CHUNK: usize = 512;
         for g0 in (0..g).step_by(CHUNK) {
             let g1 = (g0 + CHUNK).min(g);
@@ -611,28 +656,46 @@ impl<'a> LeaveOneOut<'a> {
                 Some(t) => &totals[t * g + g0..t * g + g1],
                 None => &x[j * g + g0..j * g + g1],
             };
-            for (p, t) in terms.iter().enumerate() {
+            for (p, t) in terms.iter().enumerate().filter(|&(p, _)| first[p] == p) {
                 let dst = &mut o[p * g + g0..p * g + g1];
+                // The first pass stores its sum instead of adding it to a cleared destination:
+                // the same value but for the sign of a zero, which no error sees.
+                let mut store = true;
                 // Four terms per pass: the destination is loaded and stored a quarter as often.
                 let mut quads = t.chunks_exact(4);
                 for q in quads.by_ref() {
                     let (s0, s1, s2, s3) = (col(q[0].0), col(q[1].0), col(q[2].0), col(q[3].0));
                     let (w0, w1, w2, w3) = (q[0].1, q[1].1, q[2].1, q[3].1);
                     // Zipped, not indexed: no bounds checks, so the loop vectorises (f64x2 in wasm).
-                    let sources = s0.iter().zip(s1).zip(s2.iter().zip(s3));
-                    for (d, ((a, b), (c, e))) in dst.iter_mut().zip(sources) {
-                        *d += w0 * a + w1 * b + w2 * c + w3 * e;
+                    let sources = dst.iter_mut().zip(s0.iter().zip(s1).zip(s2.iter().zip(s3)));
+                    if store {
+                        for (d, ((a, b), (c, e))) in sources {
+                            *d = w0 * a + w1 * b + w2 * c + w3 * e;
+                        }
+                    } else {
+                        for (d, ((a, b), (c, e))) in sources {
+                            *d += w0 * a + w1 * b + w2 * c + w3 * e;
+                        }
                     }
+                    store = false;
                 }
                 for &(j, w) in quads.remainder() {
-                    dst.iter_mut().zip(col(j)).for_each(|(d, s)| *d += w * s);
+                    let sources = dst.iter_mut().zip(col(j));
+                    if store {
+                        sources.for_each(|(d, s)| *d = w * s);
+                    } else {
+                        sources.for_each(|(d, s)| *d += w * s);
+                    }
+                    store = false;
+                }
+                if store {
+                    dst.fill(0.0);
                 }
             }
         }
         for (p, &q) in first.iter().enumerate().filter(|(p, q)| p != *q) {
             o.copy_within(q * g..(q + 1) * g, p * g);
         }
-        out
     }
 
     /// Returns the terms `(column, weight)` of a coefficient vector's explicit vector: column `j <
@@ -674,11 +737,12 @@ impl<'a> LeaveOneOut<'a> {
 
     /// Scores a synthesized motion (coefficients and explicit vector) against real vector `target`.
     fn score(&self, coef: &[f64], explicit: &[f64], target: usize, acc: &mut Acc) {
-        let truth = &self.vectors[target];
+        let truth = &self.truths[target];
+        let metrics = self.compact.as_deref().unwrap_or(self.metrics);
         acc.cases += 1;
-        acc.mpjpe += self.metrics.mpjpe(explicit, truth);
-        acc.velocity += self.metrics.root_velocity_error(explicit, truth);
-        acc.duration += self.metrics.duration_error(explicit, truth);
+        acc.mpjpe += metrics.mpjpe(explicit, truth);
+        acc.velocity += metrics.root_velocity_error(explicit, truth);
+        acc.duration += metrics.duration_error(explicit, truth);
         // ‖Xc − x_q‖² = cᵀKc − 2(Kc)_q + K_qq over the non-zero coefficients only.
         let nz: Vec<(usize, f64)> = coef
             .iter()
@@ -743,21 +807,23 @@ impl<'a> LeaveOneOut<'a> {
         let mut accs = vec![[Acc::default(), Acc::default()]; variants.len()];
         let mut pairs = PairFolds::default();
         let mut kernels = KernelSelections::default();
-        for r in 0..self.shape(roles).0 {
+        let (rows, cells) = self.shape(roles);
+        let mut scratch = Default::default();
+        for r in 0..rows {
             let mut held = HeldOut::new(self, roles, r, variants, &mut pairs)?;
-            for (variant, acc) in variants.iter().zip(&mut accs) {
-                self.run_row(roles, r, variant, &mut held, &mut kernels, acc)?;
+            let mut pending = RowPreds::default();
+            for (v, (variant, acc)) in variants.iter().zip(&mut accs).enumerate() {
+                let out = (v, &mut pending);
+                self.run_row(roles, r, variant, &mut held, &mut kernels, acc, out)?;
             }
+            self.score_row(roles, r, cells, pending, &mut accs, &mut scratch);
         }
         Ok(accs)
     }
 
-    /// Adds one variant's cases of held-out row `r` to its sums.
-    ///
-    /// Every synthesized motion is `base + λ · residual`: the base depends on the target cell only
-    /// through that cell's training vectors, the residual is shared by every target of a case. The
-    /// residuals are built in one product and the bases in one product per target cell, so the
-    /// explicit vectors cost a few dense matrix products instead of many vector sums.
+    /// Synthesizes one variant's cases of held-out row `r`: a projected fold's are scored at once
+    /// into `accs`, the others added to `out.1` as variant `out.0` (see [`LeaveOneOut::score_row`]).
+    #[allow(clippy::too_many_arguments)]
     fn run_row(
         &self,
         roles: Roles,
@@ -766,7 +832,9 @@ impl<'a> LeaveOneOut<'a> {
         held: &mut HeldOut,
         kernels: &mut KernelSelections,
         accs: &mut [Acc; 2],
+        out: (usize, &mut RowPreds),
     ) -> Result<(), EvalError> {
+        let (v, RowPreds { residuals, preds }) = out;
         let cells = self.shape(roles).1;
         let repeats = variant.repeats;
         let ids = self.train_ids(roles, r, repeats);
@@ -792,8 +860,6 @@ impl<'a> LeaveOneOut<'a> {
             }
             None => None,
         };
-        let mut residuals: Vec<Vec<f64>> = Vec::new();
-        let mut preds: Vec<Pred> = Vec::new();
         // A projected fold's every base mixes all cells: build the cell means and the training rows
         // along the kept cell factor once per row.
         let low_rank = match &model {
@@ -863,6 +929,7 @@ impl<'a> LeaveOneOut<'a> {
                 });
                 for (cell, base, lambda) in case.targets {
                     preds.push(Pred {
+                        variant: v,
                         scheme,
                         cell,
                         base,
@@ -872,27 +939,49 @@ impl<'a> LeaveOneOut<'a> {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// Scores the synthesized motions of held-out row `r` of every variant into `accs`.
+    ///
+    /// Every synthesized motion is `base + λ · residual`: the base depends on the target cell only
+    /// through that cell's training vectors, the residual is shared by every target of a case. The
+    /// residuals are built in one product and the bases in one product per target cell, so the
+    /// explicit vectors cost a few dense matrix products instead of many vector sums; a base or
+    /// residual that several variants give (the baselines' target means, a ridge two variants both
+    /// choose) is built once. Each variant's sums still take its motions in its own order.
+    fn score_row(
+        &self,
+        roles: Roles,
+        r: usize,
+        cells: usize,
+        pending: RowPreds,
+        accs: &mut [[Acc; 2]],
+        scratch: &mut [Vec<f64>; 2],
+    ) {
+        let RowPreds { residuals, preds } = pending;
+        let [rx, bx] = scratch;
         let rrefs: Vec<&[f64]> = residuals.iter().map(Vec::as_slice).collect();
-        let rx = self.explicit_many(&rrefs);
-        let g = self.data.feature_len;
+        self.explicit_into(&rrefs, rx);
+        let g = self.x.nrows();
         for e in 0..cells {
             let group: Vec<&Pred> = preds.iter().filter(|p| p.cell == e).collect();
             let brefs: Vec<&[f64]> = group.iter().map(|p| p.base.as_slice()).collect();
-            let mut bx = self.explicit_many(&brefs);
+            self.explicit_into(&brefs, bx);
             for (k, p) in group.iter().enumerate() {
                 let mut coef = p.base.clone();
-                let v = &mut bx.as_mut_slice()[k * g..(k + 1) * g];
+                let v = &mut bx[k * g..(k + 1) * g];
                 if let (Some(i), true) = (p.resid, p.lambda != 0.0) {
                     coef.iter_mut()
                         .zip(&residuals[i])
                         .for_each(|(c, x)| *c += p.lambda * x);
-                    let rv = &rx.as_slice()[i * g..(i + 1) * g];
+                    let rv = &rx[i * g..(i + 1) * g];
                     v.iter_mut().zip(rv).for_each(|(c, x)| *c += p.lambda * x);
                 }
-                self.score(&coef, v, self.id(roles, r, e), &mut accs[p.scheme]);
+                let acc = &mut accs[p.variant][p.scheme];
+                self.score(&coef, v, self.id(roles, r, e), acc);
             }
         }
-        Ok(())
     }
 
     /// Scores a projected fold's case from its basis weights `u`: with `ξ_{t,k} = Σ_a A[a,k] x_{t,a}`,
@@ -908,7 +997,7 @@ impl<'a> LeaveOneOut<'a> {
         rows: &LowRank<'_>,
         acc: &mut Acc,
     ) {
-        let g = self.data.feature_len;
+        let g = self.x.nrows();
         let q = rows.aq.ncols();
         let rx = case
             .residual
@@ -1150,7 +1239,8 @@ impl<'a> LeaveOneOut<'a> {
         }
         // Distances to every representative cycle from one product: ‖v‖² − 2 Xᵀv + ‖x_q‖².
         let v = DMatrix::from_fn(g, repeats.len(), |i, c| repeats[c].1[i]);
-        let xr = Strided::col_major(&self.x.as_slice()[..g * self.n], g, self.n);
+        let xr = DMatrix::from_fn(g, self.n, |i, c| self.vectors[c][i]);
+        let xr = Strided::col_major(xr.as_slice(), g, self.n);
         let xv = matmul(xr.t(), Strided::of(&v));
         let mut by_action: Vec<Acc> = vec![Acc::default(); e];
         let mut cycles = Acc::default();
@@ -1225,7 +1315,7 @@ impl<'a> LeaveOneOut<'a> {
     fn oracle(&self) -> Result<Acc, EvalError> {
         let options = Method::Centred.options();
         let (rows, cells) = self.shape(Roles::People);
-        let g = self.data.feature_len;
+        let g = self.x.nrows();
         let mut acc = Acc::default();
         for r in 0..rows {
             let ids: Vec<Vec<usize>> = (0..rows)

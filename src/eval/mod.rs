@@ -72,6 +72,11 @@ pub trait Metrics {
     fn root_velocity_error(&self, a: &[f64], b: &[f64]) -> f64;
     /// Returns the absolute cycle-duration difference (s).
     fn duration_error(&self, a: &[f64], b: &[f64]) -> f64;
+    /// Returns the indices of the features these errors read and the same errors on vectors that
+    /// hold only those features in that order (the same bits), or `None` to keep whole vectors.
+    fn compact(&self) -> Option<(Vec<usize>, Box<dyn Metrics>)> {
+        None
+    }
 }
 
 impl Metrics for Layout {
@@ -85,6 +90,11 @@ impl Metrics for Layout {
 
     fn duration_error(&self, a: &[f64], b: &[f64]) -> f64 {
         Layout::duration_error(self, a, b)
+    }
+
+    fn compact(&self) -> Option<(Vec<usize>, Box<dyn Metrics>)> {
+        self.metric_layout()
+            .map(|(index, layout)| (index, Box::new(layout) as Box<dyn Metrics>))
     }
 }
 

@@ -104,6 +104,16 @@ impl Layout {
     /// Builds the layout for `frames` samples with the given block scales.
     pub fn new(frames: usize, scales: FeatureScales) -> Layout {
         let joints = Canonical::ALL.to_vec();
+        Layout::with_joints(frames, joints, Canonical::MARKERS_19.to_vec(), scales)
+    }
+
+    /// Builds the layout of `joints`' positions, the root velocity and the duration.
+    fn with_joints(
+        frames: usize,
+        joints: Vec<Canonical>,
+        metric_joints: Vec<Canonical>,
+        scales: FeatureScales,
+    ) -> Layout {
         let p = frames * joints.len() * 3;
         let s = scales;
         let blocks = vec![
@@ -132,10 +142,40 @@ impl Layout {
         Layout {
             frames,
             joints,
-            metric_joints: Canonical::MARKERS_19.to_vec(),
+            metric_joints,
             scales,
             blocks,
         }
+    }
+
+    /// Returns the indices of the features the errors read (the metric joints' positions, the
+    /// root velocity and the duration) and the layout of vectors holding only those, in that order:
+    /// its errors on them have the bits of this layout's on the whole vectors. `None` when every
+    /// joint is a metric joint.
+    pub fn metric_layout(&self) -> Option<(Vec<usize>, Layout)> {
+        let mut joints: Vec<Canonical> = Vec::new();
+        for m in &self.metric_joints {
+            if self.joints.contains(m) && !joints.contains(m) {
+                joints.push(*m);
+            }
+        }
+        if joints.len() == self.joints.len() {
+            return None;
+        }
+        let slots: Vec<usize> = joints
+            .iter()
+            .filter_map(|m| self.joints.iter().position(|j| j == m))
+            .collect();
+        let mut index = Vec::with_capacity(self.frames * (3 * slots.len() + 4) + 1);
+        for k in 0..self.frames {
+            for &slot in &slots {
+                index.extend((0..3).map(|c| self.position_index(k, slot, c)));
+            }
+        }
+        index.extend(self.velocity_offset()..self.len());
+        let metric_joints = self.metric_joints.clone();
+        let layout = Layout::with_joints(self.frames, joints, metric_joints, self.scales);
+        Some((index, layout))
     }
 
     /// Builds the layout that [`crate::motion::ClipFeatures`] uses for these options.
@@ -316,5 +356,37 @@ impl Layout {
     /// [`crate::motion::Playback::foot_skating`]).
     pub fn foot_skating(&self, f: &[f64]) -> Result<f64, MotionError> {
         Ok(super::Playback::from_features(self, f, None)?.foot_skating())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::value;
+
+    #[test]
+    fn metric_layout_errors_have_the_bits_of_the_whole_vectors() {
+        let layout = Layout::new(7, FeatureScales::default());
+        let (index, compact) = layout
+            .metric_layout()
+            .expect("the collars are not metric joints");
+        assert_eq!(compact.len(), index.len());
+        let a: Vec<f64> = (0..layout.len()).map(value).collect();
+        let b: Vec<f64> = (0..layout.len()).map(|i| value(i + 10_000)).collect();
+        let pick = |v: &[f64]| -> Vec<f64> { index.iter().map(|&i| v[i]).collect() };
+        let (ca, cb) = (pick(&a), pick(&b));
+        let bits = |x: f64| x.to_bits();
+        assert_eq!(bits(compact.mpjpe(&ca, &cb)), bits(layout.mpjpe(&a, &b)));
+        let (v, cv) = (
+            layout.root_velocity_error(&a, &b),
+            compact.root_velocity_error(&ca, &cb),
+        );
+        assert_eq!(bits(cv), bits(v));
+        let (d, cd) = (
+            layout.duration_error(&a, &b),
+            compact.duration_error(&ca, &cb),
+        );
+        assert_eq!(bits(cd), bits(d));
+        assert!(compact.metric_layout().is_none());
     }
 }
