@@ -203,6 +203,16 @@ struct Acc {
 }
 
 impl Acc {
+    /// Adds the sums of `other` (one scored motion: the sums take its values exactly).
+    fn add(&mut self, other: &Acc) {
+        self.cases += other.cases;
+        self.mpjpe += other.mpjpe;
+        self.velocity += other.velocity;
+        self.duration += other.duration;
+        self.nn_all += other.nn_all;
+        self.nn_action += other.nn_action;
+    }
+
     fn row(&self, section: &str, name: &str, description: &str) -> Row {
         let n = self.cases.max(1) as f64;
         Row {
@@ -621,14 +631,19 @@ impl<'a> LeaveOneOut<'a> {
     /// A repeated coefficient vector (a baseline's target mean, the same in every case) is copied,
     /// not recomputed.
     fn explicit_many(&self, coefs: &[&[f64]]) -> DMatrix<f64> {
+        let g = self.x.nrows();
         let mut out = Vec::new();
-        self.explicit_into(coefs, &mut out);
-        DMatrix::from_vec(self.x.nrows(), coefs.len(), out)
+        let first = self.explicit_into(coefs, &mut out);
+        for (p, &q) in first.iter().enumerate().filter(|(p, q)| p != *q) {
+            out.copy_within(q * g..(q + 1) * g, p * g);
+        }
+        DMatrix::from_vec(g, coefs.len(), out)
     }
 
     /// Builds what [`LeaveOneOut::explicit_many`] returns into the start of `out`, column after
-    /// column, growing `out` if needed (a buffer used again is never cleared).
-    fn explicit_into(&self, coefs: &[&[f64]], out: &mut Vec<f64>) {
+    /// column, growing `out` if needed (a buffer used again is never cleared), but for repeated
+    /// coefficient vectors: returns the column that holds each one's explicit vector.
+    fn explicit_into(&self, coefs: &[&[f64]], out: &mut Vec<f64>) -> Vec<usize> {
         let g = self.x.nrows();
         if out.len() < g * coefs.len() {
             out.resize(g * coefs.len(), 0.0);
@@ -693,9 +708,7 @@ impl<'a> LeaveOneOut<'a> {
                 }
             }
         }
-        for (p, &q) in first.iter().enumerate().filter(|(p, q)| p != *q) {
-            o.copy_within(q * g..(q + 1) * g, p * g);
-        }
+        first
     }
 
     /// Returns the terms `(column, weight)` of a coefficient vector's explicit vector: column `j <
@@ -957,29 +970,48 @@ impl<'a> LeaveOneOut<'a> {
         cells: usize,
         pending: RowPreds,
         accs: &mut [[Acc; 2]],
-        scratch: &mut [Vec<f64>; 2],
+        scratch: &mut [Vec<f64>; 3],
     ) {
         let RowPreds { residuals, preds } = pending;
-        let [rx, bx] = scratch;
+        let [rx, bx, sum] = scratch;
         let rrefs: Vec<&[f64]> = residuals.iter().map(Vec::as_slice).collect();
-        self.explicit_into(&rrefs, rx);
+        let rcols = self.explicit_into(&rrefs, rx);
         let g = self.x.nrows();
+        sum.resize(g, 0.0);
         for e in 0..cells {
+            let target = self.id(roles, r, e);
             let group: Vec<&Pred> = preds.iter().filter(|p| p.cell == e).collect();
             let brefs: Vec<&[f64]> = group.iter().map(|p| p.base.as_slice()).collect();
-            self.explicit_into(&brefs, bx);
+            let cols = self.explicit_into(&brefs, bx);
+            // A motion with the bits of an earlier one (the mean baseline's target mean in every
+            // case, a fold and ridge two variants share) has its scores: (base, λ and residual).
+            let mut met: HashMap<(usize, Option<(u64, usize)>), Acc> = HashMap::new();
             for (k, p) in group.iter().enumerate() {
-                let mut coef = p.base.clone();
-                let v = &mut bx[k * g..(k + 1) * g];
-                if let (Some(i), true) = (p.resid, p.lambda != 0.0) {
-                    coef.iter_mut()
-                        .zip(&residuals[i])
-                        .for_each(|(c, x)| *c += p.lambda * x);
-                    let rv = &rx[i * g..(i + 1) * g];
-                    v.iter_mut().zip(rv).for_each(|(c, x)| *c += p.lambda * x);
-                }
-                let acc = &mut accs[p.variant][p.scheme];
-                self.score(&coef, v, self.id(roles, r, e), acc);
+                let transfer = p.resid.filter(|_| p.lambda != 0.0);
+                let key = (cols[k], transfer.map(|i| (p.lambda.to_bits(), rcols[i])));
+                let one = match met.get(&key) {
+                    Some(one) => one,
+                    None => {
+                        let mut coef = p.base.clone();
+                        let base = &bx[cols[k] * g..(cols[k] + 1) * g];
+                        let v = match transfer {
+                            Some(i) => {
+                                coef.iter_mut()
+                                    .zip(&residuals[i])
+                                    .for_each(|(c, x)| *c += p.lambda * x);
+                                let rv = &rx[rcols[i] * g..(rcols[i] + 1) * g];
+                                let terms = sum.iter_mut().zip(base.iter().zip(rv));
+                                terms.for_each(|(s, (b, x))| *s = b + p.lambda * x);
+                                &sum[..]
+                            }
+                            None => base,
+                        };
+                        let mut one = Acc::default();
+                        self.score(&coef, v, target, &mut one);
+                        met.entry(key).or_insert(one)
+                    }
+                };
+                accs[p.variant][p.scheme].add(one);
             }
         }
     }
