@@ -11,6 +11,7 @@
 
 mod js;
 
+use std::cell::RefCell;
 use std::collections::BTreeMap;
 
 use serde::Serialize;
@@ -312,6 +313,17 @@ pub struct Workspace {
     options: CycleOptions,
     built: Option<Built>,
     outputs: Vec<Output>,
+    /// The last leave-one-out grid: phase-aligning the corpus costs as much as a sixth of the
+    /// summary table, and the page asks for the same files again.
+    evaluated: RefCell<Option<Evaluated>>,
+}
+
+/// A leave-one-out grid and what it was built from.
+struct Evaluated {
+    /// The files and their labels (a label edit builds the grid again).
+    key: Vec<(u32, BTreeMap<String, String>)>,
+    data: EvalData,
+    layout: Layout,
 }
 
 impl Workspace {
@@ -532,6 +544,7 @@ impl Workspace {
             options: CycleOptions::default(),
             built: None,
             outputs: Vec::new(),
+            evaluated: RefCell::new(None),
         }
     }
 
@@ -912,9 +925,21 @@ impl Workspace {
                 unfair_take(&entry.labels, f, "001").is_none()
             })
             .collect();
-        let (corpus, _, layout, _) = self.corpus(&fair)?;
-        let data = EvalData::from_corpus(&corpus, &[], "001").map_err(|e| core_error(&e, None))?;
-        let loo = LeaveOneOut::new(&data, &layout).map_err(|e| core_error(&e, None))?;
+        let key = fair
+            .iter()
+            .map(|&i| Ok((i, self.entry(i as usize)?.labels.clone())))
+            .collect::<Result<Vec<_>, JsValue>>()?;
+        let mut evaluated = self.evaluated.borrow_mut();
+        let Evaluated { data, layout, .. } = match evaluated.take() {
+            Some(e) if e.key == key => evaluated.insert(e),
+            _ => {
+                let (corpus, _, layout, _) = self.corpus(&fair)?;
+                let data =
+                    EvalData::from_corpus(&corpus, &[], "001").map_err(|e| core_error(&e, None))?;
+                evaluated.insert(Evaluated { key, data, layout })
+            }
+        };
+        let loo = LeaveOneOut::new(data, layout).map_err(|e| core_error(&e, None))?;
         let table = loo
             .table(&if all {
                 Variant::standard()
