@@ -33,7 +33,7 @@ pub use table::{Row, Table};
 use std::fmt;
 
 use crate::model::ModelError;
-use crate::motion::Layout;
+use crate::motion::{Layout, MetricLayout};
 
 /// The six locomotion contents of Bandai dataset-1, the default actions of the evaluation.
 pub const LOCOMOTION: [&str; 6] = [
@@ -93,8 +93,22 @@ impl Metrics for Layout {
     }
 
     fn compact(&self) -> Option<(Vec<usize>, Box<dyn Metrics>)> {
-        self.metric_layout()
-            .map(|(index, layout)| (index, Box::new(layout) as Box<dyn Metrics>))
+        let (index, layout) = self.metric_layout();
+        Some((index, Box::new(layout)))
+    }
+}
+
+impl Metrics for MetricLayout {
+    fn mpjpe(&self, a: &[f64], b: &[f64]) -> f64 {
+        MetricLayout::mpjpe(self, a, b)
+    }
+
+    fn root_velocity_error(&self, a: &[f64], b: &[f64]) -> f64 {
+        MetricLayout::root_velocity_error(self, a, b)
+    }
+
+    fn duration_error(&self, a: &[f64], b: &[f64]) -> f64 {
+        MetricLayout::duration_error(self, a, b)
     }
 }
 

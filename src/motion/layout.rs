@@ -104,16 +104,6 @@ impl Layout {
     /// Builds the layout for `frames` samples with the given block scales.
     pub fn new(frames: usize, scales: FeatureScales) -> Layout {
         let joints = Canonical::ALL.to_vec();
-        Layout::with_joints(frames, joints, Canonical::MARKERS_19.to_vec(), scales)
-    }
-
-    /// Builds the layout of `joints`' positions, the root velocity and the duration.
-    fn with_joints(
-        frames: usize,
-        joints: Vec<Canonical>,
-        metric_joints: Vec<Canonical>,
-        scales: FeatureScales,
-    ) -> Layout {
         let p = frames * joints.len() * 3;
         let s = scales;
         let blocks = vec![
@@ -142,40 +132,37 @@ impl Layout {
         Layout {
             frames,
             joints,
-            metric_joints,
+            metric_joints: Canonical::MARKERS_19.to_vec(),
             scales,
             blocks,
         }
     }
 
-    /// Returns the indices of the features the errors read (the metric joints' positions, the
-    /// root velocity and the duration) and the layout of vectors holding only those, in that order:
-    /// its errors on them have the bits of this layout's on the whole vectors. `None` when every
-    /// joint is a metric joint.
-    pub fn metric_layout(&self) -> Option<(Vec<usize>, Layout)> {
-        let mut joints: Vec<Canonical> = Vec::new();
-        for m in &self.metric_joints {
-            if self.joints.contains(m) && !joints.contains(m) {
-                joints.push(*m);
-            }
-        }
-        if joints.len() == self.joints.len() {
-            return None;
-        }
-        let slots: Vec<usize> = joints
+    /// Returns the indices of the features the errors read and the layout of vectors holding
+    /// only those, in that order (see [`MetricLayout`]): its errors on them have the bits of this
+    /// layout's on the whole vectors.
+    pub(crate) fn metric_layout(&self) -> (Vec<usize>, MetricLayout) {
+        let slots: Vec<usize> = self
+            .metric_joints
             .iter()
             .filter_map(|m| self.joints.iter().position(|j| j == m))
             .collect();
-        let mut index = Vec::with_capacity(self.frames * (3 * slots.len() + 4) + 1);
+        let mut index = Vec::with_capacity(self.frames * (3 * slots.len() + 3) + 1);
         for k in 0..self.frames {
-            for &slot in &slots {
-                index.extend((0..3).map(|c| self.position_index(k, slot, c)));
+            for c in 0..3 {
+                index.extend(slots.iter().map(|&slot| self.position_index(k, slot, c)));
             }
         }
-        index.extend(self.velocity_offset()..self.len());
-        let metric_joints = self.metric_joints.clone();
-        let layout = Layout::with_joints(self.frames, joints, metric_joints, self.scales);
-        Some((index, layout))
+        for k in 0..self.frames {
+            index.extend((0..3).map(|c| self.velocity_index(k, c)));
+        }
+        index.push(self.duration_index());
+        let layout = MetricLayout {
+            frames: self.frames,
+            slots: slots.len(),
+            scales: self.scales,
+        };
+        (index, layout)
     }
 
     /// Builds the layout that [`crate::motion::ClipFeatures`] uses for these options.
@@ -359,6 +346,74 @@ impl Layout {
     }
 }
 
+/// The features a [`Layout`]'s errors read, in the order its errors read them, coordinate-major
+/// within a sample: per sample the metric joints' x, then their y, then their z; then per sample
+/// the root velocity (forward, left, up); then the duration. The position error's distances of a
+/// sample are independent there, so they vectorise.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct MetricLayout {
+    frames: usize,
+    /// The metric joints (with repeats) found among the layout's joints.
+    slots: usize,
+    scales: FeatureScales,
+}
+
+impl MetricLayout {
+    /// Returns the number of values in one vector.
+    pub(crate) fn len(&self) -> usize {
+        self.frames * (3 * self.slots + 3) + 1
+    }
+
+    /// Computes [`Layout::mpjpe`] (the same bits) on these vectors.
+    pub(crate) fn mpjpe(&self, a: &[f64], b: &[f64]) -> f64 {
+        if a.len() != self.len() || b.len() != self.len() {
+            return f64::NAN;
+        }
+        let s = self.slots;
+        let p = self.frames * 3 * s;
+        let mut d = vec![0.0; s];
+        let mut sums = [0.0; 4];
+        for (ra, rb) in a[..p].chunks_exact(3 * s).zip(b[..p].chunks_exact(3 * s)) {
+            let (ax, ayz) = ra.split_at(s);
+            let (ay, az) = ayz.split_at(s);
+            let (bx, byz) = rb.split_at(s);
+            let (by, bz) = byz.split_at(s);
+            let xs = ax.iter().zip(bx);
+            let yzs = ay.iter().zip(by).zip(az.iter().zip(bz));
+            for (o, ((x0, x1), ((y0, y1), (z0, z1)))) in d.iter_mut().zip(xs.zip(yzs)) {
+                *o = dist([*x0, *y0, *z0], [*x1, *y1, *z1]);
+            }
+            for (n, v) in d.iter().enumerate() {
+                sums[n % 4] += v;
+            }
+        }
+        let sum = (sums[0] + sums[1]) + (sums[2] + sums[3]);
+        sum / (self.frames * s).max(1) as f64 / self.scales.position
+    }
+
+    /// Computes [`Layout::root_velocity_error`] (the same bits) on these vectors.
+    pub(crate) fn root_velocity_error(&self, a: &[f64], b: &[f64]) -> f64 {
+        if a.len() != self.len() || b.len() != self.len() {
+            return f64::NAN;
+        }
+        let p = self.frames * 3 * self.slots;
+        let mut sum = 0.0;
+        for (va, vb) in a[p..].chunks_exact(3).zip(b[p..].chunks_exact(3)) {
+            sum += dist([va[0], va[1], va[2]], [vb[0], vb[1], vb[2]]);
+        }
+        sum / self.frames as f64 / self.scales.velocity
+    }
+
+    /// Computes [`Layout::duration_error`] (the same bits) on these vectors.
+    pub(crate) fn duration_error(&self, a: &[f64], b: &[f64]) -> f64 {
+        if a.len() != self.len() || b.len() != self.len() {
+            return f64::NAN;
+        }
+        let i = self.len() - 1;
+        (a[i] - b[i]).abs() / self.scales.duration
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -367,10 +422,10 @@ mod tests {
     #[test]
     fn metric_layout_errors_have_the_bits_of_the_whole_vectors() {
         let layout = Layout::new(7, FeatureScales::default());
-        let (index, compact) = layout
-            .metric_layout()
-            .expect("the collars are not metric joints");
+        let (index, compact) = layout.metric_layout();
         assert_eq!(compact.len(), index.len());
+        // The collars are no metric joints, the yaw rate is no error.
+        assert_eq!(index.len(), 7 * (19 * 3 + 3) + 1);
         let a: Vec<f64> = (0..layout.len()).map(value).collect();
         let b: Vec<f64> = (0..layout.len()).map(|i| value(i + 10_000)).collect();
         let pick = |v: &[f64]| -> Vec<f64> { index.iter().map(|&i| v[i]).collect() };
@@ -387,6 +442,5 @@ mod tests {
             compact.duration_error(&ca, &cb),
         );
         assert_eq!(bits(cd), bits(d));
-        assert!(compact.metric_layout().is_none());
     }
 }

@@ -17,6 +17,7 @@ mod rig;
 
 pub use error::MotionError;
 pub use export::{to_bvh, BvhExport};
+pub(crate) use layout::MetricLayout;
 pub use layout::{Block, FeatureScales, Layout};
 pub use playback::Playback;
 
