@@ -648,12 +648,26 @@ impl<'a> LeaveOneOut<'a> {
         if out.len() < g * coefs.len() {
             out.resize(g * coefs.len(), 0.0);
         }
-        // By bits (a signed zero only misses a copy): a lookup, not a scan of the earlier vectors.
-        let mut seen: HashMap<Vec<u64>, usize> = HashMap::with_capacity(coefs.len());
+        // By bits (a signed zero only misses a copy), looked up by a cheap fingerprint rather than
+        // compared with every earlier vector.
+        let same = |p: usize, q: usize| {
+            let bits = |c: &f64| c.to_bits();
+            coefs[p].iter().map(bits).eq(coefs[q].iter().map(bits))
+        };
+        let mut seen: HashMap<u64, Vec<usize>> = HashMap::with_capacity(coefs.len());
         let first: Vec<usize> = (0..coefs.len())
             .map(|p| {
-                let bits = coefs[p].iter().map(|c| c.to_bits()).collect();
-                *seen.entry(bits).or_insert(p)
+                let print = coefs[p].iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, c| {
+                    (h ^ c.to_bits()).wrapping_mul(0x0100_0000_01b3)
+                });
+                let met = seen.entry(print).or_default();
+                match met.iter().find(|&&q| same(p, q)) {
+                    Some(&q) => q,
+                    None => {
+                        met.push(p);
+                        p
+                    }
+                }
             })
             .collect();
         let terms: Vec<Vec<(usize, f64)>> = coefs
