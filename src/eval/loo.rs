@@ -1326,14 +1326,28 @@ impl<'a> LeaveOneOut<'a> {
             ));
         }
         let mut context = Acc::default();
+        let metrics = self.compact.as_deref().unwrap_or(self.metrics);
+        let people = self.people();
         for a in 0..e {
-            for p in 0..self.people() {
-                for q in (0..self.people()).filter(|&q| q != p) {
-                    let (x, y) = (&self.vectors[p * e + a], &self.vectors[q * e + a]);
+            // Each error of a pair once: they are symmetric (the same bits either way round).
+            let mut pairs = vec![[0.0; 3]; people * people];
+            for p in 0..people {
+                for q in p + 1..people {
+                    let (x, y) = (&self.truths[p * e + a], &self.truths[q * e + a]);
+                    pairs[p * people + q] = [
+                        metrics.mpjpe(x, y),
+                        metrics.root_velocity_error(x, y),
+                        metrics.duration_error(x, y),
+                    ];
+                }
+            }
+            for p in 0..people {
+                for q in (0..people).filter(|&q| q != p) {
+                    let [mpjpe, velocity, duration] = pairs[p.min(q) * people + p.max(q)];
                     context.cases += 1;
-                    context.mpjpe += self.metrics.mpjpe(x, y);
-                    context.velocity += self.metrics.root_velocity_error(x, y);
-                    context.duration += self.metrics.duration_error(x, y);
+                    context.mpjpe += mpjpe;
+                    context.velocity += velocity;
+                    context.duration += duration;
                 }
             }
         }
