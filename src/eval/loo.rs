@@ -850,6 +850,8 @@ impl<'a> LeaveOneOut<'a> {
 
     /// Synthesizes one variant's cases of held-out row `r`: a projected fold's are scored at once
     /// into `accs`, the others added to `out.1` as variant `out.0` (see [`LeaveOneOut::score_row`]).
+    // The case builders and scorers it calls are `#[inline(never)]`: inlined, they took it past
+    // 30 KB of WebAssembly, where V8 compiles a function with a slower register allocator.
     #[allow(clippy::too_many_arguments)]
     fn run_row(
         &self,
@@ -890,26 +892,7 @@ impl<'a> LeaveOneOut<'a> {
         // A projected fold's every base mixes all cells: build the cell means and the training rows
         // along the kept cell factor once per row.
         let low_rank = match &model {
-            Some((_, _, fold, _, _)) => fold.cell_factor().map(|aq| {
-                let means: Vec<Vec<f64>> = (0..cells).map(|e| fold.mean_coefficients(e)).collect();
-                let refs: Vec<&[f64]> = means.iter().map(Vec::as_slice).collect();
-                let mx = self.explicit_many(&refs);
-                let xi: Vec<Vec<f64>> = fold
-                    .ids
-                    .iter()
-                    .flat_map(|row| {
-                        (0..aq.ncols()).map(move |k| {
-                            let mut coef = vec![0.0; 2 * self.n];
-                            for (a, &j) in row.iter().enumerate() {
-                                coef[j] += aq[(a, k)];
-                            }
-                            coef
-                        })
-                    })
-                    .collect();
-                let refs: Vec<&[f64]> = xi.iter().map(Vec::as_slice).collect();
-                (aq, mx, self.explicit_many(&refs))
-            }),
+            Some((_, _, fold, _, _)) => self.low_rank_rows(fold, cells),
             None => None,
         };
         for (scheme, observe) in [Observe::One, Observe::AllButOne].into_iter().enumerate() {
@@ -969,6 +952,34 @@ impl<'a> LeaveOneOut<'a> {
         Ok(())
     }
 
+    /// Returns a projected fold's kept cell factor, cell means and `ξ` rows (see [`LowRank`]).
+    #[inline(never)]
+    fn low_rank_rows<'f>(
+        &self,
+        fold: &'f Fold,
+        cells: usize,
+    ) -> Option<(&'f DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)> {
+        let aq = fold.cell_factor()?;
+        let means: Vec<Vec<f64>> = (0..cells).map(|e| fold.mean_coefficients(e)).collect();
+        let refs: Vec<&[f64]> = means.iter().map(Vec::as_slice).collect();
+        let mx = self.explicit_many(&refs);
+        let xi: Vec<Vec<f64>> = fold
+            .ids
+            .iter()
+            .flat_map(|row| {
+                (0..aq.ncols()).map(move |k| {
+                    let mut coef = vec![0.0; 2 * self.n];
+                    for (a, &j) in row.iter().enumerate() {
+                        coef[j] += aq[(a, k)];
+                    }
+                    coef
+                })
+            })
+            .collect();
+        let refs: Vec<&[f64]> = xi.iter().map(Vec::as_slice).collect();
+        Some((aq, mx, self.explicit_many(&refs)))
+    }
+
     /// Scores the synthesized motions of held-out row `r` of every variant into `accs`.
     ///
     /// Every synthesized motion is `base + λ · residual`: the base depends on the target cell only
@@ -977,6 +988,7 @@ impl<'a> LeaveOneOut<'a> {
     /// explicit vectors cost a few dense matrix products instead of many vector sums; a base or
     /// residual that several variants give (the baselines' target means, a ridge two variants both
     /// choose) is built once. Each variant's sums still take its motions in its own order.
+    #[inline(never)]
     fn score_row(
         &self,
         roles: Roles,
@@ -1034,6 +1046,7 @@ impl<'a> LeaveOneOut<'a> {
     /// `base_e = m_e + Σ_k A[e,k] ζ_k` where `ζ_k = Σ_t u_t ξ_{t,k}`, so the explicit vectors cost
     /// `q` sums per case and `q` more per target. (The sums run in another order than the base's
     /// coefficients would give: the vectors agree to rounding, the coefficients are exact.)
+    #[inline(never)]
     fn score_low_rank(
         &self,
         roles: Roles,
@@ -1144,6 +1157,7 @@ impl<'a> LeaveOneOut<'a> {
     /// Synthesizes the targets of one case with split transfer (every target's whole motion in its
     /// base coefficients: the residual's split differs per target).
     #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
     fn split_case(
         &self,
         roles: Roles,
@@ -1175,6 +1189,7 @@ impl<'a> LeaveOneOut<'a> {
 
     /// Synthesizes the targets of one case with kernel transfer and its `selection`.
     #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
     fn kernel_case(
         &self,
         roles: Roles,
@@ -1204,6 +1219,7 @@ impl<'a> LeaveOneOut<'a> {
 
     /// Synthesizes the targets of one case with a baseline.
     #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
     fn baseline_case(
         &self,
         roles: Roles,
