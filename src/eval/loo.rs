@@ -6,13 +6,15 @@
 //! `K` alone; only the MPJPE / velocity / duration errors need the explicit vector, which is built
 //! as a sparse combination (the residual shared by every target of a case is built once).
 
+use std::collections::HashMap;
+
 use nalgebra::DMatrix;
 
 use crate::model::gram::{
     inner_ids, needs_selection, ridge_candidates, Fold, FoldOptions, InnerErrors, InnerFolds,
     Query, Selection,
 };
-use crate::model::kernel::KernelRows;
+use crate::model::kernel::{KernelRows, KernelSelection};
 use crate::model::split::{select_split, split_coefficients};
 use crate::model::{Method, ModelOptions, Repeats, Ridge, Transfer};
 use crate::tensor::kernels::{matmul, Strided};
@@ -201,6 +203,16 @@ struct Acc {
 }
 
 impl Acc {
+    /// Adds the sums of `other` (one scored motion: the sums take its values exactly).
+    fn add(&mut self, other: &Acc) {
+        self.cases += other.cases;
+        self.mpjpe += other.mpjpe;
+        self.velocity += other.velocity;
+        self.duration += other.duration;
+        self.nn_all += other.nn_all;
+        self.nn_action += other.nn_action;
+    }
+
     fn row(&self, section: &str, name: &str, description: &str) -> Row {
         let n = self.cases.max(1) as f64;
         Row {
@@ -219,11 +231,20 @@ impl Acc {
 
 /// One synthesized motion waiting for its explicit vector.
 struct Pred {
+    variant: usize,
     scheme: usize,
     cell: usize,
     base: Vec<f64>,
     resid: Option<usize>,
     lambda: f64,
+}
+
+/// The synthesized motions of one held-out row, of every variant, waiting for their explicit
+/// vectors (see [`LeaveOneOut::score_row`]).
+#[derive(Default)]
+struct RowPreds {
+    residuals: Vec<Vec<f64>>,
+    preds: Vec<Pred>,
 }
 
 /// The synthesized motions of one case: `base + λ · residual` per target cell.
@@ -426,6 +447,46 @@ impl PairFolds {
     }
 }
 
+/// Kernel-transfer selections of every held-out row by data repeats and observed cells, computed at
+/// the first row that needs them ([`KernelRows::select_each`]: the two held-out rows of an inner
+/// fold share its factorisations). One [`LeaveOneOut::run`] owns the store.
+#[derive(Default)]
+struct KernelSelections {
+    /// `((repeats, observed cells), selection per held-out row)`.
+    met: Vec<(KernelKey, Vec<KernelSelection>)>,
+}
+
+/// The data repeats and observed cells of kernel-transfer selections.
+type KernelKey = (Repeats, Vec<usize>);
+
+impl KernelSelections {
+    /// Returns the selection for held-out row `r`, observed cells `obs` and `repeats`.
+    fn get(
+        &mut self,
+        loo: &LeaveOneOut<'_>,
+        roles: Roles,
+        repeats: Repeats,
+        obs: &[usize],
+        r: usize,
+    ) -> Result<&KernelSelection, EvalError> {
+        let known = self
+            .met
+            .iter()
+            .position(|((rep, o), _)| *rep == repeats && o == obs);
+        let at = match known {
+            Some(at) => at,
+            None => {
+                // Every row: train_ids without a held-out row.
+                let all = loo.train_ids(roles, usize::MAX, repeats);
+                let each = KernelRows::new(all, loo.k.nrows())?.select_each(&loo.k, obs)?;
+                self.met.push(((repeats, obs.to_vec()), each));
+                self.met.len() - 1
+            }
+        };
+        Ok(&self.met[at].1[r])
+    }
+}
+
 /// A projected fold's explicit vectors of one held-out row (see [`LeaveOneOut::score_low_rank`]).
 struct LowRank<'a> {
     /// The kept cell factor `A_q` (`C × q`).
@@ -441,9 +502,14 @@ pub struct LeaveOneOut<'a> {
     /// The data.
     pub data: &'a EvalData,
     metrics: &'a dyn Metrics,
+    /// The metrics on the features they read ([`Metrics::compact`]), when not every feature.
+    compact: Option<Box<dyn Metrics>>,
     /// Representative cycles (`0..n`, person-major), then mean cycles (`n..2n`).
     vectors: Vec<Vec<f64>>,
-    /// The vectors as the columns of `X` (`G × 2n`).
+    /// The representative cycles' features that the metrics read.
+    truths: Vec<Vec<f64>>,
+    /// The vectors' features that the metrics read as the columns of `X` (`G' × 2n`): synthesized
+    /// motions are only built there.
     x: DMatrix<f64>,
     /// `K = Xᵀ X` of `vectors`.
     k: DMatrix<f64>,
@@ -489,6 +555,18 @@ impl<'a> LeaveOneOut<'a> {
         // (same bits), in WebAssembly the f64x2 kernel instead of matrixmultiply's scalar one.
         let xs = Strided::of(&x);
         let k = matmul(xs.t(), xs);
+        let (x, truths, compact) = match metrics.compact() {
+            Some((index, compact)) if index.iter().all(|&i| i < g) => {
+                let x = DMatrix::from_fn(index.len(), 2 * n, |r, c| x[(index[r], c)]);
+                let truths = vectors[..n]
+                    .iter()
+                    .map(|v| index.iter().map(|&i| v[i]).collect())
+                    .collect();
+                (x, truths, Some(compact))
+            }
+            _ => (x, vectors[..n].to_vec(), None),
+        };
+        let g = x.nrows();
         let (people, actions) = (data.people.len(), data.actions.len());
         let mut groups: Vec<Vec<usize>> = Vec::new();
         for half in [0, n] {
@@ -508,7 +586,9 @@ impl<'a> LeaveOneOut<'a> {
         Ok(LeaveOneOut {
             data,
             metrics,
+            compact,
             vectors,
+            truths,
             x,
             k,
             n,
@@ -551,10 +631,44 @@ impl<'a> LeaveOneOut<'a> {
     /// A repeated coefficient vector (a baseline's target mean, the same in every case) is copied,
     /// not recomputed.
     fn explicit_many(&self, coefs: &[&[f64]]) -> DMatrix<f64> {
-        let g = self.data.feature_len;
-        let mut out = DMatrix::zeros(g, coefs.len());
+        let g = self.x.nrows();
+        let mut out = Vec::new();
+        let first = self.explicit_into(coefs, &mut out);
+        for (p, &q) in first.iter().enumerate().filter(|(p, q)| p != *q) {
+            out.copy_within(q * g..(q + 1) * g, p * g);
+        }
+        DMatrix::from_vec(g, coefs.len(), out)
+    }
+
+    /// Builds what [`LeaveOneOut::explicit_many`] returns into the start of `out`, column after
+    /// column, growing `out` if needed (a buffer used again is never cleared), but for repeated
+    /// coefficient vectors: returns the column that holds each one's explicit vector.
+    fn explicit_into(&self, coefs: &[&[f64]], out: &mut Vec<f64>) -> Vec<usize> {
+        let g = self.x.nrows();
+        if out.len() < g * coefs.len() {
+            out.resize(g * coefs.len(), 0.0);
+        }
+        // By bits (a signed zero only misses a copy), looked up by a cheap fingerprint rather than
+        // compared with every earlier vector.
+        let same = |p: usize, q: usize| {
+            let bits = |c: &f64| c.to_bits();
+            coefs[p].iter().map(bits).eq(coefs[q].iter().map(bits))
+        };
+        let mut seen: HashMap<u64, Vec<usize>> = HashMap::with_capacity(coefs.len());
         let first: Vec<usize> = (0..coefs.len())
-            .map(|p| (0..p).find(|&q| coefs[q] == coefs[p]).unwrap_or(p))
+            .map(|p| {
+                let print = coefs[p].iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, c| {
+                    (h ^ c.to_bits()).wrapping_mul(0x0100_0000_01b3)
+                });
+                let met = seen.entry(print).or_default();
+                match met.iter().find(|&&q| same(p, q)) {
+                    Some(&q) => q,
+                    None => {
+                        met.push(p);
+                        p
+                    }
+                }
+            })
             .collect();
         let terms: Vec<Vec<(usize, f64)>> = coefs
             .iter()
@@ -563,7 +677,7 @@ impl<'a> LeaveOneOut<'a> {
             .collect();
         let (x, totals) = (self.x.as_slice(), self.totals.as_slice());
         let m = 2 * self.n;
-        let o = out.as_mut_slice();
+        let o = &mut out[..g * coefs.len()];
         const CHUNK: usize = 512;
         for g0 in (0..g).step_by(CHUNK) {
             let g1 = (g0 + CHUNK).min(g);
@@ -571,28 +685,44 @@ impl<'a> LeaveOneOut<'a> {
                 Some(t) => &totals[t * g + g0..t * g + g1],
                 None => &x[j * g + g0..j * g + g1],
             };
-            for (p, t) in terms.iter().enumerate() {
+            for (p, t) in terms.iter().enumerate().filter(|&(p, _)| first[p] == p) {
                 let dst = &mut o[p * g + g0..p * g + g1];
+                // The first pass stores its sum instead of adding it to a cleared destination:
+                // the same value but for the sign of a zero, which no error sees.
+                let mut store = true;
                 // Four terms per pass: the destination is loaded and stored a quarter as often.
                 let mut quads = t.chunks_exact(4);
                 for q in quads.by_ref() {
                     let (s0, s1, s2, s3) = (col(q[0].0), col(q[1].0), col(q[2].0), col(q[3].0));
                     let (w0, w1, w2, w3) = (q[0].1, q[1].1, q[2].1, q[3].1);
                     // Zipped, not indexed: no bounds checks, so the loop vectorises (f64x2 in wasm).
-                    let sources = s0.iter().zip(s1).zip(s2.iter().zip(s3));
-                    for (d, ((a, b), (c, e))) in dst.iter_mut().zip(sources) {
-                        *d += w0 * a + w1 * b + w2 * c + w3 * e;
+                    let sources = dst.iter_mut().zip(s0.iter().zip(s1).zip(s2.iter().zip(s3)));
+                    if store {
+                        for (d, ((a, b), (c, e))) in sources {
+                            *d = w0 * a + w1 * b + w2 * c + w3 * e;
+                        }
+                    } else {
+                        for (d, ((a, b), (c, e))) in sources {
+                            *d += w0 * a + w1 * b + w2 * c + w3 * e;
+                        }
                     }
+                    store = false;
                 }
                 for &(j, w) in quads.remainder() {
-                    dst.iter_mut().zip(col(j)).for_each(|(d, s)| *d += w * s);
+                    let sources = dst.iter_mut().zip(col(j));
+                    if store {
+                        sources.for_each(|(d, s)| *d = w * s);
+                    } else {
+                        sources.for_each(|(d, s)| *d += w * s);
+                    }
+                    store = false;
+                }
+                if store {
+                    dst.fill(0.0);
                 }
             }
         }
-        for (p, &q) in first.iter().enumerate().filter(|(p, q)| p != *q) {
-            o.copy_within(q * g..(q + 1) * g, p * g);
-        }
-        out
+        first
     }
 
     /// Returns the terms `(column, weight)` of a coefficient vector's explicit vector: column `j <
@@ -634,11 +764,12 @@ impl<'a> LeaveOneOut<'a> {
 
     /// Scores a synthesized motion (coefficients and explicit vector) against real vector `target`.
     fn score(&self, coef: &[f64], explicit: &[f64], target: usize, acc: &mut Acc) {
-        let truth = &self.vectors[target];
+        let truth = &self.truths[target];
+        let metrics = self.compact.as_deref().unwrap_or(self.metrics);
         acc.cases += 1;
-        acc.mpjpe += self.metrics.mpjpe(explicit, truth);
-        acc.velocity += self.metrics.root_velocity_error(explicit, truth);
-        acc.duration += self.metrics.duration_error(explicit, truth);
+        acc.mpjpe += metrics.mpjpe(explicit, truth);
+        acc.velocity += metrics.root_velocity_error(explicit, truth);
+        acc.duration += metrics.duration_error(explicit, truth);
         // ‖Xc − x_q‖² = cᵀKc − 2(Kc)_q + K_qq over the non-zero coefficients only.
         let nz: Vec<(usize, f64)> = coef
             .iter()
@@ -702,29 +833,37 @@ impl<'a> LeaveOneOut<'a> {
         }
         let mut accs = vec![[Acc::default(), Acc::default()]; variants.len()];
         let mut pairs = PairFolds::default();
-        for r in 0..self.shape(roles).0 {
+        let mut kernels = KernelSelections::default();
+        let (rows, cells) = self.shape(roles);
+        let mut scratch = Default::default();
+        for r in 0..rows {
             let mut held = HeldOut::new(self, roles, r, variants, &mut pairs)?;
-            for (variant, acc) in variants.iter().zip(&mut accs) {
-                self.run_row(roles, r, variant, &mut held, acc)?;
+            let mut pending = RowPreds::default();
+            for (v, (variant, acc)) in variants.iter().zip(&mut accs).enumerate() {
+                let out = (v, &mut pending);
+                self.run_row(roles, r, variant, &mut held, &mut kernels, acc, out)?;
             }
+            self.score_row(roles, r, cells, pending, &mut accs, &mut scratch);
         }
         Ok(accs)
     }
 
-    /// Adds one variant's cases of held-out row `r` to its sums.
-    ///
-    /// Every synthesized motion is `base + λ · residual`: the base depends on the target cell only
-    /// through that cell's training vectors, the residual is shared by every target of a case. The
-    /// residuals are built in one product and the bases in one product per target cell, so the
-    /// explicit vectors cost a few dense matrix products instead of many vector sums.
+    /// Synthesizes one variant's cases of held-out row `r`: a projected fold's are scored at once
+    /// into `accs`, the others added to `out.1` as variant `out.0` (see [`LeaveOneOut::score_row`]).
+    // The case builders and scorers it calls are `#[inline(never)]`: inlined, they took it past
+    // 30 KB of WebAssembly, where V8 compiles a function with a slower register allocator.
+    #[allow(clippy::too_many_arguments)]
     fn run_row(
         &self,
         roles: Roles,
         r: usize,
         variant: &Variant,
         held: &mut HeldOut,
+        kernels: &mut KernelSelections,
         accs: &mut [Acc; 2],
+        out: (usize, &mut RowPreds),
     ) -> Result<(), EvalError> {
+        let (v, RowPreds { residuals, preds }) = out;
         let cells = self.shape(roles).1;
         let repeats = variant.repeats;
         let ids = self.train_ids(roles, r, repeats);
@@ -750,38 +889,18 @@ impl<'a> LeaveOneOut<'a> {
             }
             None => None,
         };
-        let mut residuals: Vec<Vec<f64>> = Vec::new();
-        let mut preds: Vec<Pred> = Vec::new();
         // A projected fold's every base mixes all cells: build the cell means and the training rows
         // along the kept cell factor once per row.
         let low_rank = match &model {
-            Some((_, _, fold, _, _)) => fold.cell_factor().map(|aq| {
-                let means: Vec<Vec<f64>> = (0..cells).map(|e| fold.mean_coefficients(e)).collect();
-                let refs: Vec<&[f64]> = means.iter().map(Vec::as_slice).collect();
-                let mx = self.explicit_many(&refs);
-                let xi: Vec<Vec<f64>> = fold
-                    .ids
-                    .iter()
-                    .flat_map(|row| {
-                        (0..aq.ncols()).map(move |k| {
-                            let mut coef = vec![0.0; 2 * self.n];
-                            for (a, &j) in row.iter().enumerate() {
-                                coef[j] += aq[(a, k)];
-                            }
-                            coef
-                        })
-                    })
-                    .collect();
-                let refs: Vec<&[f64]> = xi.iter().map(Vec::as_slice).collect();
-                (aq, mx, self.explicit_many(&refs))
-            }),
+            Some((_, _, fold, _, _)) => self.low_rank_rows(fold, cells),
             None => None,
         };
         for (scheme, observe) in [Observe::One, Observe::AllButOne].into_iter().enumerate() {
             for (obs, targets) in observe.sets(cells) {
                 let case = match &model {
                     _ if variant.estimator == Estimator::KernelTransfer => {
-                        self.kernel_case(roles, r, &ids, &obs, &targets, repeats)?
+                        let selection = kernels.get(self, roles, repeats, &obs, r)?;
+                        self.kernel_case(roles, r, &ids, &obs, &targets, repeats, selection)?
                     }
                     Some((o, _, fold, Some(inner), _))
                         if variant.estimator == Estimator::SplitTransfer =>
@@ -820,6 +939,7 @@ impl<'a> LeaveOneOut<'a> {
                 });
                 for (cell, base, lambda) in case.targets {
                     preds.push(Pred {
+                        variant: v,
                         scheme,
                         cell,
                         base,
@@ -829,33 +949,104 @@ impl<'a> LeaveOneOut<'a> {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// Returns a projected fold's kept cell factor, cell means and `ξ` rows (see [`LowRank`]).
+    #[inline(never)]
+    fn low_rank_rows<'f>(
+        &self,
+        fold: &'f Fold,
+        cells: usize,
+    ) -> Option<(&'f DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)> {
+        let aq = fold.cell_factor()?;
+        let means: Vec<Vec<f64>> = (0..cells).map(|e| fold.mean_coefficients(e)).collect();
+        let refs: Vec<&[f64]> = means.iter().map(Vec::as_slice).collect();
+        let mx = self.explicit_many(&refs);
+        let xi: Vec<Vec<f64>> = fold
+            .ids
+            .iter()
+            .flat_map(|row| {
+                (0..aq.ncols()).map(move |k| {
+                    let mut coef = vec![0.0; 2 * self.n];
+                    for (a, &j) in row.iter().enumerate() {
+                        coef[j] += aq[(a, k)];
+                    }
+                    coef
+                })
+            })
+            .collect();
+        let refs: Vec<&[f64]> = xi.iter().map(Vec::as_slice).collect();
+        Some((aq, mx, self.explicit_many(&refs)))
+    }
+
+    /// Scores the synthesized motions of held-out row `r` of every variant into `accs`.
+    ///
+    /// Every synthesized motion is `base + λ · residual`: the base depends on the target cell only
+    /// through that cell's training vectors, the residual is shared by every target of a case. The
+    /// residuals are built in one product and the bases in one product per target cell, so the
+    /// explicit vectors cost a few dense matrix products instead of many vector sums; a base or
+    /// residual that several variants give (the baselines' target means, a ridge two variants both
+    /// choose) is built once. Each variant's sums still take its motions in its own order.
+    #[inline(never)]
+    fn score_row(
+        &self,
+        roles: Roles,
+        r: usize,
+        cells: usize,
+        pending: RowPreds,
+        accs: &mut [[Acc; 2]],
+        scratch: &mut [Vec<f64>; 3],
+    ) {
+        let RowPreds { residuals, preds } = pending;
+        let [rx, bx, sum] = scratch;
         let rrefs: Vec<&[f64]> = residuals.iter().map(Vec::as_slice).collect();
-        let rx = self.explicit_many(&rrefs);
-        let g = self.data.feature_len;
+        let rcols = self.explicit_into(&rrefs, rx);
+        let g = self.x.nrows();
+        sum.resize(g, 0.0);
         for e in 0..cells {
+            let target = self.id(roles, r, e);
             let group: Vec<&Pred> = preds.iter().filter(|p| p.cell == e).collect();
             let brefs: Vec<&[f64]> = group.iter().map(|p| p.base.as_slice()).collect();
-            let mut bx = self.explicit_many(&brefs);
+            let cols = self.explicit_into(&brefs, bx);
+            // A motion with the bits of an earlier one (the mean baseline's target mean in every
+            // case, a fold and ridge two variants share) has its scores: (base, λ and residual).
+            let mut met: HashMap<(usize, Option<(u64, usize)>), Acc> = HashMap::new();
             for (k, p) in group.iter().enumerate() {
-                let mut coef = p.base.clone();
-                let v = &mut bx.as_mut_slice()[k * g..(k + 1) * g];
-                if let (Some(i), true) = (p.resid, p.lambda != 0.0) {
-                    coef.iter_mut()
-                        .zip(&residuals[i])
-                        .for_each(|(c, x)| *c += p.lambda * x);
-                    let rv = &rx.as_slice()[i * g..(i + 1) * g];
-                    v.iter_mut().zip(rv).for_each(|(c, x)| *c += p.lambda * x);
-                }
-                self.score(&coef, v, self.id(roles, r, e), &mut accs[p.scheme]);
+                let transfer = p.resid.filter(|_| p.lambda != 0.0);
+                let key = (cols[k], transfer.map(|i| (p.lambda.to_bits(), rcols[i])));
+                let one = match met.get(&key) {
+                    Some(one) => one,
+                    None => {
+                        let mut coef = p.base.clone();
+                        let base = &bx[cols[k] * g..(cols[k] + 1) * g];
+                        let v = match transfer {
+                            Some(i) => {
+                                coef.iter_mut()
+                                    .zip(&residuals[i])
+                                    .for_each(|(c, x)| *c += p.lambda * x);
+                                let rv = &rx[rcols[i] * g..(rcols[i] + 1) * g];
+                                let terms = sum.iter_mut().zip(base.iter().zip(rv));
+                                terms.for_each(|(s, (b, x))| *s = b + p.lambda * x);
+                                &sum[..]
+                            }
+                            None => base,
+                        };
+                        let mut one = Acc::default();
+                        self.score(&coef, v, target, &mut one);
+                        met.entry(key).or_insert(one)
+                    }
+                };
+                accs[p.variant][p.scheme].add(one);
             }
         }
-        Ok(())
     }
 
     /// Scores a projected fold's case from its basis weights `u`: with `ξ_{t,k} = Σ_a A[a,k] x_{t,a}`,
     /// `base_e = m_e + Σ_k A[e,k] ζ_k` where `ζ_k = Σ_t u_t ξ_{t,k}`, so the explicit vectors cost
     /// `q` sums per case and `q` more per target. (The sums run in another order than the base's
     /// coefficients would give: the vectors agree to rounding, the coefficients are exact.)
+    #[inline(never)]
     fn score_low_rank(
         &self,
         roles: Roles,
@@ -865,7 +1056,7 @@ impl<'a> LeaveOneOut<'a> {
         rows: &LowRank<'_>,
         acc: &mut Acc,
     ) {
-        let g = self.data.feature_len;
+        let g = self.x.nrows();
         let q = rows.aq.ncols();
         let rx = case
             .residual
@@ -966,6 +1157,7 @@ impl<'a> LeaveOneOut<'a> {
     /// Synthesizes the targets of one case with split transfer (every target's whole motion in its
     /// base coefficients: the residual's split differs per target).
     #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
     fn split_case(
         &self,
         roles: Roles,
@@ -995,7 +1187,9 @@ impl<'a> LeaveOneOut<'a> {
         })
     }
 
-    /// Synthesizes the targets of one case with kernel transfer.
+    /// Synthesizes the targets of one case with kernel transfer and its `selection`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
     fn kernel_case(
         &self,
         roles: Roles,
@@ -1004,9 +1198,9 @@ impl<'a> LeaveOneOut<'a> {
         obs: &[usize],
         targets: &[usize],
         repeats: Repeats,
+        selection: &KernelSelection,
     ) -> Result<Case, EvalError> {
         let rows = KernelRows::new(ids.to_vec(), self.k.nrows())?;
-        let selection = rows.select(&self.k, obs)?;
         let observed: Vec<(usize, usize)> = obs
             .iter()
             .map(|&c| (c, self.data_id(roles, r, c, repeats)))
@@ -1025,6 +1219,7 @@ impl<'a> LeaveOneOut<'a> {
 
     /// Synthesizes the targets of one case with a baseline.
     #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
     fn baseline_case(
         &self,
         roles: Roles,
@@ -1106,7 +1301,8 @@ impl<'a> LeaveOneOut<'a> {
         }
         // Distances to every representative cycle from one product: ‖v‖² − 2 Xᵀv + ‖x_q‖².
         let v = DMatrix::from_fn(g, repeats.len(), |i, c| repeats[c].1[i]);
-        let xr = Strided::col_major(&self.x.as_slice()[..g * self.n], g, self.n);
+        let xr = DMatrix::from_fn(g, self.n, |i, c| self.vectors[c][i]);
+        let xr = Strided::col_major(xr.as_slice(), g, self.n);
         let xv = matmul(xr.t(), Strided::of(&v));
         let mut by_action: Vec<Acc> = vec![Acc::default(); e];
         let mut cycles = Acc::default();
@@ -1146,14 +1342,28 @@ impl<'a> LeaveOneOut<'a> {
             ));
         }
         let mut context = Acc::default();
+        let metrics = self.compact.as_deref().unwrap_or(self.metrics);
+        let people = self.people();
         for a in 0..e {
-            for p in 0..self.people() {
-                for q in (0..self.people()).filter(|&q| q != p) {
-                    let (x, y) = (&self.vectors[p * e + a], &self.vectors[q * e + a]);
+            // Each error of a pair once: they are symmetric (the same bits either way round).
+            let mut pairs = vec![[0.0; 3]; people * people];
+            for p in 0..people {
+                for q in p + 1..people {
+                    let (x, y) = (&self.truths[p * e + a], &self.truths[q * e + a]);
+                    pairs[p * people + q] = [
+                        metrics.mpjpe(x, y),
+                        metrics.root_velocity_error(x, y),
+                        metrics.duration_error(x, y),
+                    ];
+                }
+            }
+            for p in 0..people {
+                for q in (0..people).filter(|&q| q != p) {
+                    let [mpjpe, velocity, duration] = pairs[p.min(q) * people + p.max(q)];
                     context.cases += 1;
-                    context.mpjpe += self.metrics.mpjpe(x, y);
-                    context.velocity += self.metrics.root_velocity_error(x, y);
-                    context.duration += self.metrics.duration_error(x, y);
+                    context.mpjpe += mpjpe;
+                    context.velocity += velocity;
+                    context.duration += duration;
                 }
             }
         }
@@ -1181,7 +1391,7 @@ impl<'a> LeaveOneOut<'a> {
     fn oracle(&self) -> Result<Acc, EvalError> {
         let options = Method::Centred.options();
         let (rows, cells) = self.shape(Roles::People);
-        let g = self.data.feature_len;
+        let g = self.x.nrows();
         let mut acc = Acc::default();
         for r in 0..rows {
             let ids: Vec<Vec<usize>> = (0..rows)

@@ -33,7 +33,7 @@ pub use table::{Row, Table};
 use std::fmt;
 
 use crate::model::ModelError;
-use crate::motion::Layout;
+use crate::motion::{Layout, MetricLayout};
 
 /// The six locomotion contents of Bandai dataset-1, the default actions of the evaluation.
 pub const LOCOMOTION: [&str; 6] = [
@@ -72,6 +72,11 @@ pub trait Metrics {
     fn root_velocity_error(&self, a: &[f64], b: &[f64]) -> f64;
     /// Returns the absolute cycle-duration difference (s).
     fn duration_error(&self, a: &[f64], b: &[f64]) -> f64;
+    /// Returns the indices of the features these errors read and the same errors on vectors that
+    /// hold only those features in that order (the same bits), or `None` to keep whole vectors.
+    fn compact(&self) -> Option<(Vec<usize>, Box<dyn Metrics>)> {
+        None
+    }
 }
 
 impl Metrics for Layout {
@@ -85,6 +90,25 @@ impl Metrics for Layout {
 
     fn duration_error(&self, a: &[f64], b: &[f64]) -> f64 {
         Layout::duration_error(self, a, b)
+    }
+
+    fn compact(&self) -> Option<(Vec<usize>, Box<dyn Metrics>)> {
+        let (index, layout) = self.metric_layout();
+        Some((index, Box::new(layout)))
+    }
+}
+
+impl Metrics for MetricLayout {
+    fn mpjpe(&self, a: &[f64], b: &[f64]) -> f64 {
+        MetricLayout::mpjpe(self, a, b)
+    }
+
+    fn root_velocity_error(&self, a: &[f64], b: &[f64]) -> f64 {
+        MetricLayout::root_velocity_error(self, a, b)
+    }
+
+    fn duration_error(&self, a: &[f64], b: &[f64]) -> f64 {
+        MetricLayout::duration_error(self, a, b)
     }
 }
 

@@ -138,6 +138,33 @@ impl Layout {
         }
     }
 
+    /// Returns the indices of the features the errors read and the layout of vectors holding
+    /// only those, in that order (see [`MetricLayout`]): its errors on them have the bits of this
+    /// layout's on the whole vectors.
+    pub(crate) fn metric_layout(&self) -> (Vec<usize>, MetricLayout) {
+        let slots: Vec<usize> = self
+            .metric_joints
+            .iter()
+            .filter_map(|m| self.joints.iter().position(|j| j == m))
+            .collect();
+        let mut index = Vec::with_capacity(self.frames * (3 * slots.len() + 3) + 1);
+        for k in 0..self.frames {
+            for c in 0..3 {
+                index.extend(slots.iter().map(|&slot| self.position_index(k, slot, c)));
+            }
+        }
+        for k in 0..self.frames {
+            index.extend((0..3).map(|c| self.velocity_index(k, c)));
+        }
+        index.push(self.duration_index());
+        let layout = MetricLayout {
+            frames: self.frames,
+            slots: slots.len(),
+            scales: self.scales,
+        };
+        (index, layout)
+    }
+
     /// Builds the layout that [`crate::motion::ClipFeatures`] uses for these options.
     pub fn from_options(opts: &CycleOptions) -> Layout {
         Layout::new(opts.frames, opts.scales)
@@ -316,5 +343,104 @@ impl Layout {
     /// [`crate::motion::Playback::foot_skating`]).
     pub fn foot_skating(&self, f: &[f64]) -> Result<f64, MotionError> {
         Ok(super::Playback::from_features(self, f, None)?.foot_skating())
+    }
+}
+
+/// The features a [`Layout`]'s errors read, in the order its errors read them, coordinate-major
+/// within a sample: per sample the metric joints' x, then their y, then their z; then per sample
+/// the root velocity (forward, left, up); then the duration. The position error's distances of a
+/// sample are independent there, so they vectorise.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct MetricLayout {
+    frames: usize,
+    /// The metric joints (with repeats) found among the layout's joints.
+    slots: usize,
+    scales: FeatureScales,
+}
+
+impl MetricLayout {
+    /// Returns the number of values in one vector.
+    pub(crate) fn len(&self) -> usize {
+        self.frames * (3 * self.slots + 3) + 1
+    }
+
+    /// Computes [`Layout::mpjpe`] (the same bits) on these vectors.
+    pub(crate) fn mpjpe(&self, a: &[f64], b: &[f64]) -> f64 {
+        if a.len() != self.len() || b.len() != self.len() {
+            return f64::NAN;
+        }
+        let s = self.slots;
+        let p = self.frames * 3 * s;
+        let mut d = vec![0.0; s];
+        let mut sums = [0.0; 4];
+        for (ra, rb) in a[..p].chunks_exact(3 * s).zip(b[..p].chunks_exact(3 * s)) {
+            let (ax, ayz) = ra.split_at(s);
+            let (ay, az) = ayz.split_at(s);
+            let (bx, byz) = rb.split_at(s);
+            let (by, bz) = byz.split_at(s);
+            let xs = ax.iter().zip(bx);
+            let yzs = ay.iter().zip(by).zip(az.iter().zip(bz));
+            for (o, ((x0, x1), ((y0, y1), (z0, z1)))) in d.iter_mut().zip(xs.zip(yzs)) {
+                *o = dist([*x0, *y0, *z0], [*x1, *y1, *z1]);
+            }
+            for (n, v) in d.iter().enumerate() {
+                sums[n % 4] += v;
+            }
+        }
+        let sum = (sums[0] + sums[1]) + (sums[2] + sums[3]);
+        sum / (self.frames * s).max(1) as f64 / self.scales.position
+    }
+
+    /// Computes [`Layout::root_velocity_error`] (the same bits) on these vectors.
+    pub(crate) fn root_velocity_error(&self, a: &[f64], b: &[f64]) -> f64 {
+        if a.len() != self.len() || b.len() != self.len() {
+            return f64::NAN;
+        }
+        let p = self.frames * 3 * self.slots;
+        let mut sum = 0.0;
+        for (va, vb) in a[p..].chunks_exact(3).zip(b[p..].chunks_exact(3)) {
+            sum += dist([va[0], va[1], va[2]], [vb[0], vb[1], vb[2]]);
+        }
+        sum / self.frames as f64 / self.scales.velocity
+    }
+
+    /// Computes [`Layout::duration_error`] (the same bits) on these vectors.
+    pub(crate) fn duration_error(&self, a: &[f64], b: &[f64]) -> f64 {
+        if a.len() != self.len() || b.len() != self.len() {
+            return f64::NAN;
+        }
+        let i = self.len() - 1;
+        (a[i] - b[i]).abs() / self.scales.duration
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::value;
+
+    #[test]
+    fn metric_layout_errors_have_the_bits_of_the_whole_vectors() {
+        let layout = Layout::new(7, FeatureScales::default());
+        let (index, compact) = layout.metric_layout();
+        assert_eq!(compact.len(), index.len());
+        // The collars are no metric joints, the yaw rate is no error.
+        assert_eq!(index.len(), 7 * (19 * 3 + 3) + 1);
+        let a: Vec<f64> = (0..layout.len()).map(value).collect();
+        let b: Vec<f64> = (0..layout.len()).map(|i| value(i + 10_000)).collect();
+        let pick = |v: &[f64]| -> Vec<f64> { index.iter().map(|&i| v[i]).collect() };
+        let (ca, cb) = (pick(&a), pick(&b));
+        let bits = |x: f64| x.to_bits();
+        assert_eq!(bits(compact.mpjpe(&ca, &cb)), bits(layout.mpjpe(&a, &b)));
+        let (v, cv) = (
+            layout.root_velocity_error(&a, &b),
+            compact.root_velocity_error(&ca, &cb),
+        );
+        assert_eq!(bits(cv), bits(v));
+        let (d, cd) = (
+            layout.duration_error(&a, &b),
+            compact.duration_error(&ca, &cb),
+        );
+        assert_eq!(bits(cd), bits(d));
     }
 }
