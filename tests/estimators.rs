@@ -1,5 +1,6 @@
-//! Tests of the research estimators (kernel transfer, split transfer): their algebra on planted
-//! data, their errors, and their leave-one-out figures on the real Bandai dataset-1.
+//! Tests of the research estimators (kernel transfer, split transfer, the mirror prior): their
+//! algebra on planted data, their errors, and their leave-one-out figures on the real Bandai
+//! dataset-1.
 
 mod common;
 
@@ -7,11 +8,16 @@ use common::Rng;
 
 use std::collections::BTreeMap;
 
-use motion_signatures::eval::{Estimator, EvalData, LeaveOneOut, Variant};
+use motion_signatures::eval::{
+    mirror_estimates, Estimator, EvalData, LeaveOneOut, Metrics, Variant,
+};
+use motion_signatures::model::align::shift_phase;
 use motion_signatures::model::gram::{Fold, FoldOptions};
 use motion_signatures::model::kernel::{KernelRows, KERNEL_RIDGES, KERNEL_SCALES};
 use motion_signatures::model::split::{project_on_cell, split_coefficients};
-use motion_signatures::model::{Method, Repeats, TRANSFER_MAX};
+use motion_signatures::model::{Corpus, Method, Repeats, TRANSFER_MAX};
+use motion_signatures::motion::{FeatureScales, Layout, MotionError};
+use motion_signatures::skeleton::Canonical;
 use nalgebra::DMatrix;
 
 /// Returns `(X, K = XᵀX)` for `n` random vectors of length `g`.
@@ -210,7 +216,11 @@ fn kernel_transfer_beats_transfer_on_real_data_and_keeps_identity() {
     let mut kernel = Variant::baseline(Estimator::KernelTransfer);
     kernel.repeats = Repeats::Mean;
     let rows = loo
-        .rows(&[Variant::method(Method::Transfer), kernel])
+        .rows(&[
+            Variant::method(Method::Transfer),
+            kernel.clone(),
+            Variant::mirrored(kernel),
+        ])
         .unwrap();
     let find = |section: &str, method: &str| {
         rows.iter()
@@ -224,6 +234,28 @@ fn kernel_transfer_beats_transfer_on_real_data_and_keeps_identity() {
     let k = find("1 observed", "kernel transfer");
     assert_eq!(k.cases, 450);
     assert!(k.nn_action_pct.unwrap() > 3.0 * 100.0 / 15.0, "{k:?}");
+    // The mirror prior: walk-left ↔ walk-right from the mirrored observation. Measured: 1 → 5
+    // 6.21 cm / NN-action 25.8 % (kernel transfer 6.29 / 23.6), eq. 8 5.18 / 51.1 % (5.75 / 35.6).
+    for (section, gain) in [("1 observed", 0.05), ("all other actions", 0.4)] {
+        let (k, m) = (
+            find(section, "kernel transfer"),
+            find(section, "kernel transfer + mirror"),
+        );
+        assert!(m.mpjpe_cm < k.mpjpe_cm - gain, "{section}: {m:?} vs {k:?}");
+        assert!(
+            m.nn_action_pct > k.nn_action_pct,
+            "{section}: {m:?} vs {k:?}"
+        );
+    }
+    for section in ["new action (basis C): 1", "new action (basis C): all"] {
+        let (k, m) = (
+            find(section, "kernel transfer"),
+            find(section, "kernel transfer + mirror"),
+        );
+        let key =
+            |r: &motion_signatures::eval::Row| (r.cases, r.mpjpe_cm, r.nn_all_pct, r.nn_action_pct);
+        assert_eq!(key(k), key(m), "{section}");
+    }
 }
 
 #[test]
@@ -276,4 +308,184 @@ fn kernel_selection_equals_brute_force_inner_leave_one_out() {
     for (a, b) in got.lambda.iter().zip(&lambda) {
         assert!((a - b).abs() < 1e-9, "{got:?} vs {lambda:?}");
     }
+}
+
+#[test]
+fn mirroring_swaps_sides_negates_lateral_values_and_is_an_involution() {
+    let layout = Layout::new(4, FeatureScales::default());
+    let mut rng = Rng(17);
+    let f: Vec<f64> = (0..layout.len()).map(|_| rng.next()).collect();
+    let m = layout.mirror(&f).unwrap();
+    assert_eq!(
+        layout.mirror(&m).unwrap(),
+        f,
+        "mirroring twice is the identity"
+    );
+    let slot = |j: Canonical| layout.joints.iter().position(|&x| x == j).unwrap();
+    for k in 0..layout.frames {
+        for (a, b) in [
+            (Canonical::LeftKnee, Canonical::RightKnee),
+            (Canonical::RightWrist, Canonical::LeftWrist),
+            (Canonical::Head, Canonical::Head),
+        ] {
+            let (i, j) = (
+                layout.position_index(k, slot(a), 0),
+                layout.position_index(k, slot(b), 0),
+            );
+            assert_eq!(m[i], -f[j], "lateral coordinate");
+            assert_eq!((m[i + 1], m[i + 2]), (f[j + 1], f[j + 2]), "up and forward");
+        }
+        let v = layout.velocity_index(k, 0);
+        assert_eq!(
+            [m[v], m[v + 1], m[v + 2], m[v + 3]],
+            [f[v], -f[v + 1], f[v + 2], -f[v + 3]]
+        );
+    }
+    let d = layout.duration_index();
+    assert_eq!(m[d], f[d]);
+    for j in Canonical::ALL {
+        assert_eq!(j.mirror().mirror(), j);
+    }
+    assert!(matches!(
+        layout.mirror(&f[1..]),
+        Err(MotionError::Shape { .. })
+    ));
+    let mut one_sided = layout.clone();
+    one_sided.joints.retain(|&j| j != Canonical::RightToe);
+    let g: Vec<f64> = vec![0.0; one_sided.len()];
+    let e = one_sided.mirror(&g).unwrap_err();
+    assert_eq!(
+        e,
+        MotionError::NoMirror {
+            joint: Canonical::LeftToe.name()
+        }
+    );
+}
+
+/// A planted grid of `people` × (walk, walk-left, walk-right) on a real layout of 8 samples: walk
+/// and walk-left are a shared random motion plus a small personal one, walk-right is exactly each
+/// person's walk-left mirrored and half a cycle on.
+fn mirror_grid(people: usize) -> (Layout, EvalData) {
+    let layout = Layout::new(8, FeatureScales::default());
+    let g = layout.len();
+    let mut rng = Rng(23);
+    let shared: Vec<Vec<f64>> = (0..2)
+        .map(|_| (0..g).map(|_| 10.0 * rng.next()).collect())
+        .collect();
+    let mut corpus = Corpus::new();
+    for p in 0..people {
+        let own: Vec<Vec<f64>> = shared
+            .iter()
+            .map(|s| s.iter().map(|v| v + 0.5 * rng.next()).collect())
+            .collect();
+        let right = shift_phase(&layout, &layout.mirror(&own[1]).unwrap(), 4);
+        for (action, f) in [
+            ("walk", &own[0]),
+            ("walk-left", &own[1]),
+            ("walk-right", &right),
+        ] {
+            let labels = BTreeMap::from([
+                ("person".to_string(), format!("p{p}")),
+                ("action".to_string(), action.to_string()),
+                ("take".to_string(), "001".to_string()),
+            ]);
+            corpus
+                .push(&format!("p{p}_{action}"), labels, vec![f.clone()], 0)
+                .unwrap();
+        }
+    }
+    let data = EvalData::from_corpus(&corpus, &["walk", "walk-left", "walk-right"], "001").unwrap();
+    (layout, data)
+}
+
+#[test]
+fn mirror_estimates_recover_a_planted_mirror_pair_exactly() {
+    let (layout, data) = mirror_grid(4);
+    let est = mirror_estimates(&data, &layout, |i| data.clips[i].features().to_vec()).unwrap();
+    for p in 0..4 {
+        assert!(est[3 * p].is_none(), "walk has no partner");
+        for e in [1, 2] {
+            assert_eq!(
+                est[3 * p + e].as_deref(),
+                Some(data.clips[3 * p + e].features()),
+                "person {p}, action {e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_mirror_prior_makes_planted_mirror_targets_exact_and_leaves_new_actions_alone() {
+    let people = 4;
+    let (layout, data) = mirror_grid(people);
+    let loo = LeaveOneOut::new(&data, &layout).unwrap();
+    let mean = Variant::baseline(Estimator::Mean);
+    let mirrored = Variant::mirrored(mean.clone());
+    assert_eq!(mirrored.name, "baseline: mean + mirror");
+    let t = loo.table(&[mean.clone(), mirrored.clone()]).unwrap();
+    let row = |section: &str, v: &Variant| t.find(section, &v.name).unwrap().clone();
+    // The mean baseline's error on every mirror target, computed here.
+    let clip = |p: usize, e: usize| data.clips[3 * p + e].features();
+    let mean_error = |p: usize, e: usize| {
+        let g = layout.len();
+        let m: Vec<f64> = (0..g)
+            .map(|i| {
+                (0..people)
+                    .filter(|&q| q != p)
+                    .map(|q| clip(q, e)[i])
+                    .sum::<f64>()
+                    / (people - 1) as f64
+            })
+            .collect();
+        layout.mpjpe(&m, clip(p, e))
+    };
+    let on_mirror_targets: f64 = (0..people)
+        .map(|p| mean_error(p, 1) + mean_error(p, 2))
+        .sum();
+    assert!(on_mirror_targets > 1.0);
+    for section in ["1 observed", "all other actions"] {
+        let (a, b) = (row(section, &mean), row(section, &mirrored));
+        assert_eq!(a.cases, b.cases);
+        let n = a.cases as f64;
+        let expected = a.mpjpe_cm * n - on_mirror_targets;
+        assert!(
+            (b.mpjpe_cm * n - expected).abs() < 1e-9 * expected.max(1.0),
+            "{section}: {} vs {expected}",
+            b.mpjpe_cm * n
+        );
+        // Each mirror target is the person's own motion: nearest of all.
+        let hits = b.nn_all_pct.unwrap() * n / 100.0;
+        assert!(hits.round() >= (2 * people) as f64, "{section}: {b:?}");
+    }
+    for section in ["new action (basis C): 1", "new action (basis C): all"] {
+        assert_eq!(
+            row(section, &mean).mpjpe_cm,
+            row(section, &mirrored).mpjpe_cm
+        );
+    }
+    // Alone (no inner row to swap terms in), the mirrored row is computed in full: the same figures.
+    for alone in loo.rows(std::slice::from_ref(&mirrored)).unwrap() {
+        let twin = t.find(&alone.section, &alone.method).unwrap();
+        assert_eq!(
+            (alone.cases, alone.nn_all_pct, alone.nn_action_pct),
+            (twin.cases, twin.nn_all_pct, twin.nn_action_pct)
+        );
+        assert!((alone.mpjpe_cm - twin.mpjpe_cm).abs() < 1e-12 * twin.mpjpe_cm.max(1.0));
+    }
+    // Without a layout the prior is unavailable, and says so.
+    struct NoLayout;
+    impl Metrics for NoLayout {
+        fn mpjpe(&self, a: &[f64], b: &[f64]) -> f64 {
+            a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum()
+        }
+        fn root_velocity_error(&self, _: &[f64], _: &[f64]) -> f64 {
+            0.0
+        }
+        fn duration_error(&self, _: &[f64], _: &[f64]) -> f64 {
+            0.0
+        }
+    }
+    let bare = LeaveOneOut::new(&data, &NoLayout).unwrap();
+    let e = bare.rows(&[mirrored]).unwrap_err().to_string();
+    assert!(e.contains("mirror prior needs the feature layout"), "{e}");
 }

@@ -19,6 +19,7 @@ use crate::model::split::{select_split, split_coefficients};
 use crate::model::{Method, ModelOptions, Repeats, Ridge, Transfer};
 use crate::tensor::kernels::{matmul, Strided};
 
+use super::mirror::{mirror_estimates, mirror_partners};
 use super::table::{Row, Table};
 use super::{EvalData, EvalError, Metrics};
 
@@ -45,6 +46,21 @@ pub enum Estimator {
     /// (mean cycles) its MPJPE is below transfer's in all four sections (1 → 5: 6.30 vs 6.45 cm,
     /// NN-action 23.8 vs 22.9 %), its identity a little lower with several observed actions.
     KernelTransfer,
+    /// An estimator with the mirror prior ([`super::mirror`]): in the people sections a target
+    /// whose mirror-partner action is observed is synthesized as that observation mirrored and
+    /// phase-aligned, every other target (and every case of the new-action sections) as the inner
+    /// estimator does. Needs [`Metrics::layout`].
+    Mirrored(Box<Estimator>),
+}
+
+impl Estimator {
+    /// Returns the estimator under any mirror prior.
+    fn base(&self) -> &Estimator {
+        match self {
+            Estimator::Mirrored(inner) => inner.base(),
+            other => other,
+        }
+    }
 }
 
 /// One row kind of the table.
@@ -88,6 +104,7 @@ impl Variant {
                 "split transfer",
                 "transfer with v∥ (in the target's training span) and v⊥ weighted apart (inner LOO)",
             ),
+            Estimator::Mirrored(_) => ("mirrored", "an estimator with the mirror prior"),
         };
         Variant {
             name: name.into(),
@@ -97,9 +114,23 @@ impl Variant {
         }
     }
 
+    /// Returns `v` with the mirror prior ([`Estimator::Mirrored`]), named `v + mirror`.
+    pub fn mirrored(v: Variant) -> Variant {
+        Variant {
+            name: format!("{} + mirror", v.name),
+            description: format!(
+                "{}; a target whose left/right partner is observed: that observation mirrored",
+                v.description
+            ),
+            estimator: Estimator::Mirrored(Box::new(v.estimator)),
+            repeats: v.repeats,
+        }
+    }
+
     /// Returns the table's rows: the three baselines and every named method, plus ablations of
     /// the best method (representative cycles; no signature, transfer only; the whole residual
-    /// transferred, which trades error for identity) and kernel transfer.
+    /// transferred, which trades error for identity), kernel transfer, and the mirror prior on
+    /// transfer and on kernel transfer.
     pub fn standard() -> Vec<Variant> {
         let mut v = Variant::summary();
         v.truncate(3);
@@ -152,10 +183,13 @@ impl Variant {
                 ..best
             }),
         });
-        v.push(Variant {
+        let kernel = Variant {
             repeats: Repeats::Mean,
             ..Variant::baseline(Estimator::KernelTransfer)
-        });
+        };
+        v.push(kernel.clone());
+        v.push(Variant::mirrored(Variant::method(Method::Transfer)));
+        v.push(Variant::mirrored(kernel));
         v
     }
 }
@@ -188,6 +222,14 @@ impl Observe {
                 }
             })
             .collect()
+    }
+
+    /// Returns whether case `case` of [`Observe::sets`] observes `cell`.
+    fn observes(self, case: usize, cell: usize) -> bool {
+        match self {
+            Observe::One => cell == case,
+            Observe::AllButOne => cell != case,
+        }
     }
 }
 
@@ -229,10 +271,18 @@ impl Acc {
     }
 }
 
-/// One synthesized motion waiting for its explicit vector.
-struct Pred {
+/// Whose sums a synthesized motion enters: a variant's of one observation scheme, from case `case`
+/// of [`Observe::sets`].
+#[derive(Clone, Copy)]
+struct Slot {
     variant: usize,
     scheme: usize,
+    case: usize,
+}
+
+/// One synthesized motion waiting for its explicit vector.
+struct Pred {
+    slot: Slot,
     cell: usize,
     base: Vec<f64>,
     resid: Option<usize>,
@@ -245,6 +295,31 @@ struct Pred {
 struct RowPreds {
     residuals: Vec<Vec<f64>>,
     preds: Vec<Pred>,
+    /// The motions already scored (a projected fold's) with their target cells and scores, for
+    /// their variant's mirrored twins (see [`Twins`]).
+    scored: Vec<(Slot, usize, Acc)>,
+}
+
+/// A mirror estimate ([`super::mirror`]) on the metric features and its squared distance to every
+/// real recording.
+struct MirrorEstimate {
+    /// The estimate's features that the metrics read.
+    vector: Vec<f64>,
+    /// `‖v − x_q‖²` for every representative cycle `q` (on every feature).
+    distances: Vec<f64>,
+}
+
+/// The mirrored variants of one role's run. A mirrored variant is never synthesized: its sums are
+/// its inner variant's motions with, in the people sections, each target whose mirror partner the
+/// case observes scored as that partner's mirror estimate instead (once per held-out row and data
+/// vector); in the new-action sections the inner variant's sums exactly.
+struct Twins {
+    /// Per variant, the mirrored variants computed from its motions, with their data repeats.
+    of: Vec<Vec<(usize, Repeats)>>,
+    /// Per action, its mirror partner.
+    partners: Vec<Option<usize>>,
+    /// Per vector, its mirror estimate when a mirrored variant needs it (the people sections).
+    estimates: Vec<Option<MirrorEstimate>>,
 }
 
 /// The synthesized motions of one case: `base + λ · residual` per target cell.
@@ -504,6 +579,8 @@ pub struct LeaveOneOut<'a> {
     metrics: &'a dyn Metrics,
     /// The metrics on the features they read ([`Metrics::compact`]), when not every feature.
     compact: Option<Box<dyn Metrics>>,
+    /// The features the compact metrics read (see [`Metrics::compact`]).
+    index: Option<Vec<usize>>,
     /// Representative cycles (`0..n`, person-major), then mean cycles (`n..2n`).
     vectors: Vec<Vec<f64>>,
     /// The representative cycles' features that the metrics read.
@@ -555,16 +632,16 @@ impl<'a> LeaveOneOut<'a> {
         // (same bits), in WebAssembly the f64x2 kernel instead of matrixmultiply's scalar one.
         let xs = Strided::of(&x);
         let k = matmul(xs.t(), xs);
-        let (x, truths, compact) = match metrics.compact() {
+        let (x, truths, compact, index) = match metrics.compact() {
             Some((index, compact)) if index.iter().all(|&i| i < g) => {
                 let x = DMatrix::from_fn(index.len(), 2 * n, |r, c| x[(index[r], c)]);
                 let truths = vectors[..n]
                     .iter()
                     .map(|v| index.iter().map(|&i| v[i]).collect())
                     .collect();
-                (x, truths, Some(compact))
+                (x, truths, Some(compact), Some(index))
             }
-            _ => (x, vectors[..n].to_vec(), None),
+            _ => (x, vectors[..n].to_vec(), None, None),
         };
         let g = x.nrows();
         let (people, actions) = (data.people.len(), data.actions.len());
@@ -587,6 +664,7 @@ impl<'a> LeaveOneOut<'a> {
             data,
             metrics,
             compact,
+            index,
             vectors,
             truths,
             x,
@@ -831,21 +909,170 @@ impl<'a> LeaveOneOut<'a> {
                     .into(),
             ));
         }
+        let shown = variants.len();
+        let (variants, twins) = self.twins(roles, variants)?;
         let mut accs = vec![[Acc::default(), Acc::default()]; variants.len()];
         let mut pairs = PairFolds::default();
         let mut kernels = KernelSelections::default();
-        let (rows, cells) = self.shape(roles);
+        let rows = self.shape(roles).0;
         let mut scratch = Default::default();
         for r in 0..rows {
-            let mut held = HeldOut::new(self, roles, r, variants, &mut pairs)?;
+            let mut held = HeldOut::new(self, roles, r, &variants, &mut pairs)?;
             let mut pending = RowPreds::default();
             for (v, (variant, acc)) in variants.iter().zip(&mut accs).enumerate() {
+                if matches!(variant.estimator, Estimator::Mirrored(_)) {
+                    continue;
+                }
                 let out = (v, &mut pending);
                 self.run_row(roles, r, variant, &mut held, &mut kernels, acc, out)?;
             }
-            self.score_row(roles, r, cells, pending, &mut accs, &mut scratch);
+            self.score_row(roles, r, pending, &mut accs, &twins, &mut scratch);
         }
+        accs.truncate(shown);
         Ok(accs)
+    }
+
+    /// Returns `variants` followed by the inner variant of each mirrored one that is not among
+    /// them (evaluated, not shown), and their [`Twins`] with the mirror estimates the people
+    /// sections need.
+    #[inline(never)]
+    fn twins(
+        &self,
+        roles: Roles,
+        variants: &[Variant],
+    ) -> Result<(Vec<Variant>, Twins), EvalError> {
+        let mut all = variants.to_vec();
+        let mut of = vec![Vec::new(); variants.len()];
+        let mut halves = [false; 2];
+        for (i, v) in variants.iter().enumerate() {
+            if !matches!(v.estimator, Estimator::Mirrored(_)) {
+                continue;
+            }
+            let base = v.estimator.base();
+            let twin = all
+                .iter()
+                .position(|w| w.estimator == *base && w.repeats == v.repeats);
+            let twin = twin.unwrap_or_else(|| {
+                all.push(Variant {
+                    estimator: base.clone(),
+                    ..v.clone()
+                });
+                of.push(Vec::new());
+                all.len() - 1
+            });
+            of[twin].push((i, v.repeats));
+            halves[usize::from(v.repeats == Repeats::Mean)] = true;
+        }
+        let estimates = match roles {
+            Roles::People if halves.contains(&true) => self.mirror_estimates(halves)?,
+            _ => Vec::new(),
+        };
+        let twins = Twins {
+            of,
+            partners: mirror_partners(&self.data.actions),
+            estimates,
+        };
+        Ok((all, twins))
+    }
+
+    /// Returns every vector's mirror estimate ([`mirror_estimates`]) in the halves of the vectors
+    /// `halves` selects (representative, mean cycles), on the metric features, with its
+    /// distances to the real recordings (from one product on every feature).
+    fn mirror_estimates(
+        &self,
+        halves: [bool; 2],
+    ) -> Result<Vec<Option<MirrorEstimate>>, EvalError> {
+        let Some(layout) = self.metrics.layout() else {
+            return Err(EvalError::Data(
+                "the mirror prior needs the feature layout (metrics without one were given)".into(),
+            ));
+        };
+        let n = self.n;
+        let mut m = Vec::with_capacity(2 * n);
+        for (half, &needed) in halves.iter().enumerate() {
+            if needed {
+                let at = half * n;
+                m.extend(mirror_estimates(self.data, layout, |i| {
+                    self.vectors[at + i].clone()
+                })?);
+            } else {
+                m.extend((0..n).map(|_| None));
+            }
+        }
+        let g = self.data.feature_len;
+        let some: Vec<&Vec<f64>> = m.iter().flatten().collect();
+        let v = DMatrix::from_fn(g, some.len(), |i, c| some[c][i]);
+        let xr = DMatrix::from_fn(g, n, |i, c| self.vectors[c][i]);
+        let xr = Strided::col_major(xr.as_slice(), g, n);
+        let xv = matmul(xr.t(), Strided::of(&v));
+        let mut col = 0;
+        let estimates = m
+            .into_iter()
+            .map(|e| {
+                e.map(|vector| {
+                    let vv: f64 = vector.iter().map(|a| a * a).sum();
+                    let distances = (0..n)
+                        .map(|q| vv - 2.0 * xv[(q, col)] + self.k[(q, q)])
+                        .collect();
+                    col += 1;
+                    let vector = match &self.index {
+                        Some(index) => index.iter().map(|&i| vector[i]).collect(),
+                        None => vector,
+                    };
+                    MirrorEstimate { vector, distances }
+                })
+            })
+            .collect();
+        Ok(estimates)
+    }
+
+    /// Adds the scores `one` of a motion of variant `slot.variant` for target cell `cell` to the
+    /// sums of its mirrored twins (see [`Twins`]); `met` holds the mirror estimates scored so far
+    /// in held-out row `r`, by vector.
+    fn add_to_twins(
+        &self,
+        roles: Roles,
+        r: usize,
+        (slot, cell, one): (Slot, usize, &Acc),
+        twins: &Twins,
+        accs: &mut [[Acc; 2]],
+        met: &mut Vec<(usize, Acc)>,
+    ) {
+        let observe = [Observe::One, Observe::AllButOne][slot.scheme];
+        let partner = match roles {
+            Roles::People => twins.partners[cell],
+            Roles::Actions => None,
+        };
+        let seen = partner.filter(|&p| observe.observes(slot.case, p));
+        for &(i, repeats) in &twins.of[slot.variant] {
+            let id = self.data_id(roles, r, cell, repeats);
+            let estimate = seen.and_then(|_| twins.estimates.get(id)?.as_ref());
+            let Some(m) = estimate else {
+                accs[i][slot.scheme].add(one);
+                continue;
+            };
+            let at = met.iter().position(|(j, _)| *j == id).unwrap_or_else(|| {
+                let mut acc = Acc::default();
+                self.score_explicit(m, self.id(roles, r, cell), &mut acc);
+                met.push((id, acc));
+                met.len() - 1
+            });
+            accs[i][slot.scheme].add(&met[at].1);
+        }
+    }
+
+    /// Scores a mirror estimate (not a combination of the stacked vectors) against real vector
+    /// `target`.
+    fn score_explicit(&self, m: &MirrorEstimate, target: usize, acc: &mut Acc) {
+        let truth = &self.truths[target];
+        let metrics = self.compact.as_deref().unwrap_or(self.metrics);
+        acc.cases += 1;
+        acc.mpjpe += metrics.mpjpe(&m.vector, truth);
+        acc.velocity += metrics.root_velocity_error(&m.vector, truth);
+        acc.duration += metrics.duration_error(&m.vector, truth);
+        let (all, action) = self.nearest(|q| m.distances[q], target);
+        acc.nn_all += usize::from(all);
+        acc.nn_action += usize::from(action);
     }
 
     /// Synthesizes one variant's cases of held-out row `r`: a projected fold's are scored at once
@@ -863,7 +1090,7 @@ impl<'a> LeaveOneOut<'a> {
         accs: &mut [Acc; 2],
         out: (usize, &mut RowPreds),
     ) -> Result<(), EvalError> {
-        let (v, RowPreds { residuals, preds }) = out;
+        let (variant_index, pending) = out;
         let cells = self.shape(roles).1;
         let repeats = variant.repeats;
         let ids = self.train_ids(roles, r, repeats);
@@ -896,7 +1123,12 @@ impl<'a> LeaveOneOut<'a> {
             None => None,
         };
         for (scheme, observe) in [Observe::One, Observe::AllButOne].into_iter().enumerate() {
-            for (obs, targets) in observe.sets(cells) {
+            for (case_index, (obs, targets)) in observe.sets(cells).into_iter().enumerate() {
+                let slot = Slot {
+                    variant: variant_index,
+                    scheme,
+                    case: case_index,
+                };
                 let case = match &model {
                     _ if variant.estimator == Estimator::KernelTransfer => {
                         let selection = kernels.get(self, roles, repeats, &obs, r)?;
@@ -930,17 +1162,17 @@ impl<'a> LeaveOneOut<'a> {
                 };
                 if let (Some(u), Some((aq, mx, xi))) = (&case.parts, &low_rank) {
                     let rows = LowRank { aq, means: mx, xi };
-                    self.score_low_rank(roles, r, &case, u, &rows, &mut accs[scheme]);
+                    let out = (slot, &mut pending.scored);
+                    self.score_low_rank(roles, r, &case, u, &rows, &mut accs[scheme], out);
                     continue;
                 }
                 let resid = case.residual.map(|c| {
-                    residuals.push(c);
-                    residuals.len() - 1
+                    pending.residuals.push(c);
+                    pending.residuals.len() - 1
                 });
                 for (cell, base, lambda) in case.targets {
-                    preds.push(Pred {
-                        variant: v,
-                        scheme,
+                    pending.preds.push(Pred {
+                        slot,
                         cell,
                         base,
                         resid,
@@ -993,18 +1225,26 @@ impl<'a> LeaveOneOut<'a> {
         &self,
         roles: Roles,
         r: usize,
-        cells: usize,
         pending: RowPreds,
         accs: &mut [[Acc; 2]],
+        twins: &Twins,
         scratch: &mut [Vec<f64>; 3],
     ) {
-        let RowPreds { residuals, preds } = pending;
+        let RowPreds {
+            residuals,
+            preds,
+            scored,
+        } = pending;
+        let mut mirrored = Vec::new();
+        for (slot, cell, one) in &scored {
+            self.add_to_twins(roles, r, (*slot, *cell, one), twins, accs, &mut mirrored);
+        }
         let [rx, bx, sum] = scratch;
         let rrefs: Vec<&[f64]> = residuals.iter().map(Vec::as_slice).collect();
         let rcols = self.explicit_into(&rrefs, rx);
         let g = self.x.nrows();
         sum.resize(g, 0.0);
-        for e in 0..cells {
+        for e in 0..self.shape(roles).1 {
             let target = self.id(roles, r, e);
             let group: Vec<&Pred> = preds.iter().filter(|p| p.cell == e).collect();
             let brefs: Vec<&[f64]> = group.iter().map(|p| p.base.as_slice()).collect();
@@ -1037,7 +1277,9 @@ impl<'a> LeaveOneOut<'a> {
                         met.entry(key).or_insert(one)
                     }
                 };
-                accs[p.variant][p.scheme].add(one);
+                accs[p.slot.variant][p.slot.scheme].add(one);
+                let one = (p.slot, e, one);
+                self.add_to_twins(roles, r, one, twins, accs, &mut mirrored);
             }
         }
     }
@@ -1046,6 +1288,7 @@ impl<'a> LeaveOneOut<'a> {
     /// `base_e = m_e + Σ_k A[e,k] ζ_k` where `ζ_k = Σ_t u_t ξ_{t,k}`, so the explicit vectors cost
     /// `q` sums per case and `q` more per target. (The sums run in another order than the base's
     /// coefficients would give: the vectors agree to rounding, the coefficients are exact.)
+    #[allow(clippy::too_many_arguments)]
     #[inline(never)]
     fn score_low_rank(
         &self,
@@ -1055,6 +1298,7 @@ impl<'a> LeaveOneOut<'a> {
         u: &[f64],
         rows: &LowRank<'_>,
         acc: &mut Acc,
+        (slot, scored): (Slot, &mut Vec<(Slot, usize, Acc)>),
     ) {
         let g = self.x.nrows();
         let q = rows.aq.ncols();
@@ -1098,7 +1342,10 @@ impl<'a> LeaveOneOut<'a> {
                 coef.iter_mut().zip(rc).for_each(|(c, x)| *c += lambda * x);
             }
             let v = &vx.as_slice()[j * g..(j + 1) * g];
-            self.score(&coef, v, self.id(roles, r, *e), acc);
+            let mut one = Acc::default();
+            self.score(&coef, v, self.id(roles, r, *e), &mut one);
+            acc.add(&one);
+            scored.push((slot, *e, one));
         }
     }
 

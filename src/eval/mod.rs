@@ -21,12 +21,14 @@
 mod data;
 mod load;
 mod loo;
+mod mirror;
 mod paper;
 mod table;
 
 pub use data::{Clip, EvalData};
 pub use load::{load_clips, unfair_take, Loaded};
 pub use loo::{Estimator, LeaveOneOut, Variant};
+pub use mirror::{mirror_estimates, mirror_partners};
 pub use paper::{paper_experiment, PaperCase, PaperExperiment, PaperSetup};
 pub use table::{Row, Table};
 
@@ -77,6 +79,12 @@ pub trait Metrics {
     fn compact(&self) -> Option<(Vec<usize>, Box<dyn Metrics>)> {
         None
     }
+
+    /// Returns the feature layout the vectors follow, when known (estimators that transform a
+    /// motion, such as the mirror prior, need it; without it they are unavailable).
+    fn layout(&self) -> Option<&Layout> {
+        None
+    }
 }
 
 impl Metrics for Layout {
@@ -95,6 +103,10 @@ impl Metrics for Layout {
     fn compact(&self) -> Option<(Vec<usize>, Box<dyn Metrics>)> {
         let (index, layout) = self.metric_layout();
         Some((index, Box::new(layout)))
+    }
+
+    fn layout(&self) -> Option<&Layout> {
+        Some(self)
     }
 }
 

@@ -30,6 +30,11 @@ pub enum MotionError {
         /// The decoded duration, seconds.
         seconds: f64,
     },
+    /// A joint's mirror partner is not in the layout, so the layout cannot be mirrored.
+    NoMirror {
+        /// The joint whose partner is missing.
+        joint: &'static str,
+    },
     /// A given bone length is not a positive finite number.
     BadBoneLength {
         /// The bone's child joint name (the bone runs from its parent to it).
@@ -58,6 +63,10 @@ impl fmt::Display for MotionError {
             MotionError::BadDuration { seconds } => {
                 write!(f, "decoded cycle duration {seconds} s is not positive")
             }
+            MotionError::NoMirror { joint } => write!(
+                f,
+                "the layout holds {joint} but not its mirror partner, so it cannot be mirrored"
+            ),
             MotionError::BadBoneLength { bone, value } => write!(
                 f,
                 "bone length to {bone} is {value}; it must be a positive number of cm"

@@ -274,6 +274,49 @@ impl Layout {
         Ok(())
     }
 
+    /// Returns the mirror image of a feature vector across the body's sagittal plane: every joint
+    /// slot takes its [`Canonical::mirror`] partner's positions with the lateral coordinate (x,
+    /// left) negated, the root velocity's left component and the yaw rate are negated, forward,
+    /// up and the duration stay. The result starts at the same instant, i.e. at the other foot's
+    /// strike; [`crate::model::align::best_shift`] brings it back in phase. Mirroring twice gives
+    /// the vector back exactly.
+    pub fn mirror(&self, f: &[f64]) -> Result<Vec<f64>, MotionError> {
+        if f.len() != self.len() {
+            return Err(MotionError::Shape {
+                what: "feature vector",
+                expected: self.len(),
+                found: f.len(),
+            });
+        }
+        let partner: Vec<usize> = self
+            .joints
+            .iter()
+            .map(|j| {
+                self.joints
+                    .iter()
+                    .position(|m| *m == j.mirror())
+                    .ok_or(MotionError::NoMirror { joint: j.name() })
+            })
+            .collect::<Result<_, _>>()?;
+        let mut out = f.to_vec();
+        for k in 0..self.frames {
+            for (slot, &from) in partner.iter().enumerate() {
+                let (dst, src) = (
+                    self.position_index(k, slot, 0),
+                    self.position_index(k, from, 0),
+                );
+                out[dst] = -f[src];
+                out[dst + 1] = f[src + 1];
+                out[dst + 2] = f[src + 2];
+            }
+            for c in [1, 3] {
+                let i = self.velocity_index(k, c);
+                out[i] = -f[i];
+            }
+        }
+        Ok(out)
+    }
+
     /// Computes the MPJPE between two feature vectors, cm: the mean over samples and
     /// [`Layout::metric_joints`] of the Euclidean joint distance, both in the heading frame (the
     /// alignment the features carry). Returns NaN when a vector is not [`Layout::len`] long.

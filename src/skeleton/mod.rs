@@ -133,6 +133,31 @@ impl Canonical {
         self as usize
     }
 
+    /// Returns the joint's mirror image across the body's sagittal plane: left and right swapped,
+    /// the joints on the midline (pelvis, spine, chest, neck, head) unchanged.
+    pub fn mirror(self) -> Canonical {
+        use Canonical::*;
+        match self {
+            Pelvis | Spine | Chest | Neck | Head => self,
+            LeftCollar => RightCollar,
+            LeftShoulder => RightShoulder,
+            LeftElbow => RightElbow,
+            LeftWrist => RightWrist,
+            RightCollar => LeftCollar,
+            RightShoulder => LeftShoulder,
+            RightElbow => LeftElbow,
+            RightWrist => LeftWrist,
+            LeftHip => RightHip,
+            LeftKnee => RightKnee,
+            LeftAnkle => RightAnkle,
+            LeftToe => RightToe,
+            RightHip => LeftHip,
+            RightKnee => LeftKnee,
+            RightAnkle => LeftAnkle,
+            RightToe => LeftToe,
+        }
+    }
+
     /// Returns the canonical parent (`None` for the pelvis); bones are (parent, child) pairs.
     pub fn parent(self) -> Option<Canonical> {
         use Canonical::*;
