@@ -842,12 +842,6 @@ impl<'a> LeaveOneOut<'a> {
 
     /// Scores a synthesized motion (coefficients and explicit vector) against real vector `target`.
     fn score(&self, coef: &[f64], explicit: &[f64], target: usize, acc: &mut Acc) {
-        let truth = &self.truths[target];
-        let metrics = self.compact.as_deref().unwrap_or(self.metrics);
-        acc.cases += 1;
-        acc.mpjpe += metrics.mpjpe(explicit, truth);
-        acc.velocity += metrics.root_velocity_error(explicit, truth);
-        acc.duration += metrics.duration_error(explicit, truth);
         // ‖Xc − x_q‖² = cᵀKc − 2(Kc)_q + K_qq over the non-zero coefficients only.
         let nz: Vec<(usize, f64)> = coef
             .iter()
@@ -866,9 +860,37 @@ impl<'a> LeaveOneOut<'a> {
         }
         let cc: f64 = nz.iter().map(|&(i, c)| c * kc[i]).sum();
         let dist = |q: usize| cc - 2.0 * kc[q] + self.k[(q, q)];
+        self.add_scores(explicit, target, dist, acc);
+    }
+
+    /// Adds the errors of explicit vector `explicit` against real vector `target`, and whether it
+    /// is nearest to it by `dist` (squared distance to every representative cycle), to `acc`.
+    fn add_scores(
+        &self,
+        explicit: &[f64],
+        target: usize,
+        dist: impl Fn(usize) -> f64,
+        acc: &mut Acc,
+    ) {
+        let truth = &self.truths[target];
+        let metrics = self.metric_set();
+        acc.cases += 1;
+        acc.mpjpe += metrics.mpjpe(explicit, truth);
+        acc.velocity += metrics.root_velocity_error(explicit, truth);
+        acc.duration += metrics.duration_error(explicit, truth);
         let (all, action) = self.nearest(dist, target);
         acc.nn_all += usize::from(all);
         acc.nn_action += usize::from(action);
+    }
+
+    /// Returns the metrics on the features that `truths` and the synthesized motions hold.
+    fn metric_set(&self) -> &dyn Metrics {
+        self.compact.as_deref().unwrap_or(self.metrics)
+    }
+
+    /// Returns the representative cycles on every feature as the columns of a `G × n` matrix.
+    fn representatives(&self) -> DMatrix<f64> {
+        DMatrix::from_fn(self.data.feature_len, self.n, |i, c| self.vectors[c][i])
     }
 
     /// Returns whether `target` is the nearest of all real recordings and of those of its action.
@@ -1002,7 +1024,7 @@ impl<'a> LeaveOneOut<'a> {
         let g = self.data.feature_len;
         let some: Vec<&Vec<f64>> = m.iter().flatten().collect();
         let v = DMatrix::from_fn(g, some.len(), |i, c| some[c][i]);
-        let xr = DMatrix::from_fn(g, n, |i, c| self.vectors[c][i]);
+        let xr = self.representatives();
         let xr = Strided::col_major(xr.as_slice(), g, n);
         let xv = matmul(xr.t(), Strided::of(&v));
         let mut col = 0;
@@ -1064,15 +1086,7 @@ impl<'a> LeaveOneOut<'a> {
     /// Scores a mirror estimate (not a combination of the stacked vectors) against real vector
     /// `target`.
     fn score_explicit(&self, m: &MirrorEstimate, target: usize, acc: &mut Acc) {
-        let truth = &self.truths[target];
-        let metrics = self.compact.as_deref().unwrap_or(self.metrics);
-        acc.cases += 1;
-        acc.mpjpe += metrics.mpjpe(&m.vector, truth);
-        acc.velocity += metrics.root_velocity_error(&m.vector, truth);
-        acc.duration += metrics.duration_error(&m.vector, truth);
-        let (all, action) = self.nearest(|q| m.distances[q], target);
-        acc.nn_all += usize::from(all);
-        acc.nn_action += usize::from(action);
+        self.add_scores(&m.vector, target, |q| m.distances[q], acc);
     }
 
     /// Synthesizes one variant's cases of held-out row `r`: a projected fold's are scored at once
@@ -1548,7 +1562,7 @@ impl<'a> LeaveOneOut<'a> {
         }
         // Distances to every representative cycle from one product: ‖v‖² − 2 Xᵀv + ‖x_q‖².
         let v = DMatrix::from_fn(g, repeats.len(), |i, c| repeats[c].1[i]);
-        let xr = DMatrix::from_fn(g, self.n, |i, c| self.vectors[c][i]);
+        let xr = self.representatives();
         let xr = Strided::col_major(xr.as_slice(), g, self.n);
         let xv = matmul(xr.t(), Strided::of(&v));
         let mut by_action: Vec<Acc> = vec![Acc::default(); e];
@@ -1589,7 +1603,7 @@ impl<'a> LeaveOneOut<'a> {
             ));
         }
         let mut context = Acc::default();
-        let metrics = self.compact.as_deref().unwrap_or(self.metrics);
+        let metrics = self.metric_set();
         let people = self.people();
         for a in 0..e {
             // Each error of a pair once: they are symmetric (the same bits either way round).
