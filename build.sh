@@ -68,7 +68,7 @@ data_dir() {
 
 build_wasm() {
   log "building wasm package into www/pkg"
-  # Profile `web` (Cargo.toml) optimises for size: the page downloads this module.
+  # Profile `web` (Cargo.toml): opt-level 2, matrixmultiply at 3 (see there why not "s").
   wasm-pack build --target web --profile web --out-dir www/pkg --no-typescript --no-pack
   local wasm=www/pkg/motion_signatures_bg.wasm
   # wasm-opt from npm binaryen (Debian's binaryen writes broken modules); features Rust enables by

@@ -20,7 +20,9 @@ use wasm_bindgen::prelude::*;
 
 use crate::bvh::{self, Bvh, BvhError};
 use crate::cycle::CycleOptions;
-use crate::eval::{unfair_take, EvalData, LeaveOneOut, Variant};
+use crate::eval::{
+    read_snapshot, unfair_take, write_snapshot, EvalData, LeaveOneOut, Table, TablePart, Variant,
+};
 use crate::model::align::PhaseAlignment;
 use crate::model::{
     Corpus, LabelPattern, Method, Repeats, Ridge, Sample, Signature, SignatureModel,
@@ -914,6 +916,42 @@ impl Workspace {
     /// `{ columns, rows, cases, text }`.
     #[wasm_bindgen(js_name = leaveOneOut)]
     pub fn leave_one_out(&self, files: &[u32], all: bool) -> Result<JsValue, JsValue> {
+        let evaluated = self.evaluated(files)?;
+        let Some(Evaluated { data, layout, .. }) = evaluated.as_ref() else {
+            return Err(core_error(&"no leave-one-out grid", None));
+        };
+        let loo = LeaveOneOut::new(data, layout).map_err(|e| core_error(&e, None))?;
+        let table = loo
+            .table(&table_variants(all))
+            .map_err(|e| core_error(&e, None))?;
+        Ok(table_object(&table))
+    }
+
+    /// Builds the leave-one-out grid of `files` ahead of [`Workspace::leave_one_out`] (phase
+    /// alignment included), which then starts computing at once.
+    #[wasm_bindgen(js_name = prepareLeaveOneOut)]
+    pub fn prepare_leave_one_out(&self, files: &[u32]) -> Result<(), JsValue> {
+        self.evaluated(files).map(|_| ())
+    }
+
+    /// Returns the leave-one-out grid of `files` (as [`Workspace::leave_one_out`] builds it) as
+    /// snapshot bytes for [`Evaluation`]s on other threads: each computes a part of the table,
+    /// and [`merge_leave_one_out`] puts the parts together.
+    #[wasm_bindgen(js_name = leaveOneOutSnapshot)]
+    pub fn leave_one_out_snapshot(&self, files: &[u32]) -> Result<Vec<u8>, JsValue> {
+        let evaluated = self.evaluated(files)?;
+        let Some(Evaluated { data, layout, .. }) = evaluated.as_ref() else {
+            return Err(core_error(&"no leave-one-out grid", None));
+        };
+        Ok(write_snapshot(data, layout))
+    }
+
+    /// Returns the cached leave-one-out grid of `files`, built again when the files or their
+    /// labels changed.
+    fn evaluated(
+        &self,
+        files: &[u32],
+    ) -> Result<std::cell::RefMut<'_, Option<Evaluated>>, JsValue> {
         // The same clips as `mosig eval`: a second take read circularly is no fair noise floor.
         let fair: Vec<u32> = files
             .iter()
@@ -930,64 +968,107 @@ impl Workspace {
             .map(|&i| Ok((i, self.entry(i as usize)?.labels.clone())))
             .collect::<Result<Vec<_>, JsValue>>()?;
         let mut evaluated = self.evaluated.borrow_mut();
-        let Evaluated { data, layout, .. } = match evaluated.take() {
-            Some(e) if e.key == key => evaluated.insert(e),
-            _ => {
-                let (corpus, _, layout, _) = self.corpus(&fair)?;
-                let data =
-                    EvalData::from_corpus(&corpus, &[], "001").map_err(|e| core_error(&e, None))?;
-                evaluated.insert(Evaluated { key, data, layout })
-            }
-        };
-        let loo = LeaveOneOut::new(data, layout).map_err(|e| core_error(&e, None))?;
-        let table = loo
-            .table(&if all {
-                Variant::standard()
-            } else {
-                Variant::summary()
-            })
-            .map_err(|e| core_error(&e, None))?;
-        let pct = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v:.1}"));
-        let rows: Vec<Vec<String>> = table
-            .rows
-            .iter()
-            .map(|r| {
-                vec![
-                    r.section.clone(),
-                    r.method.clone(),
-                    r.cases.to_string(),
-                    format!("{:.2}", r.mpjpe_cm),
-                    format!("{:.2}", r.root_velocity_error),
-                    format!("{:.3}", r.duration_error_s),
-                    pct(r.nn_all_pct),
-                    pct(r.nn_action_pct),
-                ]
-            })
-            .collect();
-        let columns = [
-            "section",
-            "method",
-            "cases",
-            "MPJPE cm",
-            "root vel. err",
-            "duration err s",
-            "NN-all %",
-            "NN-action %",
-        ];
-        #[derive(Serialize)]
-        struct Out<'a> {
-            columns: [&'a str; 8],
-            rows: Vec<Vec<String>>,
-            cases: usize,
-            text: String,
+        if evaluated.as_ref().map_or(true, |e| e.key != key) {
+            *evaluated = None;
+            let (corpus, _, layout, _) = self.corpus(&fair)?;
+            let data =
+                EvalData::from_corpus(&corpus, &[], "001").map_err(|e| core_error(&e, None))?;
+            *evaluated = Some(Evaluated { key, data, layout });
         }
-        Ok(to_js(&Out {
-            columns,
-            rows,
-            cases: table.rows.iter().map(|r| r.cases).sum(),
-            text: table.to_string(),
-        }))
+        Ok(evaluated)
     }
+}
+
+/// Returns the variants of the page's table: the summary rows, or with `all` every variant.
+fn table_variants(all: bool) -> Vec<Variant> {
+    if all {
+        Variant::standard()
+    } else {
+        Variant::summary()
+    }
+}
+
+/// Returns a leave-one-out table as `{ columns, rows, cases, text }`: rows of formatted cells.
+fn table_object(table: &Table) -> JsValue {
+    let pct = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v:.1}"));
+    let rows: Vec<Vec<String>> = table
+        .rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.section.clone(),
+                r.method.clone(),
+                r.cases.to_string(),
+                format!("{:.2}", r.mpjpe_cm),
+                format!("{:.2}", r.root_velocity_error),
+                format!("{:.3}", r.duration_error_s),
+                pct(r.nn_all_pct),
+                pct(r.nn_action_pct),
+            ]
+        })
+        .collect();
+    let columns = [
+        "section",
+        "method",
+        "cases",
+        "MPJPE cm",
+        "root vel. err",
+        "duration err s",
+        "NN-all %",
+        "NN-action %",
+    ];
+    #[derive(Serialize)]
+    struct Out<'a> {
+        columns: [&'a str; 8],
+        rows: Vec<Vec<String>>,
+        cases: usize,
+        text: String,
+    }
+    to_js(&Out {
+        columns,
+        rows,
+        cases: table.rows.iter().map(|r| r.cases).sum(),
+        text: table.to_string(),
+    })
+}
+
+/// A leave-one-out grid on another thread (a web worker): computes parts of the table.
+#[wasm_bindgen]
+pub struct Evaluation {
+    data: EvalData,
+    layout: Layout,
+}
+
+#[wasm_bindgen]
+impl Evaluation {
+    /// Reads snapshot bytes from [`Workspace::leave_one_out_snapshot`].
+    #[wasm_bindgen(constructor)]
+    pub fn new(snapshot: &[u8]) -> Result<Evaluation, JsValue> {
+        let (data, layout) = read_snapshot(snapshot).map_err(|e| core_error(&e, None))?;
+        Ok(Evaluation { data, layout })
+    }
+
+    /// Computes part `index` of `count` of the table (summary rows, or with `all` every variant)
+    /// as bytes for [`merge_leave_one_out`].
+    pub fn part(&self, all: bool, index: usize, count: usize) -> Result<Vec<u8>, JsValue> {
+        let loo = LeaveOneOut::new(&self.data, &self.layout).map_err(|e| core_error(&e, None))?;
+        loo.part(&table_variants(all), index, count)
+            .map(|p| p.to_bytes())
+            .map_err(|e| core_error(&e, None))
+    }
+}
+
+/// Merges the parts of one table (bytes from [`Evaluation::part`], any order) into the table
+/// [`Workspace::leave_one_out`] returns: `{ columns, rows, cases, text }`.
+#[wasm_bindgen(js_name = mergeLeaveOneOut)]
+pub fn merge_leave_one_out(parts: Vec<js_sys::Uint8Array>, all: bool) -> Result<JsValue, JsValue> {
+    let parts = parts
+        .iter()
+        .map(|p| TablePart::from_bytes(&p.to_vec()))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| core_error(&e, None))?;
+    let table = TablePart::merge(&parts, &table_variants(all)).map_err(|e| core_error(&e, None))?;
+    Ok(table_object(&table))
 }
 
 impl Default for Workspace {

@@ -8,7 +8,8 @@ use common::Rng;
 use std::collections::BTreeMap;
 
 use motion_signatures::eval::{
-    paper_experiment, Estimator, EvalData, LeaveOneOut, Metrics, PaperSetup, Table, Variant,
+    paper_experiment, Estimator, EvalData, LeaveOneOut, Metrics, PaperSetup, Table, TablePart,
+    Variant,
 };
 use motion_signatures::model::{Corpus, Method, Repeats, SignatureModel};
 
@@ -215,6 +216,59 @@ fn leave_one_out_rows_equal_the_explicit_model_case_by_case() {
     }
     let mean_row = section(&table, "1 observed", "baseline: mean");
     assert!((mean_row.mpjpe_cm - sum / mean_row.cases as f64).abs() < 1e-9);
+}
+
+#[test]
+fn a_table_merged_from_parts_has_the_bits_of_one_table() {
+    let mut rng = Rng(17);
+    let (people, actions, g) = (7, 4, 18);
+    let mut values = Rng(23);
+    let c = corpus(people, actions, g, |_, _, _| values.next(), &mut rng);
+    let data = EvalData::from_corpus(&c, &[], "001").unwrap();
+    let loo = LeaveOneOut::new(&data, &Triples).unwrap();
+    let variants = vec![
+        Variant::baseline(Estimator::Mean),
+        Variant::method(Method::Plain),
+        Variant::method(Method::Transfer),
+        Variant::baseline(Estimator::KernelTransfer),
+    ];
+    let whole = loo.table(&variants).unwrap();
+    // 7 + 4 held-out rows: 11 parts leave each one row, 13 leave two parts empty.
+    for count in [1, 2, 3, 11, 13] {
+        let mut parts: Vec<TablePart> = (0..count)
+            .map(|i| {
+                let bytes = loo.part(&variants, i, count).unwrap().to_bytes();
+                TablePart::from_bytes(&bytes).unwrap()
+            })
+            .collect();
+        parts.reverse();
+        assert_eq!(
+            TablePart::merge(&parts, &variants).unwrap(),
+            whole,
+            "{count} parts"
+        );
+    }
+    let two: Vec<TablePart> = (0..2).map(|i| loo.part(&variants, i, 2).unwrap()).collect();
+    let merge_err = |parts: &[TablePart], variants: &[Variant]| {
+        TablePart::merge(parts, variants).unwrap_err().to_string()
+    };
+    assert!(merge_err(&two[..1], &variants).contains("part 1 of 2 is missing"));
+    let twice = [two[0].clone(), two[0].clone()];
+    assert!(merge_err(&twice, &variants).contains("part 0 is given twice"));
+    assert!(merge_err(&two, &variants[..3]).contains("other variants"));
+    let mut lost = two.clone();
+    lost[1].people[0] = "someone else".into();
+    assert!(merge_err(&lost, &variants).contains("another data grid"));
+    assert!(merge_err(&[], &variants).contains("no parts"));
+    let e = loo.part(&variants, 2, 2).unwrap_err().to_string();
+    assert!(e.contains("part 2 of 2"), "{e}");
+    // The last part holds the noise floors: every cut of its bytes is an error, never a panic.
+    let bytes = two[1].to_bytes();
+    assert_eq!(TablePart::from_bytes(&bytes).unwrap(), two[1]);
+    for n in 0..bytes.len() {
+        let e = TablePart::from_bytes(&bytes[..n]).unwrap_err().to_string();
+        assert!(e.contains("leave-one-out table part"), "{n}: {e}");
+    }
 }
 
 #[test]

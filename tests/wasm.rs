@@ -1,7 +1,9 @@
 //! Browser tests of the exported wasm API (`wasm-pack test --headless --chrome -- --test wasm`).
 #![cfg(all(target_arch = "wasm32", target_os = "unknown"))]
 
-use motion_signatures::wasm::{canonical_skeleton, version, Clip, Workspace};
+use motion_signatures::wasm::{
+    canonical_skeleton, merge_leave_one_out, version, Clip, Evaluation, Workspace,
+};
 use wasm_bindgen::JsValue;
 use wasm_bindgen_test::*;
 
@@ -165,6 +167,27 @@ fn the_workspace_keeps_good_files_and_rejects_broken_ones_whole() {
     );
     assert!(ws.set_labels(0, JsValue::from_f64(3.0)).is_err());
     assert!(ws.file_info(5).is_err());
+}
+
+/// The leave-one-out table's hand-over to workers rejects bytes that are no snapshot or part with
+/// a readable error (the page test runs the whole table on two workers).
+#[wasm_bindgen_test]
+fn table_parts_reject_foreign_bytes() {
+    let message = |e: JsValue| get(&e, "message").as_string().unwrap_or_default();
+    let Err(e) = Evaluation::new(b"MOSIGEV1 and then nothing") else {
+        panic!("a cut snapshot must be rejected");
+    };
+    assert!(message(e).contains("evaluation snapshot, byte"));
+    let Err(e) = merge_leave_one_out(vec![js_sys::Uint8Array::from(&b"{}"[..])], false) else {
+        panic!("bytes that are no part must be rejected");
+    };
+    assert!(message(e).contains("not one"));
+    let Err(e) = merge_leave_one_out(Vec::new(), true) else {
+        panic!("no parts is no table");
+    };
+    assert!(message(e).contains("no parts"));
+    let ws = Workspace::new();
+    assert!(ws.leave_one_out_snapshot(&[]).is_err(), "no files, no grid");
 }
 
 /// The HOSVD in the browser runs the f64x2 SIMD matrix kernel (wasm only): factors orthonormal,

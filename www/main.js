@@ -3,7 +3,8 @@
 // All computing happens in the wasm engine (motion-signatures.js); this module only moves
 // typed arrays to the renderer and text into the DOM (always as textContent).
 
-import { load, Workspace, canonicalSkeleton, inPlace } from './motion-signatures.js';
+import { load, Workspace, canonicalSkeleton, inPlace, mergeLeaveOneOut, wasmModule } from './motion-signatures.js';
+import { TablePool } from './loo-pool.js';
 import { StickRenderer } from './render.js';
 import { OrbitCamera } from './camera.js';
 import { Figure, Scene } from './figures.js';
@@ -388,13 +389,105 @@ function runPlots() {
   scatterPlot($('plot-actions'), m.actions.map((a, i) => ({ x: m.actionCoords[i][0], y: m.actionCoords[i][1] ?? 0, label: a })), 'Action space (A, first two coordinates)');
 }
 
-function runLeaveOneOut() {
+let pool = null;
+let looRuns = 0;
+
+/**
+ * Returns how many workers share the leave-one-out table: `?workers=N` in the page's address, else
+ * one less than the hardware threads (at most 4), and none (the page computes) below 4 threads,
+ * where the page's own thread and the drawing leave too little for workers to gain.
+ */
+function defaultWorkers() {
+  const asked = new URLSearchParams(location.search).get('workers');
+  if (asked !== null && /^\d+$/.test(asked)) return Math.min(16, Number(asked));
+  const threads = navigator.hardwareConcurrency || 1;
+  return threads >= 4 ? Math.min(4, threads - 1) : 0;
+}
+
+/** Returns `size` leave-one-out workers (started at the first call), or null for none. */
+function tablePool(size = defaultWorkers()) {
+  if (pool && pool.size === size) return pool;
+  pool?.close();
+  pool = null;
+  if (size > 0 && typeof Worker === 'function' && wasmModule()) {
+    try {
+      pool = new TablePool(size, wasmModule());
+    } catch (e) {
+      console.warn(`no leave-one-out workers (${e.message}); the table runs on the page`);
+    }
+  }
+  return pool;
+}
+
+/** Returns the files of the leave-one-out table, the key of their grid, and its snapshot. */
+function tableGrid() {
+  const files = modelFiles({ takes: true });
+  const grid = JSON.stringify(files.map((i) => [i, app.files[i].labels]));
+  return { files, grid, snapshot: () => app.ws.leaveOneOutSnapshot(Uint32Array.from(files)) };
+}
+
+/** Builds the table's grid ahead (and hands it to the workers), so that a table need not wait. */
+function prepareTable() {
+  const { files, grid, snapshot } = tableGrid();
+  try {
+    const workers = tablePool();
+    if (workers) workers.prepare(grid, snapshot);
+    else app.ws.prepareLeaveOneOut(Uint32Array.from(files));
+  } catch (e) {
+    // Not a full grid (yet): the table says why when asked for.
+    console.info(`leave-one-out grid not prepared: ${e.message}`);
+  }
+}
+
+/**
+ * Computes the leave-one-out table on `workers` web workers (0: on the page; by default see
+ * `defaultWorkers`) and shows it.
+ */
+async function runLeaveOneOut({ workers: size = defaultWorkers() } = {}) {
+  const run = ++looRuns;
+  const { files, grid, snapshot } = tableGrid();
+  const all = $('loo-all').checked;
+  const button = $('run-loo');
+  button.disabled = true;
+  $('loo-time').textContent = 'computing…';
+  // Let the button and the text show before a table on the page holds the thread.
+  await new Promise((r) => setTimeout(r, 0));
   const t0 = performance.now();
-  const table = app.ws.leaveOneOut(Uint32Array.from(modelFiles({ takes: true })), $('loo-all').checked);
-  const ms = performance.now() - t0;
-  app.timings.leaveOneOutMs = ms;
-  fillTable($('loo-table'), table.columns, table.rows);
-  $('loo-time').textContent = `${table.cases} cases in ${ms.toFixed(0)} ms`;
+  try {
+    let table = null;
+    let where = 'on the page';
+    const workers = tablePool(size);
+    if (workers) {
+      try {
+        app.computing = true;
+        const parts = await workers.parts(grid, snapshot, all);
+        table = mergeLeaveOneOut(parts, all);
+        where = `on ${workers.size} worker${workers.size > 1 ? 's' : ''}`;
+        app.timings.leaveOneOutParts = workers.timings;
+      } catch (e) {
+        if (!/worker failed/.test(e.message)) throw e;
+        // Workers that cannot start (e.g. no module workers): the page computes the table.
+        console.warn(`${e.message}; the table runs on the page`);
+        tablePool(0);
+      }
+    }
+    table ??= app.ws.leaveOneOut(Uint32Array.from(files), all);
+    if (run !== looRuns) return;
+    const ms = performance.now() - t0;
+    app.timings.leaveOneOutMs = ms;
+    fillTable($('loo-table'), table.columns, table.rows);
+    $('loo-time').textContent = `${table.cases} cases in ${ms.toFixed(0)} ms ${where}`;
+  } catch (e) {
+    if (run === looRuns) {
+      $('loo-time').textContent = '';
+      errors.add(e, 'leave-one-out');
+    }
+  } finally {
+    if (run === looRuns) {
+      button.disabled = false;
+      app.computing = false;
+    }
+  }
 }
 
 // ---------------------------------------------------------------- files
@@ -584,7 +677,7 @@ function wireUi(camera) {
     rebuild();
   };
   for (const id of ['rank-person', 'rank-action', 'ridge']) $(id).addEventListener('change', onRanks);
-  $('run-loo').addEventListener('click', () => guarded('leave-one-out', runLeaveOneOut));
+  $('run-loo').addEventListener('click', () => runLeaveOneOut());
   $('apply-pattern').addEventListener('click', () => guarded('pattern', () => {
     const own = app.files.filter((f) => f && f.grid === 'own');
     const misses = app.ws.applyPattern($('pattern').value, Uint32Array.from(own.map((f) => f.index)));
@@ -665,8 +758,8 @@ async function main() {
   let lastDraw = -Infinity;
   const frame = (now) => {
     requestAnimationFrame(frame);
-    // While files stream in, draw at ~10 fps so parsing and fetching keep the CPU.
-    if (app.loading && now - lastDraw < 100) return;
+    // While files stream in or workers compute the table, draw at ~10 fps so they keep the CPU.
+    if ((app.loading || app.computing) && now - lastDraw < 100) return;
     lastDraw = now;
     const t = playback.tick(now);
     const t0 = performance.now();
@@ -740,6 +833,10 @@ async function main() {
   status(`${app.files.filter(Boolean).length} clips, ${cycles} cycles; model built in ${app.timings.modelMs.toFixed(0)} ms. Data: Bandai Namco Research Motion Dataset (CC BY-NC 4.0).`);
   window.mosig = { app, scene, frameTimes, timings: app.timings, runLeaveOneOut };
   document.body.dataset.state = 'ready';
+  // The table's workers start, and get the grid, while the page is idle (rAF keeps the page from
+  // idling for long, hence the timeout).
+  if (window.requestIdleCallback) requestIdleCallback(prepareTable, { timeout: 1000 });
+  else setTimeout(prepareTable, 500);
 }
 
 main().catch((e) => {

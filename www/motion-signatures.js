@@ -20,16 +20,41 @@
 // Also: ws.cycle(i) (a clip's own representative cycle), ws.recognize(i), ws.newAction(files),
 // ws.blend(personA, personB, t), ws.compare(id, i), ws.nearest(id, files), ws.leaveOneOut(files, all),
 // ws.methods(). Positions of a parsed clip's `positions` are in the file's units and axes.
+// The table in parts, e.g. on web workers (loo-pool.js, loo-worker.js): ws.leaveOneOutSnapshot(files)
+// gives bytes for `new Evaluation(bytes).part(all, index, count)`; mergeLeaveOneOut(parts, all)
+// joins the parts into what ws.leaveOneOut(files, all) returns, with the same numbers.
 // Errors carry `file`, `line`, `column`, `joint` and `problem` properties besides `message`.
 
-import init, { Clip, Workspace, version, canonicalSkeleton as skeleton } from './pkg/motion_signatures.js';
+import init, { Clip, Workspace, Evaluation, mergeLeaveOneOut, version, canonicalSkeleton as skeleton } from './pkg/motion_signatures.js';
 
 let ready = null;
+let compiled = null;
 
 /** Loads the wasm module once (optionally from another URL); resolves to the engine version. */
 export function load(wasmUrl) {
-  if (!ready) ready = init(wasmUrl ? { module_or_path: wasmUrl } : undefined).then(() => version());
+  if (!ready) {
+    const url = wasmUrl ?? new URL('./pkg/motion_signatures_bg.wasm', import.meta.url);
+    ready = compile(url)
+      .then((module) => init({ module_or_path: (compiled = module) }))
+      .then(() => version());
+  }
   return ready;
+}
+
+async function compile(url) {
+  const response = await fetch(url);
+  if (!response.ok) throw new Error(`${url}: HTTP ${response.status}`);
+  // Streaming compilation needs the wasm MIME type; from other servers the bytes are compiled.
+  if (response.headers.get('Content-Type') === 'application/wasm') return WebAssembly.compileStreaming(response);
+  return WebAssembly.compile(await response.arrayBuffer());
+}
+
+/**
+ * Returns the compiled wasm module (after `load()`). Posted to a worker (loo-worker.js), it shares
+ * the page's compiled code instead of compiling its own.
+ */
+export function wasmModule() {
+  return compiled;
 }
 
 let canonical = null;
@@ -85,7 +110,7 @@ export async function fetchBvh(url) {
   return parseBvh(new Uint8Array(await response.arrayBuffer()), decodeURIComponent(url.split('/').pop()));
 }
 
-export { Workspace };
+export { Workspace, Evaluation, mergeLeaveOneOut };
 
 /**
  * Returns a loop's positions with its travel removed (the root's displacement over one loop,

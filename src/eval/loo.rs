@@ -20,6 +20,7 @@ use crate::model::{Method, ModelOptions, Repeats, Ridge, Transfer};
 use crate::tensor::kernels::{matmul, Strided};
 
 use super::mirror::{mirror_estimates, mirror_partners};
+use super::parts::{RowSums, TablePart};
 use super::table::{Row, Table};
 use super::{EvalData, EvalError, Metrics};
 
@@ -196,7 +197,7 @@ impl Variant {
 
 /// Which mode is left out: people (signatures, basis B) or actions (new actions, basis C).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Roles {
+pub(super) enum Roles {
     People,
     Actions,
 }
@@ -233,20 +234,20 @@ impl Observe {
     }
 }
 
-/// Running sums of one row.
-#[derive(Clone, Debug, Default)]
-struct Acc {
-    cases: usize,
-    mpjpe: f64,
-    velocity: f64,
-    duration: f64,
-    nn_all: usize,
-    nn_action: usize,
+/// Running sums of one row of the table.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(super) struct Acc {
+    pub(super) cases: usize,
+    pub(super) mpjpe: f64,
+    pub(super) velocity: f64,
+    pub(super) duration: f64,
+    pub(super) nn_all: usize,
+    pub(super) nn_action: usize,
 }
 
 impl Acc {
-    /// Adds the sums of `other` (one scored motion: the sums take its values exactly).
-    fn add(&mut self, other: &Acc) {
+    /// Adds the sums of `other` (one scored motion, or one held-out row's sums).
+    pub(super) fn add(&mut self, other: &Acc) {
         self.cases += other.cases;
         self.mpjpe += other.mpjpe;
         self.velocity += other.velocity;
@@ -255,7 +256,7 @@ impl Acc {
         self.nn_action += other.nn_action;
     }
 
-    fn row(&self, section: &str, name: &str, description: &str) -> Row {
+    pub(super) fn row(&self, section: &str, name: &str, description: &str) -> Row {
         let n = self.cases.max(1) as f64;
         Row {
             section: section.to_string(),
@@ -522,20 +523,22 @@ impl PairFolds {
     }
 }
 
-/// Kernel-transfer selections of every held-out row by data repeats and observed cells, computed at
-/// the first row that needs them ([`KernelRows::select_each`]: the two held-out rows of an inner
-/// fold share its factorisations). One [`LeaveOneOut::run`] owns the store.
-#[derive(Default)]
-struct KernelSelections {
-    /// `((repeats, observed cells), selection per held-out row)`.
-    met: Vec<(KernelKey, Vec<KernelSelection>)>,
+/// Kernel-transfer selections of the held-out rows a run computes, by data repeats and observed
+/// cells, computed at the first row that needs them ([`KernelRows::select_each`]: the two held-out
+/// rows of an inner fold share its factorisations). One [`LeaveOneOut::run`] owns the store.
+struct KernelSelections<'k> {
+    /// The held-out rows of the run.
+    rows: &'k dyn Fn(usize) -> bool,
+    /// `((repeats, observed cells), selection per held-out row of the run)`.
+    met: Vec<(KernelKey, Vec<Option<KernelSelection>>)>,
 }
 
 /// The data repeats and observed cells of kernel-transfer selections.
 type KernelKey = (Repeats, Vec<usize>);
 
-impl KernelSelections {
-    /// Returns the selection for held-out row `r`, observed cells `obs` and `repeats`.
+impl KernelSelections<'_> {
+    /// Returns the selection for held-out row `r` (one of the run's), observed cells `obs` and
+    /// `repeats`.
     fn get(
         &mut self,
         loo: &LeaveOneOut<'_>,
@@ -553,12 +556,15 @@ impl KernelSelections {
             None => {
                 // Every row: train_ids without a held-out row.
                 let all = loo.train_ids(roles, usize::MAX, repeats);
-                let each = KernelRows::new(all, loo.k.nrows())?.select_each(&loo.k, obs)?;
+                let kernel = KernelRows::new(all, loo.k.nrows())?;
+                let each = kernel.select_each(&loo.k, obs, self.rows)?;
                 self.met.push(((repeats, obs.to_vec()), each));
                 self.met.len() - 1
             }
         };
-        Ok(&self.met[at].1[r])
+        self.met[at].1[r]
+            .as_ref()
+            .ok_or_else(|| EvalError::Data(format!("no kernel selection for held-out row {r}")))
     }
 }
 
@@ -919,26 +925,39 @@ impl<'a> LeaveOneOut<'a> {
             .collect()
     }
 
-    /// Evaluates estimators in one role, both observation schemes; returns their sums per variant.
+    /// Evaluates estimators in one role, both observation schemes, on the held-out rows `keep`
+    /// accepts; returns each such row's sums per variant.
     ///
     /// Per held-out row the folds, inner folds and inner errors are built once for every variant
-    /// that shares them (see [`HeldOut`]); each variant's sums run over the rows in order, so they
-    /// are the same as when the variant is evaluated alone.
-    fn run(&self, roles: Roles, variants: &[Variant]) -> Result<Vec<[Acc; 2]>, EvalError> {
+    /// that shares them (see [`HeldOut`]); each variant's sums of a row take its motions in its own
+    /// order, so they are the same as when the variant is evaluated alone.
+    fn run(
+        &self,
+        roles: Roles,
+        variants: &[Variant],
+        keep: impl Fn(usize) -> bool,
+    ) -> Result<Vec<RowSums>, EvalError> {
         if variants.iter().any(|v| v.repeats == Repeats::Mode) {
             return Err(EvalError::Data(
                 "the repetition mode is not part of the leave-one-out table (use mean cycles)"
                     .into(),
             ));
         }
+        let rows = self.shape(roles).0;
+        if !(0..rows).any(&keep) {
+            return Ok(Vec::new());
+        }
         let shown = variants.len();
         let (variants, twins) = self.twins(roles, variants)?;
-        let mut accs = vec![[Acc::default(), Acc::default()]; variants.len()];
         let mut pairs = PairFolds::default();
-        let mut kernels = KernelSelections::default();
-        let rows = self.shape(roles).0;
+        let mut kernels = KernelSelections {
+            rows: &keep,
+            met: Vec::new(),
+        };
         let mut scratch = Default::default();
-        for r in 0..rows {
+        let mut out = Vec::new();
+        for r in (0..rows).filter(|&r| keep(r)) {
+            let mut accs = vec![[Acc::default(), Acc::default()]; variants.len()];
             let mut held = HeldOut::new(self, roles, r, &variants, &mut pairs)?;
             let mut pending = RowPreds::default();
             for (v, (variant, acc)) in variants.iter().zip(&mut accs).enumerate() {
@@ -949,9 +968,14 @@ impl<'a> LeaveOneOut<'a> {
                 self.run_row(roles, r, variant, &mut held, &mut kernels, acc, out)?;
             }
             self.score_row(roles, r, pending, &mut accs, &twins, &mut scratch);
+            accs.truncate(shown);
+            out.push(RowSums {
+                roles,
+                row: r,
+                sums: accs,
+            });
         }
-        accs.truncate(shown);
-        Ok(accs)
+        Ok(out)
     }
 
     /// Returns `variants` followed by the inner variant of each mirrored one that is not among
@@ -1100,7 +1124,7 @@ impl<'a> LeaveOneOut<'a> {
         r: usize,
         variant: &Variant,
         held: &mut HeldOut,
-        kernels: &mut KernelSelections,
+        kernels: &mut KernelSelections<'_>,
         accs: &mut [Acc; 2],
         out: (usize, &mut RowPreds),
     ) -> Result<(), EvalError> {
@@ -1677,26 +1701,60 @@ impl<'a> LeaveOneOut<'a> {
 
     /// Computes the model and baseline rows of the four leave-one-out sections for `variants`.
     pub fn rows(&self, variants: &[Variant]) -> Result<Vec<Row>, EvalError> {
-        let mut sections: Vec<Vec<Row>> = vec![Vec::new(); 4];
-        for (k, roles) in [Roles::People, Roles::Actions].into_iter().enumerate() {
-            for (v, [one, rest]) in variants.iter().zip(self.run(roles, variants)?) {
-                sections[2 * k].push(one.row(SECTIONS[2 * k], &v.name, &v.description));
-                sections[2 * k + 1].push(rest.row(SECTIONS[2 * k + 1], &v.name, &v.description));
-            }
+        let part = self.part_without_noise(variants, 0, 1)?;
+        TablePart::merge_rows(&[part], variants)
+    }
+
+    /// Computes part `index` of `count` of the table of `variants` ([`LeaveOneOut::table`]): the
+    /// sums of the held-out rows it owns (of both roles, taken in turn: people's rows first), and
+    /// the noise floors in the last part. [`TablePart::merge`] adds the parts up into the table,
+    /// with the same bits as one part of everything, so parts can run on separate threads.
+    pub fn part(
+        &self,
+        variants: &[Variant],
+        index: usize,
+        count: usize,
+    ) -> Result<TablePart, EvalError> {
+        let mut part = self.part_without_noise(variants, index, count)?;
+        if index + 1 == count {
+            part.noise = Some(self.noise_rows());
         }
-        Ok(sections.into_iter().flatten().collect())
+        Ok(part)
+    }
+
+    fn part_without_noise(
+        &self,
+        variants: &[Variant],
+        index: usize,
+        count: usize,
+    ) -> Result<TablePart, EvalError> {
+        if index >= count {
+            return Err(EvalError::Data(format!(
+                "part {index} of {count}: parts are numbered 0 to {}",
+                count.saturating_sub(1)
+            )));
+        }
+        let mut rows = Vec::new();
+        let mut first = 0;
+        for roles in [Roles::People, Roles::Actions] {
+            let owned = |r: usize| TablePart::owner(first + r, count) == index;
+            rows.extend(self.run(roles, variants, owned)?);
+            first += self.shape(roles).0;
+        }
+        Ok(TablePart {
+            index,
+            count,
+            people: self.data.people.clone(),
+            actions: self.data.actions.clone(),
+            feature_len: self.data.feature_len,
+            variants: variants.iter().map(|v| v.name.clone()).collect(),
+            rows,
+            noise: None,
+        })
     }
 
     /// Computes the whole table: the rows of `variants` in every section, then the noise floors.
     pub fn table(&self, variants: &[Variant]) -> Result<Table, EvalError> {
-        let mut rows = self.rows(variants)?;
-        rows.extend(self.noise_rows());
-        Ok(Table {
-            people: self.data.people.clone(),
-            actions: self.data.actions.clone(),
-            feature_len: self.data.feature_len,
-            rows,
-            elapsed_ms: None,
-        })
+        TablePart::merge(&[self.part(variants, 0, 1)?], variants)
     }
 }

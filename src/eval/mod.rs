@@ -18,11 +18,14 @@
 //! (templates from the training people only) was measured to change the best method's 1 → 5
 //! MPJPE on dataset-1 by 0.008 cm (6.559 → 6.567), so the table keeps the single alignment.
 
+mod bytes;
 mod data;
 mod load;
 mod loo;
 mod mirror;
 mod paper;
+mod parts;
+mod snapshot;
 mod table;
 
 pub use data::{Clip, EvalData};
@@ -30,6 +33,8 @@ pub use load::{load_clips, unfair_take, Loaded};
 pub use loo::{Estimator, LeaveOneOut, Variant};
 pub use mirror::{mirror_estimates, mirror_partners};
 pub use paper::{paper_experiment, PaperCase, PaperExperiment, PaperSetup};
+pub use parts::TablePart;
+pub use snapshot::{read_snapshot, write_snapshot};
 pub use table::{Row, Table};
 
 use std::fmt;

@@ -188,30 +188,39 @@ impl KernelRows {
         choose(&acc, &inner.targets, self.cells())
     }
 
-    /// Returns, for every row `r`, what [`KernelRows::select`] returns for these rows without
-    /// row `r` (the same bits), failing if any of them fails.
+    /// Returns, for every row `r` that `wanted` accepts, what [`KernelRows::select`] returns for
+    /// these rows without row `r` (the same bits), failing if any of them fails; `None` for the
+    /// other rows.
     ///
     /// The inner fold leaving out `u` when `r` is held out has the rows of the one leaving out `r`
-    /// when `u` is held out: both are solved on one kernel factorisation per bandwidth and ridge.
-    /// Every row's sums still take its inner folds in row order (pair `(u, r)`, `u < r`, comes
-    /// before every pair `(r, ·)`).
+    /// when `u` is held out: both are solved on one kernel factorisation per bandwidth and ridge
+    /// (pairs of rows neither of which is wanted are skipped). Every row's sums still take its inner
+    /// folds in row order (pair `(u, r)`, `u < r`, comes before every pair `(r, ·)`).
     #[inline(never)]
     pub fn select_each(
         &self,
         k: &DMatrix<f64>,
         observed: &[usize],
-    ) -> Result<Vec<KernelSelection>, ModelError> {
+        wanted: impl Fn(usize) -> bool,
+    ) -> Result<Vec<Option<KernelSelection>>, ModelError> {
         let rows = self.ids.len();
         let mut inner = self.inner_errors(k, observed, rows.saturating_sub(1))?;
         let mut accs: Vec<_> = (0..rows).map(|_| grid_sums(self.cells())).collect();
         for a in 0..rows {
             let (head, tail) = accs.split_at_mut(a + 1);
             for (b, acc_b) in (a + 1..).zip(tail) {
-                inner.add(&[a, b], &mut [(b, &mut head[a]), (a, acc_b)])?;
+                if wanted(a) || wanted(b) {
+                    inner.add(&[a, b], &mut [(b, &mut head[a]), (a, acc_b)])?;
+                }
             }
         }
         accs.iter()
-            .map(|acc| choose(acc, &inner.targets, self.cells()))
+            .enumerate()
+            .map(|(r, acc)| {
+                wanted(r)
+                    .then(|| choose(acc, &inner.targets, self.cells()))
+                    .transpose()
+            })
             .collect()
     }
 
@@ -819,8 +828,14 @@ mod tests {
             .collect();
         let all = KernelRows::new(ids.clone(), k.nrows()).unwrap();
         for observed in [vec![1], vec![0, 2, 3]] {
-            let each = all.select_each(&k, &observed).unwrap();
+            let each = all.select_each(&k, &observed, |_| true).unwrap();
+            // Only some rows: theirs are the same, the others are not computed.
+            let some = all.select_each(&k, &observed, |r| r % 3 == 1).unwrap();
+            for (r, got) in some.iter().enumerate() {
+                assert_eq!(got.as_ref(), each[r].as_ref().filter(|_| r % 3 == 1));
+            }
             for (r, got) in each.iter().enumerate() {
+                let got = got.as_ref().expect("every row wanted");
                 let rest = ids.iter().enumerate().filter(|(t, _)| *t != r);
                 let rest = KernelRows::new(rest.map(|(_, v)| v.clone()).collect(), k.nrows());
                 assert_eq!(
@@ -832,7 +847,7 @@ mod tests {
         }
         let three = KernelRows::new(ids[..3].to_vec(), k.nrows()).unwrap();
         assert!(
-            three.select_each(&k, &[0]).is_err(),
+            three.select_each(&k, &[0], |_| true).is_err(),
             "inner LOO needs 3 rows"
         );
     }

@@ -13,6 +13,7 @@ const wasm = fs.readFileSync(path.join(WWW, 'pkg/motion_signatures_bg.wasm'));
 const server = await serve();
 const { browser, close } = await launch();
 const runs = [];
+let threads = 0;
 try {
   for (let run = 0; run < 3; run++) {
     const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
@@ -34,13 +35,19 @@ try {
       const cpu = [...frameTimes].sort((a, b) => a - b);
       return { figures: scene.figures.length, cpu: cpu[cpu.length >> 1], interval: intervals[intervals.length >> 1] };
     });
-    const loo = await page.evaluate(() => { window.mosig.runLeaveOneOut(); return window.mosig.timings.leaveOneOutMs; });
-    const looAll = await page.evaluate(() => {
-      document.getElementById('loo-all').checked = true;
-      window.mosig.runLeaveOneOut();
+    // The page's default (on this machine's thread count), then on two workers.
+    const table = (all, workers) => page.evaluate(async ([all, workers]) => {
+      document.getElementById('loo-all').checked = all;
+      await window.mosig.runLeaveOneOut(workers === null ? {} : { workers });
       return window.mosig.timings.leaveOneOutMs;
-    });
-    runs.push({ wall, ...timings, ...frames, loo, looAll });
+    }, [all, workers]);
+    const loo = await table(false, null);
+    const looAgain = await table(false, null);
+    const looAll = await table(true, null);
+    const looWorkers = await table(false, 2);
+    const looWorkersAll = await table(true, 2);
+    threads = await page.evaluate(() => navigator.hardwareConcurrency);
+    runs.push({ wall, ...timings, ...frames, loo, looAgain, looAll, looWorkers, looWorkersAll });
     await page.close();
   }
 } finally {
@@ -54,7 +61,10 @@ console.log(`open → first figures walking          ${ms(median('firstFiguresMs
 console.log(`full default-data load (fetch+parse+cycles) ${ms(median('loadMs'))}`);
 console.log(`model build                           ${ms(median('modelMs'))}`);
 console.log(`open → everything ready               ${ms(median('readyMs'))}`);
-console.log(`leave-one-out table in the page       ${ms(median('loo'))}   (target ≤ 1000 ms; summary: baselines, plain, best, noise floors)`);
+const where = `on ${threads >= 4 ? `${Math.min(4, threads - 1)} workers` : 'the page'} (${threads} threads)`;
+console.log(`leave-one-out table, first after load ${ms(median('loo'))}   (target ≤ 1000 ms; summary: baselines, plain, best, noise floors; ${where})`);
+console.log(`  again on the same page              ${ms(median('looAgain'))}`);
 console.log(`  with every variant (as mosig eval)  ${ms(median('looAll'))}`);
+console.log(`  on 2 web workers: summary ${ms(median('looWorkers'))}, every variant ${ms(median('looWorkersAll'))}`);
 console.log(`frame with ${runs[0].figures} figures: JS pack+draw ${median('cpu').toFixed(2)} ms, rAF interval ${median('interval').toFixed(1)} ms`);
 console.log(`wasm size                             ${(wasm.length / 1024).toFixed(1)} KB raw, ${(zlib.gzipSync(wasm, { level: 9 }).length / 1024).toFixed(1)} KB gzipped (target ≤ 150 KB)`);

@@ -277,10 +277,13 @@ test('plots and the leave-one-out table are computed in the browser', async (ctx
   };
   for (const mine of table) same(mine, cli.table.rows.find((r) => r.section === mine[0] && r.method === mine[1]) ?? { section: mine[0], method: mine[1] });
   assert.ok(table.length < cli.table.rows.length, 'the summary is shorter than the whole table');
+  // Every variant on two web workers, each computing a part of the held-out rows: the merged
+  // table is the CLI's too.
   await page.check('#loo-all');
-  await page.click('#run-loo');
-  await page.waitForFunction((n) => document.querySelectorAll('#loo-table tbody tr').length === n, cli.table.rows.length, { timeout: 120000 });
+  await page.evaluate(() => window.mosig.runLeaveOneOut({ workers: 2 }));
+  assert.match(await page.textContent('#loo-time'), /\d+ cases in \d+ ms on 2 workers/);
   const all = await page.$$eval('#loo-table tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
+  assert.equal(all.length, cli.table.rows.length);
   for (const row of cli.table.rows) same(all.find((r) => r[0] === row.section && r[1] === row.method), row);
   await page.screenshot({ path: path.join(SHOTS, 'plots.png'), fullPage: true });
   assert.deepEqual(problems, []);

@@ -1,5 +1,6 @@
 //! `mosig bench eval DIR`: HOSVD of the real person × action × features tensor, the model build,
-//! and the whole leave-one-out table (natively), printed as medians in ms.
+//! and the whole leave-one-out table (natively; also split into the parts the page's workers
+//! compute), printed as medians in ms.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -128,5 +129,24 @@ pub fn run(args: &[String]) -> Result<(), String> {
         Variant::standard().len(),
         all_ms + gram
     );
+    // The page's workers each compute one part (`LeaveOneOut::part`); the slowest sets the time.
+    let standard = Variant::standard();
+    for count in [2, 4] {
+        let mut times = Vec::with_capacity(count);
+        for index in 0..count {
+            times.push(median_ms(runs.min(3), || {
+                loo.part(&standard, index, count)
+                    .map(|_| ())
+                    .map_err(|e| fail(&e))
+            })?);
+        }
+        let slowest = times.iter().copied().fold(0.0, f64::max);
+        let each: Vec<String> = times.iter().map(|t| format!("{t:.0}")).collect();
+        println!(
+            "  whole table in {count} parts: {} ms each; on {count} threads ≈ {:.1} ms",
+            each.join(" / "),
+            slowest + gram
+        );
+    }
     Ok(())
 }
