@@ -24,6 +24,7 @@ use crate::eval::{
     read_snapshot, unfair_take, write_snapshot, EvalData, LeaveOneOut, Table, TablePart, Variant,
 };
 use crate::model::align::PhaseAlignment;
+use crate::model::mirror::mirror_prior;
 use crate::model::{
     Corpus, LabelPattern, Method, Repeats, Ridge, Sample, Signature, SignatureModel,
 };
@@ -733,9 +734,15 @@ impl Workspace {
     }
 
     /// Solves a new person's signature from observed files (their `action` labels name the
-    /// model's actions; several = eq. 8) and synthesizes every action: `{ motions: [{ action, id }] }`.
+    /// model's actions; several = eq. 8) and synthesizes every action: `{ motions: [{ action, id,
+    /// mirrored }] }`. With `mirror`, an action whose left/right partner is observed is that
+    /// observation mirrored instead ([`mirror_prior`]; `mirrored` says which).
     #[wasm_bindgen(js_name = synthesizePerson)]
-    pub fn synthesize_person(&mut self, observed: &[u32]) -> Result<JsValue, JsValue> {
+    pub fn synthesize_person(
+        &mut self,
+        observed: &[u32],
+        mirror: Option<bool>,
+    ) -> Result<JsValue, JsValue> {
         let built = self.built()?;
         let repeats = built.model.options.repeats;
         let pairs = self.observed_values(observed, "action", &built.actions, repeats)?;
@@ -744,15 +751,32 @@ impl Workspace {
             .model
             .signature(&refs)
             .map_err(|e| core_error(&e, None))?;
-        let motions = built
+        let mut motions = built
             .model
             .synthesize(&signature)
             .map_err(|e| core_error(&e, None))?;
         let actions = built.actions.clone();
-        let bones = self.bones_of(&observed.iter().map(|&i| i as usize).collect::<Vec<_>>());
         let n = actions.len().min(motions.len());
+        let mirrored = match mirror {
+            Some(true) if motions.len() == actions.len() => mirror_prior(
+                &mut motions,
+                &refs,
+                &actions,
+                &built.model.people.cell_means,
+                &built.layout,
+            )
+            .map_err(|e| core_error(&e, None))?,
+            _ => Vec::new(),
+        };
+        let bones = self.bones_of(&observed.iter().map(|&i| i as usize).collect::<Vec<_>>());
         let ids = self.keep(motions.into_iter().take(n).collect(), &vec![bones; n]);
-        Ok(named_motions("action", &actions, &ids))
+        let out = named_motions("action", &actions, &ids);
+        if let Ok(list) = js_sys::Reflect::get(&out, &JsValue::from_str("motions")) {
+            for (a, m) in js_sys::Array::from(&list).iter().enumerate() {
+                set(&m, "mirrored", JsValue::from_bool(mirrored.contains(&a)));
+            }
+        }
+        Ok(out)
     }
 
     /// Synthesizes a new action for every known person from observed files of known people

@@ -14,8 +14,9 @@ use motion_signatures::eval::{
 use motion_signatures::model::align::shift_phase;
 use motion_signatures::model::gram::{Fold, FoldOptions};
 use motion_signatures::model::kernel::{KernelRows, KERNEL_RIDGES, KERNEL_SCALES};
+use motion_signatures::model::mirror::mirror_prior;
 use motion_signatures::model::split::{project_on_cell, split_coefficients};
-use motion_signatures::model::{Corpus, Method, Repeats, TRANSFER_MAX};
+use motion_signatures::model::{Corpus, Method, Repeats, SignatureModel, TRANSFER_MAX};
 use motion_signatures::motion::{FeatureScales, Layout, MotionError};
 use motion_signatures::skeleton::Canonical;
 use nalgebra::DMatrix;
@@ -488,4 +489,49 @@ fn the_mirror_prior_makes_planted_mirror_targets_exact_and_leaves_new_actions_al
     let bare = LeaveOneOut::new(&data, &NoLayout).unwrap();
     let e = bare.rows(&[mirrored]).unwrap_err().to_string();
     assert!(e.contains("mirror prior needs the feature layout"), "{e}");
+}
+
+#[test]
+fn the_page_synthesis_with_the_mirror_prior_beats_the_model_on_real_mirror_targets() {
+    let (loaded, data) = common::locomotion();
+    let corpus = loaded.corpus.filter("take", &["001"]);
+    let at = |names: &[String], a: &str| names.iter().position(|n| n == a).unwrap();
+    let options = Method::Centred.options();
+    let (mut model_error, mut mirror_error) = (0.0, 0.0);
+    for (h, person) in data.people.iter().enumerate() {
+        let mut train = Corpus::new();
+        for s in corpus
+            .samples
+            .iter()
+            .filter(|s| s.labels["person"] != *person)
+        {
+            train
+                .push(
+                    &s.name,
+                    s.labels.clone(),
+                    s.cycles.clone(),
+                    s.representative,
+                )
+                .unwrap();
+        }
+        let m = SignatureModel::from_corpus(&train, &options).unwrap();
+        let actions = &m.data.modes[m.action_mode].levels;
+        let (left, right) = (at(actions, "walk-left"), at(actions, "walk-right"));
+        let clip = |a: &str| data.clip(h, at(&data.actions, a)).unwrap().features();
+        let refs = [(left, clip("walk-left"))];
+        let mut motions = m.synthesize(&m.signature(&refs).unwrap()).unwrap();
+        let truth = clip("walk-right");
+        model_error += loaded.layout.mpjpe(&motions[right], truth);
+        let templates = &m.people.cell_means;
+        let replaced =
+            mirror_prior(&mut motions, &refs, actions, templates, &loaded.layout).unwrap();
+        assert_eq!(replaced, vec![right], "{person}");
+        mirror_error += loaded.layout.mpjpe(&motions[right], truth);
+    }
+    let n = data.people.len() as f64;
+    let (model_error, mirror_error) = (model_error / n, mirror_error / n);
+    assert!(
+        mirror_error < 4.5 && mirror_error < 0.8 * model_error,
+        "walk-right from walk-left: mirror {mirror_error:.2} cm, model {model_error:.2} cm"
+    );
 }

@@ -270,6 +270,11 @@ function nearestVerdicts(id, person, action, candidates) {
   ];
 }
 
+/** Returns whether synthesis uses the mirror prior: the option, never with the paper's plain method. */
+function mirrorPrior() {
+  return app.state.mirror === 'on' && app.state.method !== 'plain';
+}
+
 /** New person: held-out style (or dropped files) → synthesized actions next to the real ones. */
 function runNewPerson() {
   const person = app.state.person;
@@ -292,7 +297,7 @@ function runNewPerson() {
     status(`${person}: no recording to observe (dropped files are not kept across reloads)`);
     return;
   }
-  const result = app.ws.synthesizePerson(Uint32Array.from(usable.map((f) => f.index)));
+  const result = app.ws.synthesizePerson(Uint32Array.from(usable.map((f) => f.index)), mirrorPrior());
   replaceMotions('person', result.motions.map((m) => m.id));
   app.timings.newPersonMs = performance.now() - t0;
   const candidates = [...modelFiles({ person }), ...mine.map((f) => f.index)];
@@ -307,7 +312,8 @@ function runNewPerson() {
     const label = dropped ? person.slice(8) : person;
     const metrics = real ? app.ws.compare(m.id, real.index) : null;
     const verdicts = real || !dropped ? nearestVerdicts(m.id, label, m.action, candidates) : ['', ''];
-    rows.push([m.action, isObserved ? 'observed' : 'synthesized', metrics ? metrics.mpjpe : NaN,
+    const how = isObserved ? 'observed' : m.mirrored ? 'mirrored' : 'synthesized';
+    rows.push([m.action, how, metrics ? metrics.mpjpe : NaN,
       metrics ? metrics.rootVelocity : NaN, metrics ? metrics.duration : NaN, ...verdicts, '']);
   });
   fillResults(table, ['action', '', 'MPJPE cm', 'root vel. err cm/s', 'duration err s', 'nearest of all real', 'nearest in action', 'download'], rows);
@@ -677,6 +683,14 @@ function wireUi(camera) {
     rebuild();
   };
   for (const id of ['rank-person', 'rank-action', 'ridge']) $(id).addEventListener('change', onRanks);
+  const mirror = $('mirror');
+  const showMirror = () => {
+    mirror.checked = app.state.mirror === 'on';
+    mirror.disabled = app.state.method === 'plain';
+  };
+  showMirror();
+  mirror.addEventListener('change', () => { app.state.mirror = mirror.checked ? 'on' : 'off'; rebuild(); });
+  $('method').addEventListener('change', showMirror);
   $('run-loo').addEventListener('click', () => runLeaveOneOut());
   $('apply-pattern').addEventListener('click', () => guarded('pattern', () => {
     const own = app.files.filter((f) => f && f.grid === 'own');

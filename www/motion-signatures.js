@@ -12,7 +12,8 @@
 //   ws.setLabels(a.index, { person: 'old', action: 'walk' });
 //   ws.applyPattern('{action}_{person}', Uint32Array.of(a.index));   // or labels from names
 //   ws.build({ method: 'best' }, Uint32Array.from(indices));        // people × actions model
-//   const { motions } = ws.synthesizePerson(Uint32Array.of(a.index)); // [{ action, id }]
+//   const { motions } = ws.synthesizePerson(Uint32Array.of(a.index), true); // [{ action, id, mirrored }]
+//                                                  // (true: the mirror prior, walk-left → walk-right)
 //   const loop = ws.motion(motions[0].id);          // { positions, frames, frameTime, shift, yaw }
 //   inPlace(loop)                                   // positions looping on the spot
 //   ws.exportBvh(motions[0].id)                     // BVH text on the canonical skeleton

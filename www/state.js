@@ -7,6 +7,7 @@ export const DEFAULTS = {
   method: 'best',    // model method name (engine's Method names)
   ranks: '',         // "person,action" ranks ('' = the method's)
   ridge: '',         // relative ridge strength ('' = the method's)
+  mirror: 'on',      // mirror prior: an observed walk-left gives the walk-right (on | off)
   blend: '',         // "styleA,styleB,t"
   view: 'grid',      // grid | new-person | plots
   speed: '1',

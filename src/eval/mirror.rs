@@ -10,33 +10,10 @@
 //! observation mirrored, and every other target as the estimator does.
 
 use crate::model::align::{best_shift, shift_phase};
+pub use crate::model::mirror::mirror_partners;
 use crate::motion::Layout;
 
 use super::{EvalData, EvalError};
-
-/// Returns the index of each action's mirror partner: the action whose name has `left` and `right`
-/// swapped, when it is another action of the list (`None` for the others, e.g. `walk`).
-pub fn mirror_partners(actions: &[String]) -> Vec<Option<usize>> {
-    actions
-        .iter()
-        .enumerate()
-        .map(|(a, name)| {
-            let swapped = name
-                .split('-')
-                .map(|w| match w {
-                    "left" => "right",
-                    "right" => "left",
-                    other => other,
-                })
-                .collect::<Vec<_>>()
-                .join("-");
-            actions
-                .iter()
-                .position(|b| *b == swapped)
-                .filter(|&b| b != a)
-        })
-        .collect()
-}
 
 /// Returns, for every clip `(p, e)` of `data` (person-major) whose action has a mirror partner
 /// `e'`, the mirror estimate of that clip: `cycle(p, e')` mirrored and phase-aligned
@@ -83,21 +60,4 @@ pub fn mirror_estimates(
         }
     }
     Ok(out)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn partners_swap_left_and_right_words_only() {
-        let names: Vec<String> = ["walk", "walk-left", "walk-right", "run-left", "leftover"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
-        assert_eq!(
-            mirror_partners(&names),
-            vec![None, Some(2), Some(1), None, None]
-        );
-    }
 }

@@ -25,6 +25,7 @@ mod error;
 pub mod gram;
 pub mod kernel;
 mod labels;
+pub mod mirror;
 mod options;
 mod signature;
 pub mod split;

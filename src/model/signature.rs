@@ -26,6 +26,8 @@ pub struct Direction {
     pub basis: Tensor,
     /// Per cell, the mean over the solved mode that was subtracted (zeros when not centred).
     pub means: Vec<Vec<f64>>,
+    /// Per cell, the mean of the data over the solved mode (centred or not).
+    pub cell_means: Vec<Vec<f64>>,
     /// Per cell, the basis matrix `B_c` (rank × features): the mode-`mode` unfolding's columns
     /// of that cell.
     pub blocks: Vec<DMatrix<f64>>,
@@ -157,17 +159,20 @@ impl Direction {
             ids[idx[mode]][cell] = flat;
         }
         let centred = options.centring == Centring::Mean;
-        let mut means = vec![vec![0.0; g]; cells];
-        if centred {
-            for (c, mean) in means.iter_mut().enumerate() {
-                for row in &ids {
-                    for (k, m) in mean.iter_mut().enumerate() {
-                        *m += t.data[row[c] + ncells * k];
-                    }
+        let mut cell_means = vec![vec![0.0; g]; cells];
+        for (c, mean) in cell_means.iter_mut().enumerate() {
+            for row in &ids {
+                for (k, m) in mean.iter_mut().enumerate() {
+                    *m += t.data[row[c] + ncells * k];
                 }
-                mean.iter_mut().for_each(|m| *m /= rows as f64);
             }
+            mean.iter_mut().for_each(|m| *m /= rows as f64);
         }
+        let means = if centred {
+            cell_means.clone()
+        } else {
+            vec![vec![0.0; g]; cells]
+        };
         let hosvd = match shared {
             Some(h) if !centred => h.clone(),
             _ => Self::decompose(t, &ids, &means, centred, options, person_mode)?,
@@ -196,6 +201,7 @@ impl Direction {
             hosvd,
             basis,
             means,
+            cell_means,
             blocks,
             inner,
         })

@@ -206,6 +206,29 @@ test('held-out person from the URL: synthesized vs real with errors and NN verdi
   await page.close();
 });
 
+test('the mirror prior: an observed walk-left gives the walk-right, closer to the real one; the option turns it off', async (ctx) => {
+  const { page, problems } = await open(ctx, `${ctx.url}#person=old&observed=walk-left`);
+  await waitReady(page);
+  const right = (rows) => rows.find((r) => r[0] === 'walk-right');
+  const mirrored = right(await waitPersonTable(page));
+  assert.equal(mirrored[1], 'mirrored');
+  await page.click('[data-tab=method]');
+  assert.equal(await page.isChecked('#mirror'), true);
+  await page.uncheck('#mirror');
+  await page.waitForFunction(() => location.hash.includes('mirror=off'));
+  await page.waitForFunction(() => [...document.querySelectorAll('#person-table tbody tr')].some((r) => r.cells[0].textContent === 'walk-right' && r.cells[1].textContent === 'synthesized'));
+  const modelled = right(await waitPersonTable(page));
+  assert.ok(Number(mirrored[2]) < Number(modelled[2]), `walk-right: mirrored ${mirrored[2]} cm vs model ${modelled[2]} cm`);
+  // The paper's plain method is never mirrored.
+  await page.check('#mirror');
+  await page.selectOption('#method', 'plain');
+  assert.equal(await page.isDisabled('#mirror'), true);
+  await page.waitForFunction(() => location.hash.includes('method=plain'));
+  assert.equal(right(await waitPersonTable(page))[1], 'synthesized');
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
 test('recognition, new action (basis C), style blend and method options work in the page', async (ctx) => {
   const { page, problems } = await open(ctx, ctx.url);
   await waitReady(page);
