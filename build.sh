@@ -101,6 +101,7 @@ case "${1:-serve}" in
     log "cargo fmt --check"; cargo fmt --all -- --check
     log "cargo clippy (host)"; cargo clippy --all-targets -- -D warnings
     log "cargo clippy (wasm32)"; cargo clippy --target wasm32-unknown-unknown --lib --test wasm -- -D warnings
+    log "cargo doc (no broken or private links)"; RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --lib --quiet
     log "cargo test"; cargo test
     log "wasm-pack test (headless chromium)"
     CHROMEDRIVER=/usr/bin/chromedriver WASM_BINDGEN_TEST_TIMEOUT=120 wasm-pack test --headless --chrome --release -- --test wasm

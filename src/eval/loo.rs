@@ -47,7 +47,7 @@ pub enum Estimator {
     /// (mean cycles) its MPJPE is below transfer's in all four sections (1 → 5: 6.30 vs 6.45 cm,
     /// NN-action 23.8 vs 22.9 %), its identity a little lower with several observed actions.
     KernelTransfer,
-    /// An estimator with the mirror prior ([`super::mirror`]): in the people sections a target
+    /// An estimator with the mirror prior ([`crate::eval::mirror_estimates`]): in the people sections a target
     /// whose mirror-partner action is observed is synthesized as that observation mirrored and
     /// phase-aligned, every other target (and every case of the new-action sections) as the inner
     /// estimator does. Needs [`Metrics::layout`].

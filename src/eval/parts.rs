@@ -53,7 +53,8 @@ impl TablePart {
     }
 
     /// Returns the part as bytes that [`TablePart::from_bytes`] reads back with every sum's bits
-    /// (the encoding of [`super::bytes`]: the magic `MOSIGTP1`, then the fields in order).
+    /// (little-endian: the magic `MOSIGTP1`, then the fields in order; counts as u32, sums as f64
+    /// bits, text as a u32 length and UTF-8).
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut w = Writer(MAGIC.to_vec());
         w.u32(self.index);

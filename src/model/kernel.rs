@@ -172,7 +172,7 @@ impl KernelRows {
     }
 
     /// Chooses the bandwidth, the ridge and every target's transfer weight for the observed cells
-    /// by leave-one-row-out squared error inside these rows (see [`InnerErrors`]).
+    /// by leave-one-row-out squared error inside these rows (see `InnerErrors`).
     #[inline(never)]
     pub fn select(
         &self,

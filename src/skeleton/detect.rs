@@ -5,7 +5,7 @@
 //! 1. Bone lengths are medians over the sample frames; limb ends are the joints without children
 //!    (once subtrees of finger, twist-bone, IK, face or end-effector names are cut off), reaching
 //!    out to their End Site.
-//! 2. Up to [`CANDIDATES`] limb ends are picked by farthest-point sampling in the tree metric
+//! 2. Up to `CANDIDATES` limb ends are picked by farthest-point sampling in the tree metric
 //!    (path length along bones): feet, hands and head are far apart along the tree, while
 //!    fingertips, twist bones, eyes or heels lie close to one of them.
 //! 3. Five of those are labelled (two feet, two hands, head), trying every labelling: topology
@@ -14,7 +14,7 @@
 //!    names along each path (leg / arm / head words), proportions (the head chain is shorter than
 //!    either arm; pairs have similar lengths) and spread (the closest two of the five ends are
 //!    far apart, which rejects a twist bone or finger for the head) decide.
-//! 4. Each chain gets its roles by [`super::chain::assign`] (names plus proportions): the legs
+//! 4. Each chain gets its roles by `chain::assign` (names plus proportions): the legs
 //!    first, with a rough height from the leg path length; then arms and spine with the stature
 //!    from the legs (step 6). The chest must be at or below where the arms branch and scores for
 //!    being there, the head above it; a wrist scores for being where the fingers fan out.
