@@ -141,7 +141,8 @@ impl Variant {
     }
 
     /// Returns the summary rows the page computes by default: the three baselines, the paper's
-    /// plain method and the best method (with the noise floors, every section).
+    /// plain method, the best method, and the best method with the mirror prior as the page
+    /// synthesizes by default (with the noise floors, every section).
     pub fn summary() -> Vec<Variant> {
         vec![
             Variant::baseline(Estimator::Mean),
@@ -149,6 +150,7 @@ impl Variant {
             Variant::baseline(Estimator::Nearest),
             Variant::method(Method::Plain),
             Variant::method(Method::BEST),
+            Variant::mirrored(Variant::method(Method::BEST)),
         ]
     }
 

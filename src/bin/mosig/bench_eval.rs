@@ -119,7 +119,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
             .map_err(|e| fail(&e))
     })?;
     println!(
-        "  page table (3 baselines, plain, {}) {:>6.1} ms (+ set-up: {:.1} ms)",
+        "  page table (3 baselines, plain, {0}, {0} + mirror) {1:>6.1} ms (+ set-up: {2:.1} ms)",
         Method::BEST.name(),
         page_ms,
         total
