@@ -29,9 +29,9 @@ impl Writer {
 
 /// A cursor over bytes of the format named by `what` (for error messages).
 pub(super) struct Reader<'a> {
-    pub(super) bytes: &'a [u8],
-    pub(super) at: usize,
-    pub(super) what: &'static str,
+    bytes: &'a [u8],
+    at: usize,
+    what: &'static str,
 }
 
 impl<'a> Reader<'a> {
