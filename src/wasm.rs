@@ -11,7 +11,7 @@
 
 mod js;
 
-use std::cell::RefCell;
+use std::cell::{RefCell, RefMut};
 use std::collections::BTreeMap;
 
 use serde::Serialize;
@@ -941,9 +941,7 @@ impl Workspace {
     #[wasm_bindgen(js_name = leaveOneOut)]
     pub fn leave_one_out(&self, files: &[u32], all: bool) -> Result<JsValue, JsValue> {
         let evaluated = self.evaluated(files)?;
-        let Some(Evaluated { data, layout, .. }) = evaluated.as_ref() else {
-            return Err(core_error(&"no leave-one-out grid", None));
-        };
+        let Evaluated { data, layout, .. } = &*evaluated;
         let loo = LeaveOneOut::new(data, layout).map_err(|e| core_error(&e, None))?;
         let table = loo
             .table(&table_variants(all))
@@ -964,18 +962,13 @@ impl Workspace {
     #[wasm_bindgen(js_name = leaveOneOutSnapshot)]
     pub fn leave_one_out_snapshot(&self, files: &[u32]) -> Result<Vec<u8>, JsValue> {
         let evaluated = self.evaluated(files)?;
-        let Some(Evaluated { data, layout, .. }) = evaluated.as_ref() else {
-            return Err(core_error(&"no leave-one-out grid", None));
-        };
+        let Evaluated { data, layout, .. } = &*evaluated;
         Ok(write_snapshot(data, layout))
     }
 
     /// Returns the cached leave-one-out grid of `files`, built again when the files or their
     /// labels changed.
-    fn evaluated(
-        &self,
-        files: &[u32],
-    ) -> Result<std::cell::RefMut<'_, Option<Evaluated>>, JsValue> {
+    fn evaluated(&self, files: &[u32]) -> Result<RefMut<'_, Evaluated>, JsValue> {
         // The same clips as `mosig eval`: a second take read circularly is no fair noise floor.
         let fair: Vec<u32> = files
             .iter()
@@ -991,15 +984,19 @@ impl Workspace {
             .iter()
             .map(|&i| Ok((i, self.entry(i as usize)?.labels.clone())))
             .collect::<Result<Vec<_>, JsValue>>()?;
-        let mut evaluated = self.evaluated.borrow_mut();
-        if evaluated.as_ref().map_or(true, |e| e.key != key) {
-            *evaluated = None;
-            let (corpus, _, layout, _) = self.corpus(&fair)?;
-            let data =
-                EvalData::from_corpus(&corpus, &[], "001").map_err(|e| core_error(&e, None))?;
-            *evaluated = Some(Evaluated { key, data, layout });
-        }
-        Ok(evaluated)
+        let mut cache = self.evaluated.borrow_mut();
+        let grid = match cache.take() {
+            Some(e) if e.key == key => e,
+            old => {
+                // The old grid goes before the new one is built (tens of MB).
+                drop(old);
+                let (corpus, _, layout, _) = self.corpus(&fair)?;
+                let data =
+                    EvalData::from_corpus(&corpus, &[], "001").map_err(|e| core_error(&e, None))?;
+                Evaluated { key, data, layout }
+            }
+        };
+        Ok(RefMut::map(cache, |c| c.insert(grid)))
     }
 }
 

@@ -499,21 +499,13 @@ fn the_page_synthesis_with_the_mirror_prior_beats_the_model_on_real_mirror_targe
     let options = Method::Centred.options();
     let (mut model_error, mut mirror_error) = (0.0, 0.0);
     for (h, person) in data.people.iter().enumerate() {
-        let mut train = Corpus::new();
-        for s in corpus
-            .samples
+        let others: Vec<&str> = data
+            .people
             .iter()
-            .filter(|s| s.labels["person"] != *person)
-        {
-            train
-                .push(
-                    &s.name,
-                    s.labels.clone(),
-                    s.cycles.clone(),
-                    s.representative,
-                )
-                .unwrap();
-        }
+            .filter(|p| *p != person)
+            .map(String::as_str)
+            .collect();
+        let train = corpus.filter("person", &others);
         let m = SignatureModel::from_corpus(&train, &options).unwrap();
         let actions = &m.data.modes[m.action_mode].levels;
         let (left, right) = (at(actions, "walk-left"), at(actions, "walk-right"));

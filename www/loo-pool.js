@@ -2,6 +2,9 @@
 // walking and the held-out rows share the cores; the page merges the parts (`mergeLeaveOneOut`),
 // which gives the bits of a table computed in one piece.
 
+/** A worker that could not start or crashed (the page then computes the table itself). */
+export class WorkerFailure extends Error {}
+
 export class TablePool {
   /**
    * Starts `size` workers on the compiled wasm `module` (see `wasmModule()`); `workerUrl` is the
@@ -18,7 +21,7 @@ export class TablePool {
       w.onmessage = ({ data }) => this.settle(data);
       w.onerror = (e) => {
         e.preventDefault();
-        this.failAll(new Error(`a leave-one-out worker failed: ${e.message || 'it could not start'}`));
+        this.failAll(new WorkerFailure(`a leave-one-out worker failed: ${e.message || 'it could not start'}`));
       };
     }
   }

@@ -4,7 +4,7 @@
 // typed arrays to the renderer and text into the DOM (always as textContent).
 
 import { load, Workspace, canonicalSkeleton, inPlace, mergeLeaveOneOut, wasmModule } from './motion-signatures.js';
-import { TablePool } from './loo-pool.js';
+import { TablePool, WorkerFailure } from './loo-pool.js';
 import { StickRenderer } from './render.js';
 import { OrbitCamera } from './camera.js';
 import { Figure, Scene } from './figures.js';
@@ -471,7 +471,7 @@ async function runLeaveOneOut({ workers: size = defaultWorkers() } = {}) {
         where = `on ${workers.size} worker${workers.size > 1 ? 's' : ''}`;
         app.timings.leaveOneOutParts = workers.timings;
       } catch (e) {
-        if (!/worker failed/.test(e.message)) throw e;
+        if (!(e instanceof WorkerFailure)) throw e;
         // Workers that cannot start (e.g. no module workers): the page computes the table.
         console.warn(`${e.message}; the table runs on the page`);
         tablePool(0);
@@ -481,6 +481,7 @@ async function runLeaveOneOut({ workers: size = defaultWorkers() } = {}) {
     if (run !== looRuns) return;
     const ms = performance.now() - t0;
     app.timings.leaveOneOutMs = ms;
+    app.timings.leaveOneOutWhere = where;
     fillTable($('loo-table'), table.columns, table.rows);
     $('loo-time').textContent = `${table.cases} cases in ${ms.toFixed(0)} ms ${where}`;
   } catch (e) {

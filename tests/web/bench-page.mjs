@@ -13,7 +13,7 @@ const wasm = fs.readFileSync(path.join(WWW, 'pkg/motion_signatures_bg.wasm'));
 const server = await serve();
 const { browser, close } = await launch();
 const runs = [];
-let threads = 0;
+let where = '';
 try {
   for (let run = 0; run < 3; run++) {
     const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
@@ -42,11 +42,11 @@ try {
       return window.mosig.timings.leaveOneOutMs;
     }, [all, workers]);
     const loo = await table(false, null);
+    where = await page.evaluate(() => window.mosig.timings.leaveOneOutWhere);
     const looAgain = await table(false, null);
     const looAll = await table(true, null);
     const looWorkers = await table(false, 2);
     const looWorkersAll = await table(true, 2);
-    threads = await page.evaluate(() => navigator.hardwareConcurrency);
     runs.push({ wall, ...timings, ...frames, loo, looAgain, looAll, looWorkers, looWorkersAll });
     await page.close();
   }
@@ -61,8 +61,7 @@ console.log(`open → first figures walking          ${ms(median('firstFiguresMs
 console.log(`full default-data load (fetch+parse+cycles) ${ms(median('loadMs'))}`);
 console.log(`model build                           ${ms(median('modelMs'))}`);
 console.log(`open → everything ready               ${ms(median('readyMs'))}`);
-const where = `on ${threads >= 4 ? `${Math.min(4, threads - 1)} workers` : 'the page'} (${threads} threads)`;
-console.log(`leave-one-out table, first after load ${ms(median('loo'))}   (target ≤ 1000 ms; summary: baselines, plain, best, noise floors; ${where})`);
+console.log(`leave-one-out table, first after load ${ms(median('loo'))}   (target ≤ 1000 ms; summary: baselines, plain, best, best + mirror, noise floors; ran ${where})`);
 console.log(`  again on the same page              ${ms(median('looAgain'))}`);
 console.log(`  with every variant (as mosig eval)  ${ms(median('looAll'))}`);
 console.log(`  on 2 web workers: summary ${ms(median('looWorkers'))}, every variant ${ms(median('looWorkersAll'))}`);
