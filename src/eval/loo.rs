@@ -301,6 +301,16 @@ struct RowPreds {
     /// The motions already scored (a projected fold's) with their target cells and scores, for
     /// their variant's mirrored twins (see [`Twins`]).
     scored: Vec<(Slot, usize, Acc)>,
+    /// Room for a projected fold's explicit vectors, reused by every case of the row.
+    low_rank: Vec<f64>,
+}
+
+/// A synthesized motion's explicit vector on the metric features: whole, or a base plus `λ ×` a
+/// residual, added where the errors read it.
+#[derive(Clone, Copy)]
+enum Explicit<'v> {
+    Whole(&'v [f64]),
+    Sum(&'v [f64], f64, &'v [f64]),
 }
 
 /// A mirror estimate ([`super::mirror`]) on the metric features and its squared distance to every
@@ -614,6 +624,91 @@ pub(crate) const SECTIONS: [&str; 5] = [
     "noise floor and bounds: real recordings (the oracle sees the truth)",
 ];
 
+/// Sets `dst` to the sum of `terms` `(column, weight)`, in quads (see [`pass`]) and then the last
+/// one to three alone, with the bits of one pass per quad and per single term. The first pass
+/// stores its sum instead of adding it to a cleared destination: the same value but for the sign
+/// of a zero, which no error sees.
+fn set_terms<'c>(dst: &mut [f64], terms: &[(usize, f64)], col: &impl Fn(usize) -> &'c [f64]) {
+    // Two quads per pass, the remainder with the last ones: `dst` is read and written once per
+    // eight terms or fewer.
+    let (quads, singles) = (terms.len() / 4, terms.len() % 4);
+    let mut store = true;
+    let mut done = 0;
+    while quads - done / 4 > 2 {
+        pass::<2, 8>(dst, &terms[done..done + 8], col, store);
+        (done, store) = (done + 8, false);
+    }
+    let rest = &terms[done..];
+    match (quads - done / 4, singles) {
+        (0, 0) => dst.fill(0.0),
+        (0, 1) => pass::<0, 1>(dst, rest, col, store),
+        (0, 2) => pass::<0, 2>(dst, rest, col, store),
+        (0, _) => pass::<0, 3>(dst, rest, col, store),
+        (1, 0) => pass::<1, 4>(dst, rest, col, store),
+        (1, 1) => pass::<1, 5>(dst, rest, col, store),
+        (1, 2) => pass::<1, 6>(dst, rest, col, store),
+        (1, _) => pass::<1, 7>(dst, rest, col, store),
+        (_, 0) => pass::<2, 8>(dst, rest, col, store),
+        (_, 1) => pass::<2, 9>(dst, rest, col, store),
+        (_, 2) => pass::<2, 10>(dst, rest, col, store),
+        (_, _) => pass::<2, 11>(dst, rest, col, store),
+    }
+}
+
+/// Adds `N` terms `(column, weight)` of an explicit vector to `dst` (or stores them when `store`):
+/// `Q` quads, each summed as `((w₀a + w₁b) + w₂c) + w₃d`, then `N − 4Q` single terms, each added
+/// in turn. The sums have the bits of adding each quad and then each single term in a pass of its
+/// own (the first pass storing), with `dst` read and written once.
+// Not inlined: a function per term count keeps each small (V8 compiles a function past about
+// 30 KB of WebAssembly with a slower register allocator); a call covers a chunk of features.
+#[inline(never)]
+fn pass<'c, const Q: usize, const N: usize>(
+    dst: &mut [f64],
+    terms: &[(usize, f64)],
+    col: &impl Fn(usize) -> &'c [f64],
+    store: bool,
+) {
+    let len = dst.len();
+    // Every source is cut to the destination's length, so the indexing below needs no bounds
+    // checks and the loop vectorises (f64x2 in wasm).
+    let s: [&[f64]; N] = std::array::from_fn(|k| &col(terms[k].0)[..len]);
+    let w: [f64; N] = std::array::from_fn(|k| terms[k].1);
+    match (store, Q > 0) {
+        (false, _) => pass_loop::<Q, N, 0, 0>(dst, &s, &w),
+        (true, true) => pass_loop::<Q, N, 1, 0>(dst, &s, &w),
+        (true, false) => pass_loop::<Q, N, 0, 1>(dst, &s, &w),
+    }
+}
+
+/// Runs [`pass`]: the first `Q0` quads (at most one) or `S0` single terms (at most one) start the
+/// sum in place of the destination's value.
+#[inline(always)]
+fn pass_loop<const Q: usize, const N: usize, const Q0: usize, const S0: usize>(
+    dst: &mut [f64],
+    s: &[&[f64]; N],
+    w: &[f64; N],
+) {
+    let quad = |k: usize, i: usize| {
+        w[k] * s[k][i] + w[k + 1] * s[k + 1][i] + w[k + 2] * s[k + 2][i] + w[k + 3] * s[k + 3][i]
+    };
+    for i in 0..dst.len() {
+        let mut acc = if Q0 == 1 {
+            quad(0, i)
+        } else if S0 == 1 {
+            w[4 * Q] * s[4 * Q][i]
+        } else {
+            dst[i]
+        };
+        for q in Q0..Q {
+            acc += quad(4 * q, i);
+        }
+        for k in 4 * Q + S0..N {
+            acc += w[k] * s[k][i];
+        }
+        dst[i] = acc;
+    }
+}
+
 impl<'a> LeaveOneOut<'a> {
     /// Prepares the evaluation: stacks the vectors and computes their Gram matrix once.
     pub fn new(data: &'a EvalData, metrics: &'a dyn Metrics) -> Result<LeaveOneOut<'a>, EvalError> {
@@ -773,39 +868,7 @@ impl<'a> LeaveOneOut<'a> {
             };
             for (p, t) in terms.iter().enumerate().filter(|&(p, _)| first[p] == p) {
                 let dst = &mut o[p * g + g0..p * g + g1];
-                // The first pass stores its sum instead of adding it to a cleared destination:
-                // the same value but for the sign of a zero, which no error sees.
-                let mut store = true;
-                // Four terms per pass: the destination is loaded and stored a quarter as often.
-                let mut quads = t.chunks_exact(4);
-                for q in quads.by_ref() {
-                    let (s0, s1, s2, s3) = (col(q[0].0), col(q[1].0), col(q[2].0), col(q[3].0));
-                    let (w0, w1, w2, w3) = (q[0].1, q[1].1, q[2].1, q[3].1);
-                    // Zipped, not indexed: no bounds checks, so the loop vectorises (f64x2 in wasm).
-                    let sources = dst.iter_mut().zip(s0.iter().zip(s1).zip(s2.iter().zip(s3)));
-                    if store {
-                        for (d, ((a, b), (c, e))) in sources {
-                            *d = w0 * a + w1 * b + w2 * c + w3 * e;
-                        }
-                    } else {
-                        for (d, ((a, b), (c, e))) in sources {
-                            *d += w0 * a + w1 * b + w2 * c + w3 * e;
-                        }
-                    }
-                    store = false;
-                }
-                for &(j, w) in quads.remainder() {
-                    let sources = dst.iter_mut().zip(col(j));
-                    if store {
-                        sources.for_each(|(d, s)| *d = w * s);
-                    } else {
-                        sources.for_each(|(d, s)| *d += w * s);
-                    }
-                    store = false;
-                }
-                if store {
-                    dst.fill(0.0);
-                }
+                set_terms(dst, t, &col);
             }
         }
         first
@@ -849,7 +912,7 @@ impl<'a> LeaveOneOut<'a> {
     }
 
     /// Scores a synthesized motion (coefficients and explicit vector) against real vector `target`.
-    fn score(&self, coef: &[f64], explicit: &[f64], target: usize, acc: &mut Acc) {
+    fn score(&self, coef: &[f64], explicit: Explicit<'_>, target: usize, acc: &mut Acc) {
         // ‖Xc − x_q‖² = cᵀKc − 2(Kc)_q + K_qq over the non-zero coefficients only.
         let nz: Vec<(usize, f64)> = coef
             .iter()
@@ -859,14 +922,20 @@ impl<'a> LeaveOneOut<'a> {
             .collect();
         // (Kc)_q for every vector at once, column by column: each sum takes its terms in the
         // order and from the start value of an iterator sum, so its bits are those of one.
+        // Only the real recordings' entries (the distances) and the coefficients' own (for cᵀKc)
+        // are needed: the first `n` for all, the others one by one, each sum in the same order.
         let zero: f64 = std::iter::empty::<f64>().sum();
-        let m = self.k.nrows();
-        let mut kc = vec![zero; m];
+        let (m, n) = (self.k.nrows(), self.n);
+        let mut kc = vec![zero; n];
         for &(j, c) in &nz {
-            let col = &self.k.as_slice()[j * m..(j + 1) * m];
+            let col = &self.k.as_slice()[j * m..j * m + n];
             kc.iter_mut().zip(col).for_each(|(s, kq)| *s += c * kq);
         }
-        let cc: f64 = nz.iter().map(|&(i, c)| c * kc[i]).sum();
+        let kc_at = |i: usize| match kc.get(i) {
+            Some(&v) => v,
+            None => nz.iter().fold(zero, |s, &(j, c)| s + c * self.k[(i, j)]),
+        };
+        let cc: f64 = nz.iter().map(|&(i, c)| c * kc_at(i)).sum();
         let dist = |q: usize| cc - 2.0 * kc[q] + self.k[(q, q)];
         self.add_scores(explicit, target, dist, acc);
     }
@@ -875,7 +944,7 @@ impl<'a> LeaveOneOut<'a> {
     /// is nearest to it by `dist` (squared distance to every representative cycle), to `acc`.
     fn add_scores(
         &self,
-        explicit: &[f64],
+        explicit: Explicit<'_>,
         target: usize,
         dist: impl Fn(usize) -> f64,
         acc: &mut Acc,
@@ -883,9 +952,19 @@ impl<'a> LeaveOneOut<'a> {
         let truth = &self.truths[target];
         let metrics = self.metric_set();
         acc.cases += 1;
-        acc.mpjpe += metrics.mpjpe(explicit, truth);
-        acc.velocity += metrics.root_velocity_error(explicit, truth);
-        acc.duration += metrics.duration_error(explicit, truth);
+        let [mpjpe, velocity, duration] = match explicit {
+            Explicit::Whole(v) => [
+                metrics.mpjpe(v, truth),
+                metrics.root_velocity_error(v, truth),
+                metrics.duration_error(v, truth),
+            ],
+            Explicit::Sum(base, lambda, residual) => {
+                metrics.errors_of_sum(base, lambda, residual, truth)
+            }
+        };
+        acc.mpjpe += mpjpe;
+        acc.velocity += velocity;
+        acc.duration += duration;
         let (all, action) = self.nearest(dist, target);
         acc.nn_all += usize::from(all);
         acc.nn_action += usize::from(action);
@@ -1112,7 +1191,8 @@ impl<'a> LeaveOneOut<'a> {
     /// Scores a mirror estimate (not a combination of the stacked vectors) against real vector
     /// `target`.
     fn score_explicit(&self, m: &MirrorEstimate, target: usize, acc: &mut Acc) {
-        self.add_scores(&m.vector, target, |q| m.distances[q], acc);
+        let v = Explicit::Whole(&m.vector);
+        self.add_scores(v, target, |q| m.distances[q], acc);
     }
 
     /// Synthesizes one variant's cases of held-out row `r`: a projected fold's are scored at once
@@ -1202,7 +1282,7 @@ impl<'a> LeaveOneOut<'a> {
                 };
                 if let (Some(u), Some((aq, mx, xi))) = (&case.parts, &low_rank) {
                     let rows = LowRank { aq, means: mx, xi };
-                    let out = (slot, &mut pending.scored);
+                    let out = (slot, &mut *pending);
                     self.score_low_rank(roles, r, &case, u, &rows, &mut accs[scheme], out);
                     continue;
                 }
@@ -1268,22 +1348,22 @@ impl<'a> LeaveOneOut<'a> {
         pending: RowPreds,
         accs: &mut [[Acc; 2]],
         twins: &Twins,
-        scratch: &mut [Vec<f64>; 3],
+        scratch: &mut [Vec<f64>; 2],
     ) {
         let RowPreds {
             residuals,
             preds,
             scored,
+            ..
         } = pending;
         let mut mirrored = Vec::new();
         for (slot, cell, one) in &scored {
             self.add_to_twins(roles, r, (*slot, *cell, one), twins, accs, &mut mirrored);
         }
-        let [rx, bx, sum] = scratch;
+        let [rx, bx] = scratch;
         let rrefs: Vec<&[f64]> = residuals.iter().map(Vec::as_slice).collect();
         let rcols = self.explicit_into(&rrefs, rx);
         let g = self.x.nrows();
-        sum.resize(g, 0.0);
         for e in 0..self.shape(roles).1 {
             let target = self.id(roles, r, e);
             let group: Vec<&Pred> = preds.iter().filter(|p| p.cell == e).collect();
@@ -1306,11 +1386,9 @@ impl<'a> LeaveOneOut<'a> {
                                     .zip(&residuals[i])
                                     .for_each(|(c, x)| *c += p.lambda * x);
                                 let rv = &rx[rcols[i] * g..(rcols[i] + 1) * g];
-                                let terms = sum.iter_mut().zip(base.iter().zip(rv));
-                                terms.for_each(|(s, (b, x))| *s = b + p.lambda * x);
-                                &sum[..]
+                                Explicit::Sum(base, p.lambda, rv)
                             }
-                            None => base,
+                            None => Explicit::Whole(base),
                         };
                         let mut one = Acc::default();
                         self.score(&coef, v, target, &mut one);
@@ -1338,16 +1416,25 @@ impl<'a> LeaveOneOut<'a> {
         u: &[f64],
         rows: &LowRank<'_>,
         acc: &mut Acc,
-        (slot, scored): (Slot, &mut Vec<(Slot, usize, Acc)>),
+        (slot, pending): (Slot, &mut RowPreds),
     ) {
+        let RowPreds {
+            scored,
+            low_rank: room,
+            ..
+        } = pending;
         let g = self.x.nrows();
         let q = rows.aq.ncols();
         let rx = case
             .residual
             .as_ref()
             .map(|c| self.explicit_many(&[c.as_slice()]));
-        let mut vx = DMatrix::zeros(g, case.targets.len());
-        let (xi, m, out) = (rows.xi.as_slice(), rows.means.as_slice(), vx.as_mut_slice());
+        // Every value is written (a copy of the mean first) before it is read: no zeroing.
+        let len = g * case.targets.len();
+        if room.len() < len {
+            room.resize(len, 0.0);
+        }
+        let (xi, m, out) = (rows.xi.as_slice(), rows.means.as_slice(), &mut room[..len]);
         // Feature chunks small enough that ζ and the ξ rows stay in cache.
         const CHUNK: usize = 256;
         let mut zeta = vec![0.0; q * CHUNK];
@@ -1381,9 +1468,9 @@ impl<'a> LeaveOneOut<'a> {
             if let (Some(rc), true) = (&case.residual, *lambda != 0.0) {
                 coef.iter_mut().zip(rc).for_each(|(c, x)| *c += lambda * x);
             }
-            let v = &vx.as_slice()[j * g..(j + 1) * g];
+            let v = &room[j * g..(j + 1) * g];
             let mut one = Acc::default();
-            self.score(&coef, v, self.id(roles, r, *e), &mut one);
+            self.score(&coef, Explicit::Whole(v), self.id(roles, r, *e), &mut one);
             acc.add(&one);
             scored.push((slot, *e, one));
         }
@@ -1695,7 +1782,8 @@ impl<'a> LeaveOneOut<'a> {
             let bx = self.explicit_many(&bases);
             for (k, (e, coef, _)) in case.targets.iter().enumerate() {
                 let target = self.id(Roles::People, r, *e);
-                self.score(coef, &bx.as_slice()[k * g..(k + 1) * g], target, &mut acc);
+                let v = Explicit::Whole(&bx.as_slice()[k * g..(k + 1) * g]);
+                self.score(coef, v, target, &mut acc);
             }
         }
         Ok(acc)
@@ -1758,5 +1846,53 @@ impl<'a> LeaveOneOut<'a> {
     /// Computes the whole table: the rows of `variants` in every section, then the noise floors.
     pub fn table(&self, variants: &[Variant]) -> Result<Table, EvalError> {
         TablePart::merge(&[self.part(variants, 0, 1)?], variants)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::value;
+
+    #[test]
+    fn terms_summed_in_few_passes_have_the_bits_of_one_pass_per_quad_and_term() {
+        let len = 37;
+        let columns: Vec<Vec<f64>> = (0..31)
+            .map(|j| (0..len).map(|i| value(j * 100 + i)).collect())
+            .collect();
+        let col = |j: usize| columns[j].as_slice();
+        for count in 0..=30 {
+            let terms: Vec<(usize, f64)> = (0..count)
+                .map(|k| ((k * 7) % 31, value(5_000 + k) - 0.5))
+                .collect();
+            // One pass per quad, then one per remaining term, the first storing.
+            let mut want = vec![0.0; len];
+            let mut first = true;
+            let mut quads = terms.chunks_exact(4);
+            for q in quads.by_ref() {
+                for (i, d) in want.iter_mut().enumerate() {
+                    let s = q[0].1 * col(q[0].0)[i]
+                        + q[1].1 * col(q[1].0)[i]
+                        + q[2].1 * col(q[2].0)[i]
+                        + q[3].1 * col(q[3].0)[i];
+                    *d = if first { s } else { *d + s };
+                }
+                first = false;
+            }
+            for &(j, w) in quads.remainder() {
+                for (i, d) in want.iter_mut().enumerate() {
+                    *d = if first {
+                        w * col(j)[i]
+                    } else {
+                        *d + w * col(j)[i]
+                    };
+                }
+                first = false;
+            }
+            let mut got = vec![f64::NAN; len];
+            set_terms(&mut got, &terms, &col);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&want), "{count} terms");
+        }
     }
 }

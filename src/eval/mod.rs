@@ -79,6 +79,17 @@ pub trait Metrics {
     fn root_velocity_error(&self, a: &[f64], b: &[f64]) -> f64;
     /// Returns the absolute cycle-duration difference (s).
     fn duration_error(&self, a: &[f64], b: &[f64]) -> f64;
+    /// Returns the three errors ([`Metrics::mpjpe`], [`Metrics::root_velocity_error`],
+    /// [`Metrics::duration_error`]) of the cycle `a + λ·d` against `b`. This default builds the
+    /// sum; an implementation may add it where its errors read it instead (the same bits).
+    fn errors_of_sum(&self, a: &[f64], lambda: f64, d: &[f64], b: &[f64]) -> [f64; 3] {
+        let sum: Vec<f64> = a.iter().zip(d).map(|(x, y)| x + lambda * y).collect();
+        [
+            self.mpjpe(&sum, b),
+            self.root_velocity_error(&sum, b),
+            self.duration_error(&sum, b),
+        ]
+    }
     /// Returns the indices of the features these errors read and the same errors on vectors that
     /// hold only those features in that order (the same bits), or `None` to keep whole vectors.
     fn compact(&self) -> Option<(Vec<usize>, Box<dyn Metrics>)> {
@@ -126,6 +137,10 @@ impl Metrics for MetricLayout {
 
     fn duration_error(&self, a: &[f64], b: &[f64]) -> f64 {
         MetricLayout::duration_error(self, a, b)
+    }
+
+    fn errors_of_sum(&self, a: &[f64], lambda: f64, d: &[f64], b: &[f64]) -> [f64; 3] {
+        MetricLayout::errors_of_sum(self, a, lambda, d, b)
     }
 }
 

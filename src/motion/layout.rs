@@ -412,26 +412,7 @@ impl MetricLayout {
         if a.len() != self.len() || b.len() != self.len() {
             return f64::NAN;
         }
-        let s = self.slots;
-        let p = self.frames * 3 * s;
-        let mut d = vec![0.0; s];
-        let mut sums = [0.0; 4];
-        for (ra, rb) in a[..p].chunks_exact(3 * s).zip(b[..p].chunks_exact(3 * s)) {
-            let (ax, ayz) = ra.split_at(s);
-            let (ay, az) = ayz.split_at(s);
-            let (bx, byz) = rb.split_at(s);
-            let (by, bz) = byz.split_at(s);
-            let xs = ax.iter().zip(bx);
-            let yzs = ay.iter().zip(by).zip(az.iter().zip(bz));
-            for (o, ((x0, x1), ((y0, y1), (z0, z1)))) in d.iter_mut().zip(xs.zip(yzs)) {
-                *o = dist([*x0, *y0, *z0], [*x1, *y1, *z1]);
-            }
-            for (n, v) in d.iter().enumerate() {
-                sums[n % 4] += v;
-            }
-        }
-        let sum = (sums[0] + sums[1]) + (sums[2] + sums[3]);
-        sum / (self.frames * s).max(1) as f64 / self.scales.position
+        self.position_error(a, None, b)
     }
 
     /// Computes [`Layout::root_velocity_error`] (the same bits) on these vectors.
@@ -439,12 +420,90 @@ impl MetricLayout {
         if a.len() != self.len() || b.len() != self.len() {
             return f64::NAN;
         }
-        let p = self.frames * 3 * self.slots;
-        let mut sum = 0.0;
-        for (va, vb) in a[p..].chunks_exact(3).zip(b[p..].chunks_exact(3)) {
-            sum += dist([va[0], va[1], va[2]], [vb[0], vb[1], vb[2]]);
+        self.velocity_error(a, None, b)
+    }
+
+    /// Computes the position, root-velocity and duration errors of `a + λ·d` against `b` with the
+    /// bits of [`MetricLayout::mpjpe`] and its siblings on the sum, without building the sum: each
+    /// sample's values are added where they are read. NaN on a length mismatch.
+    pub(crate) fn errors_of_sum(&self, a: &[f64], lambda: f64, d: &[f64], b: &[f64]) -> [f64; 3] {
+        let n = self.len();
+        if a.len() != n || d.len() != n || b.len() != n {
+            return [f64::NAN; 3];
         }
-        sum / self.frames as f64 / self.scales.velocity
+        let duration = (a[n - 1] + lambda * d[n - 1] - b[n - 1]).abs() / self.scales.duration;
+        [
+            self.position_error(a, Some((lambda, d)), b),
+            self.velocity_error(a, Some((lambda, d)), b),
+            duration,
+        ]
+    }
+
+    /// Returns the MPJPE of `a` (plus `λ·d` when given) against `b`, all of [`MetricLayout::len`].
+    fn position_error(&self, a: &[f64], sum: Option<(f64, &[f64])>, b: &[f64]) -> f64 {
+        let s = self.slots;
+        let w = 3 * s;
+        let p = self.frames * w;
+        fn xyz(r: &[f64], s: usize) -> (&[f64], &[f64], &[f64]) {
+            let (x, yz) = r.split_at(s);
+            let (y, z) = yz.split_at(s);
+            (x, y, z)
+        }
+        let mut dist_of = vec![0.0; s];
+        let mut sums = [0.0; 4];
+        for (k, (ra, rb)) in a[..p]
+            .chunks_exact(w)
+            .zip(b[..p].chunks_exact(w))
+            .enumerate()
+        {
+            let ((ax, ay, az), (bx, by, bz)) = (xyz(ra, s), xyz(rb, s));
+            let bs = bx.iter().zip(by.iter().zip(bz));
+            match sum {
+                None => {
+                    let as_ = ax.iter().zip(ay.iter().zip(az));
+                    for (o, ((x0, (y0, z0)), (x1, (y1, z1)))) in dist_of.iter_mut().zip(as_.zip(bs))
+                    {
+                        *o = dist([*x0, *y0, *z0], [*x1, *y1, *z1]);
+                    }
+                }
+                Some((lambda, d)) => {
+                    let (dx, dy, dz) = xyz(&d[k * w..(k + 1) * w], s);
+                    let xs = ax.iter().zip(dx);
+                    let yzs = ay.iter().zip(dy).zip(az.iter().zip(dz));
+                    for (o, ((x, ((y, dy), (z, dz))), (x1, (y1, z1)))) in
+                        dist_of.iter_mut().zip(xs.zip(yzs).zip(bs))
+                    {
+                        let a = [x.0 + lambda * x.1, y + lambda * dy, z + lambda * dz];
+                        *o = dist(a, [*x1, *y1, *z1]);
+                    }
+                }
+            }
+            for (n, v) in dist_of.iter().enumerate() {
+                sums[n % 4] += v;
+            }
+        }
+        let sum = (sums[0] + sums[1]) + (sums[2] + sums[3]);
+        sum / (self.frames * s).max(1) as f64 / self.scales.position
+    }
+
+    /// Returns the root velocity error of `a` (plus `λ·d` when given) against `b`.
+    fn velocity_error(&self, a: &[f64], sum: Option<(f64, &[f64])>, b: &[f64]) -> f64 {
+        let p = self.frames * 3 * self.slots;
+        let mut total = 0.0;
+        let (va, vb) = (a[p..].chunks_exact(3), b[p..].chunks_exact(3));
+        for (k, (va, vb)) in va.zip(vb).enumerate() {
+            let mut v = [va[0], va[1], va[2]];
+            if let Some((lambda, d)) = sum {
+                let i = p + 3 * k;
+                v = [
+                    v[0] + lambda * d[i],
+                    v[1] + lambda * d[i + 1],
+                    v[2] + lambda * d[i + 2],
+                ];
+            }
+            total += dist(v, [vb[0], vb[1], vb[2]]);
+        }
+        total / self.frames as f64 / self.scales.velocity
     }
 
     /// Computes [`Layout::duration_error`] (the same bits) on these vectors.
@@ -485,5 +544,31 @@ mod tests {
             compact.duration_error(&ca, &cb),
         );
         assert_eq!(bits(cd), bits(d));
+    }
+
+    #[test]
+    fn errors_of_a_sum_have_the_bits_of_the_built_sum() {
+        let (_, compact) = Layout::new(5, FeatureScales::default()).metric_layout();
+        let n = compact.len();
+        let a: Vec<f64> = (0..n).map(value).collect();
+        let d: Vec<f64> = (0..n).map(|i| value(i + 3_000)).collect();
+        let b: Vec<f64> = (0..n).map(|i| value(i + 7_000)).collect();
+        for lambda in [0.0, -0.37, 1.0, 2.5e3] {
+            let sum: Vec<f64> = a.iter().zip(&d).map(|(x, y)| x + lambda * y).collect();
+            let built = [
+                compact.mpjpe(&sum, &b),
+                compact.root_velocity_error(&sum, &b),
+                compact.duration_error(&sum, &b),
+            ];
+            let fused = compact.errors_of_sum(&a, lambda, &d, &b);
+            assert_eq!(
+                fused.map(f64::to_bits),
+                built.map(f64::to_bits),
+                "λ = {lambda}"
+            );
+        }
+        let short = compact.errors_of_sum(&a[1..], 1.0, &d, &b);
+        assert!(short.iter().all(|e| e.is_nan()));
+        assert!(compact.errors_of_sum(&a, 1.0, &d[1..], &b)[0].is_nan());
     }
 }
