@@ -629,29 +629,26 @@ pub(crate) const SECTIONS: [&str; 5] = [
 /// stores its sum instead of adding it to a cleared destination: the same value but for the sign
 /// of a zero, which no error sees.
 fn set_terms<'c>(dst: &mut [f64], terms: &[(usize, f64)], col: &impl Fn(usize) -> &'c [f64]) {
-    // Two quads per pass, the remainder with the last ones: `dst` is read and written once per
-    // eight terms or fewer.
+    // Two quads per pass, then the last quad with the leftover terms: `dst` is read and written
+    // once per eight terms or fewer (a function per term count, so only these eight).
     let (quads, singles) = (terms.len() / 4, terms.len() % 4);
     let mut store = true;
     let mut done = 0;
-    while quads - done / 4 > 2 {
+    while quads - done / 4 >= 2 {
         pass::<2, 8>(dst, &terms[done..done + 8], col, store);
         (done, store) = (done + 8, false);
     }
     let rest = &terms[done..];
     match (quads - done / 4, singles) {
-        (0, 0) => dst.fill(0.0),
+        (0, 0) if store => dst.fill(0.0),
+        (0, 0) => {}
         (0, 1) => pass::<0, 1>(dst, rest, col, store),
         (0, 2) => pass::<0, 2>(dst, rest, col, store),
         (0, _) => pass::<0, 3>(dst, rest, col, store),
-        (1, 0) => pass::<1, 4>(dst, rest, col, store),
-        (1, 1) => pass::<1, 5>(dst, rest, col, store),
-        (1, 2) => pass::<1, 6>(dst, rest, col, store),
-        (1, _) => pass::<1, 7>(dst, rest, col, store),
-        (_, 0) => pass::<2, 8>(dst, rest, col, store),
-        (_, 1) => pass::<2, 9>(dst, rest, col, store),
-        (_, 2) => pass::<2, 10>(dst, rest, col, store),
-        (_, _) => pass::<2, 11>(dst, rest, col, store),
+        (_, 0) => pass::<1, 4>(dst, rest, col, store),
+        (_, 1) => pass::<1, 5>(dst, rest, col, store),
+        (_, 2) => pass::<1, 6>(dst, rest, col, store),
+        (_, _) => pass::<1, 7>(dst, rest, col, store),
     }
 }
 
