@@ -770,13 +770,7 @@ impl Workspace {
         };
         let bones = self.bones_of(&observed.iter().map(|&i| i as usize).collect::<Vec<_>>());
         let ids = self.keep(motions.into_iter().take(n).collect(), &vec![bones; n]);
-        let out = named_motions("action", &actions, &ids);
-        if let Ok(list) = js_sys::Reflect::get(&out, &JsValue::from_str("motions")) {
-            for (a, m) in js_sys::Array::from(&list).iter().enumerate() {
-                set(&m, "mirrored", JsValue::from_bool(mirrored.contains(&a)));
-            }
-        }
-        Ok(out)
+        Ok(named_motions("action", &actions, &ids, Some(&mirrored)))
     }
 
     /// Synthesizes a new action for every known person from observed files of known people
@@ -799,7 +793,7 @@ impl Workspace {
             .collect();
         let n = people.len().min(motions.len());
         let ids = self.keep(motions.into_iter().take(n).collect(), &bones);
-        Ok(named_motions("person", &people, &ids))
+        Ok(named_motions("person", &people, &ids, None))
     }
 
     /// Synthesizes every action of the signature `(1 − t)·a + t·b` of two known people (`t`
@@ -829,7 +823,7 @@ impl Workspace {
         let actions = built.actions.clone();
         let n = actions.len().min(motions.len());
         let ids = self.keep(motions.into_iter().take(n).collect(), &vec![bones; n]);
-        Ok(named_motions("action", &actions, &ids))
+        Ok(named_motions("action", &actions, &ids, None))
     }
 
     /// Recognizes file `index`: `{ person, action, people, actions, distances, residuals }`
@@ -1098,13 +1092,22 @@ impl Default for Workspace {
     }
 }
 
-/// Returns `{ motions: [{ <key>: name, id }] }` pairing names with output ids.
-fn named_motions(key: &str, names: &[String], ids: &[usize]) -> JsValue {
+/// Returns `{ motions: [{ <key>: name, id }] }` pairing names with output ids; with `mirrored`,
+/// each motion also says whether its index is among those (`mirrored: bool`).
+fn named_motions(
+    key: &str,
+    names: &[String],
+    ids: &[usize],
+    mirrored: Option<&[usize]>,
+) -> JsValue {
     let motions = js_sys::Array::new();
-    for (name, id) in names.iter().zip(ids) {
+    for (k, (name, id)) in names.iter().zip(ids).enumerate() {
         let m: JsValue = js_sys::Object::new().into();
         set(&m, key, JsValue::from_str(name));
         set(&m, "id", JsValue::from_f64(*id as f64));
+        if let Some(mirrored) = mirrored {
+            set(&m, "mirrored", JsValue::from_bool(mirrored.contains(&k)));
+        }
         motions.push(&m);
     }
     let out: JsValue = js_sys::Object::new().into();

@@ -950,11 +950,7 @@ impl<'a> LeaveOneOut<'a> {
         let metrics = self.metric_set();
         acc.cases += 1;
         let [mpjpe, velocity, duration] = match explicit {
-            Explicit::Whole(v) => [
-                metrics.mpjpe(v, truth),
-                metrics.root_velocity_error(v, truth),
-                metrics.duration_error(v, truth),
-            ],
+            Explicit::Whole(v) => metrics.errors(v, truth),
             Explicit::Sum(base, lambda, residual) => {
                 metrics.errors_of_sum(base, lambda, residual, truth)
             }
@@ -1685,10 +1681,11 @@ impl<'a> LeaveOneOut<'a> {
                 None => &mut cycles,
             };
             let truth = &self.vectors[*target];
+            let [mpjpe, velocity, duration] = self.metrics.errors(vec, truth);
             acc.cases += 1;
-            acc.mpjpe += self.metrics.mpjpe(vec, truth);
-            acc.velocity += self.metrics.root_velocity_error(vec, truth);
-            acc.duration += self.metrics.duration_error(vec, truth);
+            acc.mpjpe += mpjpe;
+            acc.velocity += velocity;
+            acc.duration += duration;
             let (all, same) = self.nearest(dist, *target);
             acc.nn_all += usize::from(all);
             acc.nn_action += usize::from(same);
@@ -1721,11 +1718,7 @@ impl<'a> LeaveOneOut<'a> {
             for p in 0..people {
                 for q in p + 1..people {
                     let (x, y) = (&self.truths[p * e + a], &self.truths[q * e + a]);
-                    pairs[p * people + q] = [
-                        metrics.mpjpe(x, y),
-                        metrics.root_velocity_error(x, y),
-                        metrics.duration_error(x, y),
-                    ];
+                    pairs[p * people + q] = metrics.errors(x, y);
                 }
             }
             for p in 0..people {

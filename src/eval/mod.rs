@@ -79,16 +79,20 @@ pub trait Metrics {
     fn root_velocity_error(&self, a: &[f64], b: &[f64]) -> f64;
     /// Returns the absolute cycle-duration difference (s).
     fn duration_error(&self, a: &[f64], b: &[f64]) -> f64;
-    /// Returns the three errors ([`Metrics::mpjpe`], [`Metrics::root_velocity_error`],
-    /// [`Metrics::duration_error`]) of the cycle `a + λ·d` against `b`. This default builds the
+    /// Returns the three errors of `a` against `b`: [`Metrics::mpjpe`],
+    /// [`Metrics::root_velocity_error`] and [`Metrics::duration_error`].
+    fn errors(&self, a: &[f64], b: &[f64]) -> [f64; 3] {
+        [
+            self.mpjpe(a, b),
+            self.root_velocity_error(a, b),
+            self.duration_error(a, b),
+        ]
+    }
+    /// Returns [`Metrics::errors`] of the cycle `a + λ·d` against `b`. This default builds the
     /// sum; an implementation may add it where its errors read it instead (the same bits).
     fn errors_of_sum(&self, a: &[f64], lambda: f64, d: &[f64], b: &[f64]) -> [f64; 3] {
         let sum: Vec<f64> = a.iter().zip(d).map(|(x, y)| x + lambda * y).collect();
-        [
-            self.mpjpe(&sum, b),
-            self.root_velocity_error(&sum, b),
-            self.duration_error(&sum, b),
-        ]
+        self.errors(&sum, b)
     }
     /// Returns the indices of the features these errors read and the same errors on vectors that
     /// hold only those features in that order (the same bits), or `None` to keep whole vectors.
