@@ -67,16 +67,27 @@ data_dir() {
 }
 
 build_wasm() {
-  log "building wasm package into www/pkg"
+  # The engine (www/pkg) for the page, and a viewer without the workspace, model and evaluation
+  # (www/pkg-viewer: parsing, the canonical skeleton, a clip's cycle) for <motion-figure>.
+  build_package www/pkg
+  build_package www/pkg-viewer --no-default-features
+}
+
+build_package() {
+  local out=$1
+  shift
+  # Extra arguments go to cargo.
+  [ $# -eq 0 ] || set -- -- "$@"
+  log "building wasm package into $out"
   # Profile `web` (Cargo.toml): opt-level 2, matrixmultiply at 3 (see there why not "s").
-  wasm-pack build --target web --profile web --out-dir www/pkg --no-typescript --no-pack
-  local wasm=www/pkg/motion_signatures_bg.wasm
+  wasm-pack build --target web --profile web --out-dir "$out" --no-typescript --no-pack "$@"
+  local wasm=$out/motion_signatures_bg.wasm
   # wasm-opt from npm binaryen (Debian's binaryen writes broken modules); features Rust enables by
   # default, plus SIMD (.cargo/config.toml).
   wasm-opt -O3 --enable-simd --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext --enable-mutable-globals "$wasm" -o "$wasm.opt"
   mv "$wasm.opt" "$wasm"
-  rm -f www/pkg/.gitignore
-  log "wasm: $(wc -c <"$wasm") bytes raw, $(gzip -9c "$wasm" | wc -c) bytes gzipped"
+  rm -f "$out/.gitignore"
+  log "wasm ($out): $(wc -c <"$wasm") bytes raw, $(gzip -9c "$wasm" | wc -c) bytes gzipped"
 }
 
 build_data() {
@@ -101,6 +112,7 @@ case "${1:-serve}" in
     log "cargo fmt --check"; cargo fmt --all -- --check
     log "cargo clippy (host)"; cargo clippy --all-targets -- -D warnings
     log "cargo clippy (wasm32)"; cargo clippy --target wasm32-unknown-unknown --lib --test wasm -- -D warnings
+    log "cargo clippy (wasm32 viewer)"; cargo clippy --target wasm32-unknown-unknown --lib --no-default-features -- -D warnings
     log "cargo doc (no broken or private links)"; RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --lib --quiet
     log "cargo test"; cargo test
     log "wasm-pack test (headless chromium)"

@@ -169,6 +169,28 @@ fn the_workspace_keeps_good_files_and_rejects_broken_ones_whole() {
     assert!(ws.file_info(5).is_err());
 }
 
+/// A clip's own cycle (what the viewer build gives `<motion-figure>`) fails with the file named
+/// when there is no cycle or no mappable rig.
+#[wasm_bindgen_test]
+fn a_clip_without_a_cycle_or_a_rig_says_why() {
+    let standing = Clip::parse(METRE_RIG, None).expect("parses");
+    let Err(error) = standing.cycle(Some("standing.bvh".into())) else {
+        panic!("eight standing frames hold no cycle");
+    };
+    assert_eq!(
+        get(&error, "file").as_string().as_deref(),
+        Some("standing.bvh")
+    );
+    let message = js_sys::Error::from(error).message().as_string().unwrap();
+    assert!(message.starts_with("standing.bvh: "), "{message}");
+    let nolegs = String::from_utf8(include_bytes!("fixtures/skel_nolegs.bvh").to_vec()).unwrap();
+    let clip = Clip::parse(&nolegs, None).expect("parses");
+    assert!(
+        clip.cycle(None).is_err(),
+        "a rig without legs has no canonical skeleton"
+    );
+}
+
 /// The leave-one-out table's hand-over to workers rejects bytes that are no snapshot or part with
 /// a readable error (the page test runs the whole table on two workers).
 #[wasm_bindgen_test]

@@ -9,7 +9,7 @@
 // example a synthesized one from motion-signatures.js). Drag to orbit, wheel to zoom. Fires
 // `load` when the motion is shown and `error` (detail: the Error) when it cannot be.
 
-import { fetchBvh, load, Workspace, canonicalSkeleton, inPlace } from './motion-signatures.js';
+import { fetchBvh, fetchCycle, canonicalSkeleton, inPlace } from './motion-signatures.js';
 import { StickRenderer } from './render.js';
 import { OrbitCamera } from './camera.js';
 import { Figure, Scene, visibleBones } from './figures.js';
@@ -75,17 +75,8 @@ export class MotionFigure extends HTMLElement {
     try {
       const href = new URL(url, document.baseURI).href;
       if (this.hasAttribute('cycle')) {
-        await load();
-        const bytes = new Uint8Array(await (await fetch(href)).arrayBuffer());
-        const ws = new Workspace();
-        try {
-          const info = ws.addFile(decodeURIComponent(href.split('/').pop()), bytes);
-          if (info.cycles === 0) throw new Error(`${info.name}: ${info.cycleError}`);
-          const loop = ws.cycle(info.index);
-          this.figure = { positions: inPlace(loop), parents: canonicalSkeleton().parents, frameTime: loop.frameTime };
-        } finally {
-          ws.free();
-        }
+        const loop = await fetchCycle(href);
+        this.figure = { positions: inPlace(loop), parents: canonicalSkeleton().parents, frameTime: loop.frameTime };
         return;
       }
       const clip = await fetchBvh(href);

@@ -26,20 +26,57 @@
 // joins the parts into what ws.leaveOneOut(files, all) returns, with the same numbers.
 // Errors carry `file`, `line`, `column`, `joint` and `problem` properties besides `message`.
 
-import init, { Clip, Workspace, Evaluation, mergeLeaveOneOut, version, canonicalSkeleton as skeleton } from './pkg/motion_signatures.js';
+// Two builds of the wasm package: the engine (pkg/: all of the above) and a viewer (pkg-viewer/,
+// 128 KB gzipped against 314: parsing, the canonical skeleton and a clip's cycle), which parseBvh,
+// fetchBvh, parseCycle and fetchCycle use unless load() asked for the engine:
+//
+//   await loadViewer();                             // only what <motion-figure> needs
+//   const loop = await parseCycle(bytes, 'walk.bvh'); // representative cycle, as ws.cycle(i)
 
-let ready = null;
+/** The engine's classes; set once `load()` resolves (live bindings). */
+export let Workspace = null;
+export let Evaluation = null;
+export let mergeLeaveOneOut = null;
+
+let engine = null;
+let viewer = null;
+let bindings = null;
 let compiled = null;
 
-/** Loads the wasm module once (optionally from another URL); resolves to the engine version. */
+/** Loads the engine's wasm module once (optionally from another URL); resolves to its version. */
 export function load(wasmUrl) {
-  if (!ready) {
+  if (!engine) {
     const url = wasmUrl ?? new URL('./pkg/motion_signatures_bg.wasm', import.meta.url);
-    ready = compile(url)
-      .then((module) => init({ module_or_path: (compiled = module) }))
-      .then(() => version());
+    engine = instantiate('./pkg/motion_signatures.js', url, true).then((m) => {
+      ({ Workspace, Evaluation, mergeLeaveOneOut } = m);
+      bindings = m;
+      return m.version();
+    });
   }
-  return ready;
+  return engine;
+}
+
+/**
+ * Loads the viewer's wasm module once (the engine instead when `load()` was called); resolves to
+ * the version. Enough for parseBvh, fetchBvh, parseCycle and canonicalSkeleton.
+ */
+export function loadViewer() {
+  if (engine) return engine;
+  if (!viewer) {
+    const url = new URL('./pkg-viewer/motion_signatures_bg.wasm', import.meta.url);
+    viewer = instantiate('./pkg-viewer/motion_signatures.js', url, false).then((m) => {
+      bindings ??= m;
+      return m.version();
+    });
+  }
+  return viewer;
+}
+
+async function instantiate(glue, url, keep) {
+  const [m, module] = await Promise.all([import(new URL(glue, import.meta.url).href), compile(url)]);
+  await m.default({ module_or_path: module });
+  if (keep) compiled = module;
+  return m;
 }
 
 async function compile(url) {
@@ -51,8 +88,8 @@ async function compile(url) {
 }
 
 /**
- * Returns the compiled wasm module (after `load()`). Posted to a worker (loo-worker.js), it shares
- * the page's compiled code instead of compiling its own.
+ * Returns the engine's compiled wasm module (after `load()`). Posted to a worker (loo-worker.js),
+ * it shares the page's compiled code instead of compiling its own.
  */
 export function wasmModule() {
   return compiled;
@@ -65,7 +102,7 @@ let canonical = null;
  * the root) that every canonical position array follows. Call after `load()`.
  */
 export function canonicalSkeleton() {
-  if (!canonical) canonical = skeleton();
+  if (!canonical) canonical = bindings.canonicalSkeleton();
   return canonical;
 }
 
@@ -77,10 +114,7 @@ export function canonicalSkeleton() {
  * at 0), or null with `canonicalError` saying why the rig could not be mapped.
  */
 export async function parseBvh(source, name = undefined) {
-  await load();
-  const clip = typeof source === 'string'
-    ? Clip.parse(source, name)
-    : Clip.fromBytes(source instanceof Uint8Array ? source : new Uint8Array(source), name);
+  const clip = await parse(source, name);
   try {
     let mapped = null;
     let canonicalError = null;
@@ -106,12 +140,43 @@ export async function parseBvh(source, name = undefined) {
 
 /** Fetches a BVH file by URL and parses it (see parseBvh). */
 export async function fetchBvh(url) {
-  const response = await fetch(url);
-  if (!response.ok) throw new Error(`${url}: HTTP ${response.status}`);
-  return parseBvh(new Uint8Array(await response.arrayBuffer()), decodeURIComponent(url.split('/').pop()));
+  return parseBvh(...(await download(url)));
 }
 
-export { Workspace, Evaluation, mergeLeaveOneOut };
+/**
+ * Parses BVH text or bytes and finds its gait cycles: resolves to the representative cycle as a
+ * loop on the canonical skeleton, `{ positions, frames, frameTime, shift, yaw }` (what
+ * `ws.cycle(i)` gives; `inPlace` puts it on the spot). Throws a located Error when the file does
+ * not parse, the rig cannot be mapped or no complete cycle is found.
+ */
+export async function parseCycle(source, name = undefined) {
+  const clip = await parse(source, name);
+  try {
+    return clip.cycle(name);
+  } finally {
+    clip.free();
+  }
+}
+
+/** Fetches a BVH file by URL and returns its representative cycle (see parseCycle). */
+export async function fetchCycle(url) {
+  return parseCycle(...(await download(url)));
+}
+
+/** Fetches a file: resolves to `[bytes, file name]`. */
+async function download(url) {
+  const response = await fetch(url);
+  if (!response.ok) throw new Error(`${url}: HTTP ${response.status}`);
+  return [new Uint8Array(await response.arrayBuffer()), decodeURIComponent(url.split('/').pop())];
+}
+
+async function parse(source, name) {
+  await (engine ?? loadViewer());
+  const { Clip } = bindings;
+  return typeof source === 'string'
+    ? Clip.parse(source, name)
+    : Clip.fromBytes(source instanceof Uint8Array ? source : new Uint8Array(source), name);
+}
 
 /**
  * Returns a loop's positions with its travel removed (the root's displacement over one loop,

@@ -4,14 +4,26 @@
 //! directly (maps become plain objects, `None` and `()` become `undefined`, enums are externally
 //! tagged). The page's two inputs (label objects, model options) are read field by field.
 
+#[cfg(feature = "engine")]
 use std::collections::BTreeMap;
 use std::fmt;
 
 use js_sys::{Array, Object, Reflect};
 use serde::ser::{self, Serialize};
-use wasm_bindgen::{JsCast, JsValue};
+#[cfg(feature = "engine")]
+use wasm_bindgen::JsCast;
+use wasm_bindgen::JsValue;
 
-use super::{set, PageOptions};
+use super::set;
+
+/// Method options from the page: `{ method, personRank, actionRank, ridge }` (nulls = the method's).
+#[cfg(feature = "engine")]
+pub(super) struct PageOptions {
+    pub(super) method: Option<String>,
+    pub(super) person_rank: Option<usize>,
+    pub(super) action_rank: Option<usize>,
+    pub(super) ridge: Option<f64>,
+}
 
 /// Converts a serializable value (mappings, summaries) into plain JS objects (maps included).
 pub(super) fn to_js<T: Serialize + ?Sized>(value: &T) -> JsValue {
@@ -19,6 +31,7 @@ pub(super) fn to_js<T: Serialize + ?Sized>(value: &T) -> JsValue {
 }
 
 /// Reads a plain object of strings (`{ person: "a", take: "001" }`).
+#[cfg(feature = "engine")]
 pub(super) fn string_map(value: &JsValue) -> Result<BTreeMap<String, String>, String> {
     if !value.is_object() {
         return Err("labels must be an object of strings".into());
@@ -39,6 +52,7 @@ pub(super) fn string_map(value: &JsValue) -> Result<BTreeMap<String, String>, St
 
 /// Reads `{ method, personRank, actionRank, ridge }`; missing, null or undefined fields (or no
 /// object at all) are `None`.
+#[cfg(feature = "engine")]
 pub(super) fn page_options(value: &JsValue) -> Result<PageOptions, String> {
     let field = |name: &str| -> JsValue {
         if value.is_object() {

@@ -10,6 +10,7 @@ import { serve, WWW } from './server.mjs';
 import { launch } from './browser.mjs';
 
 const wasm = fs.readFileSync(path.join(WWW, 'pkg/motion_signatures_bg.wasm'));
+const viewerWasm = fs.readFileSync(path.join(WWW, 'pkg-viewer/motion_signatures_bg.wasm'));
 const server = await serve();
 const { browser, close } = await launch();
 const runs = [];
@@ -66,4 +67,6 @@ console.log(`  again on the same page              ${ms(median('looAgain'))}`);
 console.log(`  with every variant (as mosig eval)  ${ms(median('looAll'))}`);
 console.log(`  on 2 web workers: summary ${ms(median('looWorkers'))}, every variant ${ms(median('looWorkersAll'))}`);
 console.log(`frame with ${runs[0].figures} figures: JS pack+draw ${median('cpu').toFixed(2)} ms, rAF interval ${median('interval').toFixed(1)} ms`);
-console.log(`wasm size                             ${(wasm.length / 1024).toFixed(1)} KB raw, ${(zlib.gzipSync(wasm, { level: 9 }).length / 1024).toFixed(1)} KB gzipped (target ≤ 150 KB)`);
+const size = (w) => `${(w.length / 1024).toFixed(1)} KB raw, ${(zlib.gzipSync(w, { level: 9 }).length / 1024).toFixed(1)} KB gzipped`;
+console.log(`wasm size: engine (the page)          ${size(wasm)} (target ≤ 150 KB)`);
+console.log(`  viewer (<motion-figure>, embed.html) ${size(viewerWasm)}`);

@@ -23,8 +23,8 @@ const tests = [];
 const test = (name, fn) => tests.push({ name, fn });
 
 /** Opens a page, recording console errors and page errors; fails the test on any. */
-async function open(ctx, url) {
-  const page = await ctx.browser.newPage({ viewport: { width: 1200, height: 900 } });
+async function open(ctx, url, page = null) {
+  page ??= await ctx.browser.newPage({ viewport: { width: 1200, height: 900 } });
   const problems = [];
   page.on('console', (m) => { if (m.type() === 'error') problems.push(`console error: ${m.text()}`); });
   page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
@@ -88,8 +88,11 @@ test('playback controls pause, step and resize with the window', async (ctx) => 
   await page.close();
 });
 
-test('embed.html shows <motion-figure> elements', async (ctx) => {
-  const { page, problems } = await open(ctx, `${ctx.url}embed.html`);
+test('embed.html shows <motion-figure> elements from the viewer build alone', async (ctx) => {
+  const page = await ctx.browser.newPage({ viewport: { width: 1200, height: 900 } });
+  const modules = [];
+  page.on('request', (r) => { if (r.url().endsWith('.wasm')) modules.push(new URL(r.url()).pathname); });
+  const { problems } = await open(ctx, `${ctx.url}embed.html`, page);
   await page.waitForFunction(() => [...document.querySelectorAll('motion-figure')].every((f) => f.scene.figures.length === 1), null, { timeout: 30000 });
   await page.waitForTimeout(300);
   for (const id of ['happy', 'tired']) {
@@ -97,6 +100,22 @@ test('embed.html shows <motion-figure> elements', async (ctx) => {
     const lit = countPixels(shot, (r, g, b) => Math.max(r, g, b) > 120 && Math.max(r, g, b) - Math.min(r, g, b) > 50);
     assert.ok(lit > 200, `#${id} shows a figure (${lit} coloured pixels)`);
   }
+  assert.deepEqual(modules, ['/pkg-viewer/motion_signatures_bg.wasm'], 'the figures load the viewer module only');
+  // The viewer's cycle is the engine's: the same loop, bit for bit, as Workspace.cycle.
+  const same = await page.evaluate(async () => {
+    const api = await import('./motion-signatures.js');
+    const shown = document.getElementById('tired').scene.figures[0].positions;
+    await api.load();
+    const url = 'data/dataset-1_walk_tired_001.bvh';
+    const ws = new api.Workspace();
+    const info = ws.addFile('dataset-1_walk_tired_001.bvh', new Uint8Array(await (await fetch(url)).arrayBuffer()));
+    const engine = api.inPlace(ws.cycle(info.index));
+    ws.free();
+    return { length: shown.length, equal: shown.length === engine.length && shown.every((v, i) => Object.is(v, engine[i])) };
+  });
+  assert.ok(same.length > 21 * 3 * 10, `the cycle figure has frames (${same.length} values)`);
+  assert.ok(same.equal, "the viewer's cycle equals the engine's Workspace.cycle");
+  assert.ok(modules.includes('/pkg/motion_signatures_bg.wasm'), 'load() fetched the engine');
   assert.deepEqual(problems, []);
   await page.close();
 });
