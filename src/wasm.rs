@@ -22,7 +22,7 @@ use wasm_bindgen::prelude::*;
 
 use crate::bvh::{self, Bvh, BvhError};
 use crate::cycle::CycleOptions;
-use crate::motion::{ClipFeatures, Playback};
+use crate::motion::{ClipFeatures, MotionError, Playback};
 use crate::skeleton::{Canonical, Motion};
 
 #[cfg(feature = "engine")]
@@ -214,13 +214,7 @@ impl Clip {
         let (motion, _) = Motion::from_bvh(&self.bvh).map_err(|e| named(&e))?;
         let features =
             ClipFeatures::from_motion(&motion, &CycleOptions::default()).map_err(|e| named(&e))?;
-        let playback = Playback::from_features(
-            &features.layout,
-            features.representative_features(),
-            Some(&features.bone_lengths),
-        )
-        .map_err(|e| named(&e))?;
-        Ok(loop_object(&playback))
+        cycle_loop(&features).map_err(|e| named(&e))
     }
 
     /// Writes the clip back as BVH text.
@@ -228,6 +222,16 @@ impl Clip {
     pub fn to_bvh(&self) -> String {
         bvh::write(&self.bvh)
     }
+}
+
+/// Returns the loop object of a clip's representative cycle on its own bone lengths.
+fn cycle_loop(f: &ClipFeatures) -> Result<JsValue, MotionError> {
+    let playback = Playback::from_features(
+        &f.layout,
+        f.representative_features(),
+        Some(&f.bone_lengths),
+    )?;
+    Ok(loop_object(&playback))
 }
 
 /// Returns a loop object `{ positions, frames, frameTime, shift, yaw }` for the page.

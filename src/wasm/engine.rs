@@ -10,7 +10,7 @@ use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
 use super::js::{self, to_js};
-use super::{core_error, loop_object, set, Clip};
+use super::{core_error, cycle_loop, loop_object, set, Clip};
 use crate::cycle::CycleOptions;
 use crate::eval::{
     read_snapshot, unfair_take, write_snapshot, EvalData, LeaveOneOut, Table, TablePart, Variant,
@@ -378,14 +378,7 @@ impl Workspace {
     /// `{ positions: Float32Array (frames × 21 × 3), frames, frameTime, shift, yaw }` where `shift`
     /// is the root travel over one loop (cm) and `yaw` the turn (radians).
     pub fn cycle(&self, index: usize) -> Result<JsValue, JsValue> {
-        let f = self.features(index)?;
-        let playback = Playback::from_features(
-            &f.layout,
-            f.representative_features(),
-            Some(&f.bone_lengths),
-        )
-        .map_err(|e| core_error(&e, None))?;
-        Ok(loop_object(&playback))
+        cycle_loop(self.features(index)?).map_err(|e| core_error(&e, None))
     }
     /// Labels some files from their names through a pattern with named fields (e.g.
     /// `dataset-1_{action}_{person}_{take}`; directories and the extension are ignored). Files
