@@ -258,6 +258,14 @@ impl Acc {
         self.nn_action += other.nn_action;
     }
 
+    /// Counts one case with its `[mpjpe, velocity, duration]` errors.
+    fn add_errors(&mut self, [mpjpe, velocity, duration]: [f64; 3]) {
+        self.cases += 1;
+        self.mpjpe += mpjpe;
+        self.velocity += velocity;
+        self.duration += duration;
+    }
+
     pub(super) fn row(&self, section: &str, name: &str, description: &str) -> Row {
         let n = self.cases.max(1) as f64;
         Row {
@@ -948,16 +956,12 @@ impl<'a> LeaveOneOut<'a> {
     ) {
         let truth = &self.truths[target];
         let metrics = self.metric_set();
-        acc.cases += 1;
-        let [mpjpe, velocity, duration] = match explicit {
+        acc.add_errors(match explicit {
             Explicit::Whole(v) => metrics.errors(v, truth),
             Explicit::Sum(base, lambda, residual) => {
                 metrics.errors_of_sum(base, lambda, residual, truth)
             }
-        };
-        acc.mpjpe += mpjpe;
-        acc.velocity += velocity;
-        acc.duration += duration;
+        });
         let (all, action) = self.nearest(dist, target);
         acc.nn_all += usize::from(all);
         acc.nn_action += usize::from(action);
@@ -1681,11 +1685,7 @@ impl<'a> LeaveOneOut<'a> {
                 None => &mut cycles,
             };
             let truth = &self.vectors[*target];
-            let [mpjpe, velocity, duration] = self.metrics.errors(vec, truth);
-            acc.cases += 1;
-            acc.mpjpe += mpjpe;
-            acc.velocity += velocity;
-            acc.duration += duration;
+            acc.add_errors(self.metrics.errors(vec, truth));
             let (all, same) = self.nearest(dist, *target);
             acc.nn_all += usize::from(all);
             acc.nn_action += usize::from(same);
@@ -1723,11 +1723,7 @@ impl<'a> LeaveOneOut<'a> {
             }
             for p in 0..people {
                 for q in (0..people).filter(|&q| q != p) {
-                    let [mpjpe, velocity, duration] = pairs[p.min(q) * people + p.max(q)];
-                    context.cases += 1;
-                    context.mpjpe += mpjpe;
-                    context.velocity += velocity;
-                    context.duration += duration;
+                    context.add_errors(pairs[p.min(q) * people + p.max(q)]);
                 }
             }
         }
