@@ -27,7 +27,7 @@
 // Errors carry `file`, `line`, `column`, `joint` and `problem` properties besides `message`.
 
 // Two builds of the wasm package: the engine (pkg/: all of the above) and a viewer (pkg-viewer/,
-// 128 KB gzipped against 314: parsing, the canonical skeleton and a clip's cycle), which parseBvh,
+// 129 KB gzipped against 314: parsing, the canonical skeleton and a clip's cycle), which parseBvh,
 // fetchBvh, parseCycle and fetchCycle use unless load() asked for the engine:
 //
 //   await loadViewer();                             // only what <motion-figure> needs
