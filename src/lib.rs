@@ -15,7 +15,6 @@ pub mod eval;
 mod linalg;
 pub mod model;
 pub mod motion;
-mod order;
 pub mod skeleton;
 pub mod tensor;
 #[cfg(test)]

@@ -11,8 +11,6 @@
 
 use nalgebra::DMatrix;
 
-use crate::order::stable_order;
-
 /// Most QR steps spent per eigenvalue before giving up (convergence takes about two).
 const QR_STEPS_PER_VALUE: usize = 30;
 
@@ -37,7 +35,8 @@ pub(crate) fn symmetric_eigen(mut m: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
     }
     let (mut d, mut e, mut z) = tridiagonalize(a, n);
     tridiagonal_qr(&mut d, &mut e, z.as_mut_slice(), n);
-    let order = stable_order(n, &|x, y| d[y].total_cmp(&d[x]));
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&x, &y| d[y].total_cmp(&d[x]));
     let values = order.iter().map(|&k| d[k]).collect();
     let mut vectors = DMatrix::zeros(n, n);
     for (dst, &src) in order.iter().enumerate() {
@@ -285,7 +284,8 @@ fn jacobi_svd(mut w: DMatrix<f64>, n: usize) -> (DMatrix<f64>, Vec<f64>, DMatrix
         }
     }
     let norms: Vec<f64> = w.column_iter().map(|c| c.norm()).collect();
-    let order = stable_order(n, &|a, b| norms[b].total_cmp(&norms[a]));
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| norms[b].total_cmp(&norms[a]));
     let mut u = DMatrix::zeros(n, n);
     let mut vs = DMatrix::zeros(n, n);
     for (dst, &src) in order.iter().enumerate() {

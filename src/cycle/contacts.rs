@@ -108,10 +108,9 @@ pub(crate) fn detect(motion: &Motion, leg: f64, opts: &CycleOptions) -> FootCont
             previous_end = end;
         }
     }
-    crate::order::sort_by(&mut contacts, |a, b| {
-        (a.start, a.foot == Foot::Right).cmp(&(b.start, b.foot == Foot::Right))
-    });
-    crate::order::sort_by(&mut strikes, |a, b| a.frame.total_cmp(&b.frame));
+    contacts
+        .sort_by(|a, b| (a.start, a.foot == Foot::Right).cmp(&(b.start, b.foot == Foot::Right)));
+    strikes.sort_by(|a, b| a.frame.total_cmp(&b.frame));
     FootContacts { contacts, strikes }
 }
 

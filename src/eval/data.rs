@@ -115,7 +115,7 @@ impl EvalData {
                 fn take(s: &Sample) -> &str {
                     s.labels.get("take").map_or("", String::as_str)
                 }
-                crate::order::sort_by(&mut cell, |a, b| {
+                cell.sort_by(|a, b| {
                     (take(a) != main_take, take(a)).cmp(&(take(b) != main_take, take(b)))
                 });
                 clips.push(Clip::from_sample(cell[0]));

@@ -379,15 +379,13 @@ struct SortedDistances {
 impl SortedDistances {
     fn new(rows: &DMatrix<f64>) -> SortedDistances {
         let t = rows.nrows();
-        let off: Vec<(f64, usize, usize)> = (0..t)
+        let mut pairs: Vec<(f64, usize, usize)> = (0..t)
             .flat_map(|a| (0..t).filter(move |&b| b != a).map(move |b| (a, b)))
             .map(|(a, b)| (rows[(a, b)], a, b))
             .filter(|p| p.0 > 0.0)
             .collect();
-        let order = crate::order::stable_order(off.len(), &|x, y| off[x].0.total_cmp(&off[y].0));
-        SortedDistances {
-            pairs: order.iter().map(|&i| off[i]).collect(),
-        }
+        pairs.sort_by(|x, y| x.0.total_cmp(&y.0));
+        SortedDistances { pairs }
     }
 
     /// Returns the median squared distance between distinct rows other than `without` (1 when

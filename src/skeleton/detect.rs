@@ -464,7 +464,7 @@ fn label_ends(rig: &Rig<'_>, ends: &[usize]) -> Result<Vec<Ends>, SkeletonError>
         });
     }
     // Stable: among equal scores the first enumerated stays first.
-    crate::order::sort_by(&mut found, |x, y| y.0.total_cmp(&x.0));
+    found.sort_by(|x, y| y.0.total_cmp(&x.0));
     Ok(found
         .into_iter()
         .take(LABELLINGS_TRIED)
@@ -1048,7 +1048,7 @@ fn map_labelled(rig: &Rig<'_>, mut ends: Ends) -> Result<Mapping, SkeletonError>
                 .fold(f64::INFINITY, f64::min)
         })
         .collect();
-    crate::order::sort_by(&mut lows, f64::total_cmp);
+    lows.sort_by(f64::total_cmp);
     let lowest = lows.get(lows.len() / 20).copied().unwrap_or(0.0);
     let (below, above) = FLOOR_KEPT;
     if lowest < below * stature_cm || lowest > above * stature_cm {

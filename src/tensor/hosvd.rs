@@ -89,9 +89,8 @@ pub(crate) fn expand(core: &Tensor, factors: &[DMatrix<f64>]) -> Result<Tensor, 
             actual: factors.len(),
         });
     }
-    let order = crate::order::stable_order(factors.len(), &|a, b| {
-        growth(&factors[b]).total_cmp(&growth(&factors[a]))
-    });
+    let mut order: Vec<usize> = (0..factors.len()).collect();
+    order.sort_by(|&a, &b| growth(&factors[b]).total_cmp(&growth(&factors[a])));
     let mut out = core.clone();
     for n in order {
         out = out.mode_product(n, &factors[n])?;
@@ -105,12 +104,10 @@ pub(crate) fn project(
     factors: &[DMatrix<f64>],
     skip: &[usize],
 ) -> Result<Tensor, TensorError> {
-    let modes: Vec<usize> = (0..factors.len()).filter(|m| !skip.contains(m)).collect();
-    let order = crate::order::stable_order(modes.len(), &|a, b| {
-        growth(&factors[modes[a]]).total_cmp(&growth(&factors[modes[b]]))
-    });
+    let mut order: Vec<usize> = (0..factors.len()).filter(|m| !skip.contains(m)).collect();
+    order.sort_by(|&a, &b| growth(&factors[a]).total_cmp(&growth(&factors[b])));
     let mut out = t.clone();
-    for n in order.into_iter().map(|k| modes[k]) {
+    for n in order {
         out = out.mode_product_transposed(n, &factors[n])?;
     }
     Ok(out)
