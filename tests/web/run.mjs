@@ -153,7 +153,7 @@ test('a BVH dropped via DataTransfer becomes a new person with synthesized actio
   assert.ok(rows.some((r) => r[1] === 'observed' && r[0] === 'walk'), 'the dropped walk is the observed action');
   assert.ok(rows.filter((r) => r[1] === 'synthesized').length === 5);
   assert.ok(await figureCount(page) >= before + 6, 'a synthesized row of six figures joins the grid');
-  assert.match(await page.inputValue('#held-out'), /^dropped:/);
+  assert.equal(await page.$eval('#held-out', (s) => s.selectedOptions[0].textContent), 'my walk (dropped)', 'the dropped walk is the held-out person');
   await canvasShot(page, 'new-person-dropped');
   // Download the synthesized run and parse it with the engine again.
   const run = rows.findIndex((r) => r[0] === 'run');
