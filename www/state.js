@@ -2,14 +2,14 @@
 
 /** Keys kept in the URL and their defaults (strings; lists are comma-joined). */
 export const DEFAULTS = {
-  person: '',        // held-out person / style ('' = none)
+  person: '',        // held-out person / style of the data ('' = none; a dropped walk is not kept)
   observed: 'walk',  // observed actions of the new person
   method: 'best',    // model method name (engine's Method names)
   ranks: '',         // "person,action" ranks ('' = the method's)
   ridge: '',         // relative ridge strength ('' = the method's)
   mirror: 'on',      // mirror prior: an observed walk-left gives the walk-right (on | off)
   blend: '',         // "styleA,styleB,t"
-  view: 'grid',      // grid | new-person | plots
+  view: 'grid',      // grid, or the open tab (person, recognize, action, blend, method, plots, data)
   speed: '1',
 };
 

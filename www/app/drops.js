@@ -45,24 +45,26 @@ function addFiles(files, role) {
  * the pattern fits, else by recognition; each action's lowest take is the walk's recording of it.
  */
 function addWalks(files, count) {
+  const nameOf = (f) => withoutBvh(count > 1 ? f.name.split('/')[0] : f.name);
+  // Every action first: a recognition that fails leaves no walk behind.
+  const actions = files.map((f) => {
+    if (f.labels && page.actions.includes(f.labels.action)) return f.labels.action;
+    buildModel();
+    return page.ws.recognize(f.index).action;
+  });
   const walks = new Map();
-  for (const f of files) {
-    const name = withoutBvh(count > 1 ? f.name.split('/')[0] : f.name);
+  files.forEach((f, k) => {
+    const name = nameOf(f);
     if (!walks.has(name)) {
-      const walk = { id: page.walks.length, name, files: [] };
-      page.walks.push(walk);
-      walks.set(name, walk);
+      walks.set(name, { id: page.walks.length, name, files: [] });
+      page.walks.push(walks.get(name));
     }
     const walk = walks.get(name);
-    if (!f.labels || !page.actions.includes(f.labels.action)) {
-      buildModel();
-      f.labels = { ...(f.labels || {}), action: page.ws.recognize(f.index).action };
-    }
-    f.labels = { ...f.labels, person: walk.name };
+    f.labels = { ...(f.labels || {}), action: actions[k], person: walk.name };
     page.ws.setLabels(f.index, f.labels);
     f.walk = walk.id;
     walk.files.push(f.index);
-  }
+  });
   for (const walk of walks.values()) {
     const own = walk.files.map((i) => page.files[i]);
     const primary = primaryTakes(own, (f) => f.labels);

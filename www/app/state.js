@@ -47,7 +47,7 @@ export const page = {
   walks: [],
   /** Which files the grid and the model are of: `'default'` or `'own'`. */
   grid: 'default',
-  /** The current model's info (people, actions, description, spectra, coordinates) and its modes. */
+  /** The current model's info (people, actions, description, spectra, coordinates); the grid's rows and columns. */
   model: null,
   people: [],
   actions: [],
@@ -76,7 +76,7 @@ export const page = {
   computing: false,
 };
 
-/** Returns a rank from text: a positive number, else null (the method's). */
+/** Returns a rank from text: its number, or null (the method's) for none or 0. */
 export const rankOf = (text) => Number(text) || null;
 
 /** Sets the page's choices from a URL hash (defaults for what it leaves out). */
