@@ -22,7 +22,7 @@ use wasm_bindgen::prelude::*;
 
 use crate::bvh::{self, Bvh, BvhError};
 use crate::cycle::CycleOptions;
-use crate::motion::{ClipFeatures, MotionError, Playback};
+use crate::motion::{ClipFeatures, FeatureScales, MotionError, Playback};
 use crate::skeleton::{Canonical, Motion};
 
 #[cfg(feature = "engine")]
@@ -213,7 +213,8 @@ impl Clip {
         let named = |e: &dyn std::fmt::Display| core_error(e, file.as_deref());
         let (motion, _) = Motion::from_bvh(&self.bvh).map_err(|e| named(&e))?;
         let features =
-            ClipFeatures::from_motion(&motion, &CycleOptions::default()).map_err(|e| named(&e))?;
+            ClipFeatures::from_motion(&motion, &CycleOptions::default(), FeatureScales::default())
+                .map_err(|e| named(&e))?;
         cycle_loop(&features).map_err(|e| named(&e))
     }
 

@@ -1,4 +1,4 @@
-//! Seeded mutation test: real files (cut to a few frames) and the fixtures, mutated thousands of
+//! Seeded mutation tests: the fixtures, and real files cut to a few frames, mutated thousands of
 //! times by truncating, flipping bits, duplicating, deleting and inserting bytes, lines and
 //! tokens. Parsing must return Ok or Err, never panic; whatever parses must survive FK and a
 //! write → parse round trip unchanged.
@@ -47,8 +47,8 @@ fn first_frames(text: &str, frames: usize) -> String {
     out
 }
 
-fn sources() -> Vec<(String, String)> {
-    let mut out = vec![
+fn fixtures() -> Vec<(String, String)> {
+    vec![
         (
             "bvh_rig".to_owned(),
             include_str!("fixtures/bvh_rig.bvh").to_owned(),
@@ -57,22 +57,28 @@ fn sources() -> Vec<(String, String)> {
             "bvh_rig_quirks".to_owned(),
             include_str!("fixtures/bvh_rig_quirks.bvh").to_owned(),
         ),
-    ];
-    let root = common::data_root();
-    for rel in [
+    ]
+}
+
+/// One file of each real rig, cut to 4 frames; `None` (reported, see tests/common/mod.rs) when
+/// one is not there.
+fn real_files() -> Option<Vec<(String, String)>> {
+    let rels = [
         "bandai-namco/dataset-1/dataset-1_dash_normal_001.bvh",
         "bandai-namco/dataset-2/dataset-2_walk_normal_001.bvh",
         "skeletons/cmu3dsmax_131_01_mj_start_walk_stop.bvh",
         "skeletons/m21_walk.bvh",
         "skeletons/mixamo_freebvh_test.bvh",
         "skeletons/mocapbank_test.bvh",
-    ] {
-        let text = common::read(&root.join(rel));
-        let cut = first_frames(&text, 4);
+    ];
+    let paths = common::require_all(&rels)?;
+    let mut out = Vec::new();
+    for (rel, path) in rels.iter().zip(paths) {
+        let cut = first_frames(&common::read(&path), 4);
         assert!(bvh::parse(&cut).is_ok(), "{rel} cut to 4 frames must parse");
-        out.push((rel.to_owned(), cut));
+        out.push((rel.to_string(), cut));
     }
-    out
+    Some(out)
 }
 
 const TOKENS: &[&str] = &[
@@ -213,12 +219,12 @@ fn check(text: &str) -> Result<bool, String> {
     Ok(true)
 }
 
-#[test]
-fn mutated_files_never_panic() {
-    let sources = sources();
-    let mut rng = Rng(0x5EED_B0B5);
+/// Mutates `sources` in turn for `rounds` rounds; returns how many mutants parsed and how many
+/// were rejected, and panics on a broken invariant or a panic.
+fn mutate_rounds(sources: &[(String, String)], seed: u64, rounds: usize) -> (usize, usize) {
+    let mut rng = Rng(seed);
     let (mut parsed, mut rejected) = (0usize, 0usize);
-    for round in 0..10_000 {
+    for round in 0..rounds {
         let (name, base) = &sources[round % sources.len()];
         let mut bytes = base.as_bytes().to_vec();
         for _ in 0..1 + rng.below(3) {
@@ -234,9 +240,27 @@ fn mutated_files_never_panic() {
             Err(_) => panic!("round {round} ({name}) panicked\n--- input ---\n{text}"),
         }
     }
+    (parsed, rejected)
+}
+
+#[test]
+fn mutated_fixtures_never_panic() {
+    let (parsed, rejected) = mutate_rounds(&fixtures(), 0x5EED_B0B5, 5_000);
     // Both outcomes must be well exercised, or the mutations are too weak or too strong.
     assert!(
-        parsed > 600 && rejected > 3000,
+        parsed > 250 && rejected > 3000,
+        "parsed {parsed}, rejected {rejected}"
+    );
+}
+
+#[test]
+fn mutated_real_files_never_panic() {
+    let Some(sources) = real_files() else {
+        return;
+    };
+    let (parsed, rejected) = mutate_rounds(&sources, 0xB0B5_5EED, 10_000);
+    assert!(
+        parsed > 600 && rejected > 6000,
         "parsed {parsed}, rejected {rejected}"
     );
 }

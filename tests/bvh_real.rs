@@ -1,4 +1,4 @@
-//! BVH reader, writer and forward kinematics on every shared real file (both Bandai datasets and
+//! BVH reader, writer and forward kinematics on every real file (both Bandai datasets and
 //! skeletons/): values checked against an independent naive reading, exact write → parse round
 //! trips, FK against an independent matrix implementation, and the Bandai format traps.
 
@@ -7,12 +7,30 @@ mod common;
 use motion_signatures::bvh::{self, Bvh, Channel};
 use std::path::PathBuf;
 
-fn all_files() -> Vec<PathBuf> {
-    let mut files = common::bvh_files("bandai-namco/dataset-1");
-    files.extend(common::bvh_files("bandai-namco/dataset-2"));
-    files.extend(common::bvh_files("skeletons"));
-    assert!(files.len() >= 174 + 84 + 4, "only {} files", files.len());
-    files
+/// Runs every per-file check on the BVH files of `folder` (below a data root); reports the
+/// folder when it is missing (see tests/common/mod.rs).
+fn check_folder(folder: &str) {
+    let Some(files) = common::bvh_files(&[folder]) else {
+        return;
+    };
+    parses_to_the_naive_values(&files);
+    round_trips_exactly(&files);
+    fk_matches_the_reference(&files);
+}
+
+#[test]
+fn dataset1_files_read_write_and_move_right() {
+    check_folder("bandai-namco/dataset-1");
+}
+
+#[test]
+fn dataset2_files_read_write_and_move_right() {
+    check_folder("bandai-namco/dataset-2");
+}
+
+#[test]
+fn skeleton_files_read_write_and_move_right() {
+    check_folder("skeletons");
 }
 
 fn parse_file(path: &std::path::Path) -> (String, Bvh) {
@@ -121,10 +139,9 @@ fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
-#[test]
-fn every_file_parses_to_the_naive_values() {
-    for path in all_files() {
-        let (text, b) = parse_file(&path);
+fn parses_to_the_naive_values(files: &[PathBuf]) {
+    for path in files {
+        let (text, b) = parse_file(path);
         let name = path.display().to_string();
         let naive = naive_motion(&text);
         assert_eq!(b.motion.len(), naive.len(), "{name}");
@@ -149,10 +166,9 @@ fn every_file_parses_to_the_naive_values() {
     }
 }
 
-#[test]
-fn every_file_round_trips_exactly() {
-    for path in all_files() {
-        let (_, b) = parse_file(&path);
+fn round_trips_exactly(files: &[PathBuf]) {
+    for path in files {
+        let (_, b) = parse_file(path);
         let name = path.display().to_string();
         let again = bvh::parse(&bvh::write(&b)).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(again.joints.len(), b.joints.len(), "{name}");
@@ -192,10 +208,9 @@ fn every_file_round_trips_exactly() {
     }
 }
 
-#[test]
-fn fk_matches_the_reference_on_every_file() {
-    for path in all_files() {
-        let (_, b) = parse_file(&path);
+fn fk_matches_the_reference(files: &[PathBuf]) {
+    for path in files {
+        let (_, b) = parse_file(path);
         let name = path.display().to_string();
         let p = b.world_positions();
         assert_eq!((p.frames, p.joints), (b.frame_count(), b.joints.len()));
@@ -223,10 +238,14 @@ fn fk_matches_the_reference_on_every_file() {
 /// and rotations compose intrinsically (extrinsic moves joints by tens of cm).
 #[test]
 fn bandai_traps() {
-    let walks: Vec<PathBuf> = common::bvh_files("bandai-namco/dataset-1")
+    let Some(files) = common::bvh_files(&["bandai-namco/dataset-1"]) else {
+        return;
+    };
+    let walks: Vec<PathBuf> = files
         .into_iter()
         .filter(|p| p.to_string_lossy().contains("_walk_"))
         .collect();
+    // 15 styles × takes 001 and 002, in the shared data and in build.sh's download alike.
     assert_eq!(walks.len(), 30);
     for path in &walks {
         let (_, b) = parse_file(path);

@@ -5,7 +5,7 @@ mod common;
 
 use motion_signatures::bvh;
 use motion_signatures::cycle::{CycleError, CycleOptions, Cycles, Foot, Walker};
-use motion_signatures::motion::ClipFeatures;
+use motion_signatures::motion::{ClipFeatures, FeatureScales};
 use motion_signatures::skeleton::{Canonical, Motion};
 use std::f64::consts::PI;
 
@@ -185,14 +185,36 @@ use motion_signatures::eval::{BANDAI_STYLES as STYLES, LOCOMOTION as CONTENTS};
 
 fn clip(path: &std::path::Path) -> ClipFeatures {
     let b = bvh::parse(&common::read(path)).unwrap();
-    ClipFeatures::from_bvh(&b, &CycleOptions::default())
+    ClipFeatures::from_bvh(&b, &CycleOptions::default(), FeatureScales::default())
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
+fn dataset1_path(content: &str, style: &str, take: u32) -> String {
+    format!("bandai-namco/dataset-1/dataset-1_{content}_{style}_{take:03}.bvh")
+}
+
+/// Tells whether every dataset-1 clip of `clips` (content, style, take) is there; reports the
+/// missing ones when not (see tests/common/mod.rs).
+fn have(clips: &[(&str, &str, u32)]) -> bool {
+    let rels: Vec<String> = clips
+        .iter()
+        .map(|&(c, s, t)| dataset1_path(c, s, t))
+        .collect();
+    common::require_all(&rels.iter().map(String::as_str).collect::<Vec<_>>()).is_some()
+}
+
+/// Every locomotion content of every style, take 1.
+fn grid() -> Vec<(&'static str, &'static str, u32)> {
+    CONTENTS
+        .iter()
+        .flat_map(|&c| STYLES.iter().map(move |&s| (c, s, 1)))
+        .collect()
+}
+
+/// Reads a dataset-1 clip the test checked with [`have`].
 fn dataset1(content: &str, style: &str, take: u32) -> ClipFeatures {
-    clip(&common::data_root().join(format!(
-        "bandai-namco/dataset-1/dataset-1_{content}_{style}_{take:03}.bvh"
-    )))
+    let path = common::require(&dataset1_path(content, style, take)).expect("checked by `have`");
+    clip(&path)
 }
 
 fn median_duration(f: &ClipFeatures) -> f64 {
@@ -203,6 +225,9 @@ fn median_duration(f: &ClipFeatures) -> f64 {
 
 #[test]
 fn every_dataset1_locomotion_clip_has_plausible_cycles() {
+    if !have(&grid()) {
+        return;
+    }
     let mut total = 0;
     let mut wrapped = Vec::new();
     for style in STYLES {
@@ -253,6 +278,14 @@ fn every_dataset1_locomotion_clip_has_plausible_cycles() {
 
 #[test]
 fn takes_keep_their_own_tempo() {
+    let clips = [
+        ("walk", "not-confident", 1),
+        ("walk", "not-confident", 2),
+        ("walk", "normal", 2),
+    ];
+    if !have(&clips) {
+        return;
+    }
     // README: not-confident walks at 1.43 s per cycle in take 1 and 0.80 s in take 2.
     let one = median_duration(&dataset1("walk", "not-confident", 1));
     let two = median_duration(&dataset1("walk", "not-confident", 2));
@@ -266,12 +299,16 @@ fn takes_keep_their_own_tempo() {
 
 #[test]
 fn hop_and_irregular_walks_still_give_steady_cycles() {
-    for (content, style) in [
-        ("walk-back", "happy"),
-        ("walk", "musical"),
-        ("walk-back", "sad"),
-    ] {
-        let f = dataset1(content, style, 1);
+    let clips = [
+        ("walk-back", "happy", 1),
+        ("walk", "musical", 1),
+        ("walk-back", "sad", 1),
+    ];
+    if !have(&clips) {
+        return;
+    }
+    for (content, style, take) in clips {
+        let f = dataset1(content, style, take);
         assert!(f.cycles.len() >= 3, "{content} {style}: {}", f.cycles.len());
         let d: Vec<f64> = f.extraction.cycles.iter().map(|c| c.duration).collect();
         let med = median_duration(&f);
@@ -283,6 +320,9 @@ fn hop_and_irregular_walks_still_give_steady_cycles() {
 
 #[test]
 fn repeats_of_a_clip_agree_far_better_than_different_styles() {
+    if !have(&grid()) {
+        return;
+    }
     let clips: Vec<(usize, ClipFeatures)> = CONTENTS
         .iter()
         .enumerate()
@@ -317,25 +357,38 @@ fn repeats_of_a_clip_agree_far_better_than_different_styles() {
 
 #[test]
 fn dataset2_walks_and_runs() {
-    for path in common::bvh_files("bandai-namco/dataset-2") {
+    let Some(files) = common::bvh_files(&["bandai-namco/dataset-2"]) else {
+        return;
+    };
+    let (mut walks, mut runs) = (0, 0);
+    for path in files {
         let name = path.file_name().unwrap().to_string_lossy().to_string();
         let (is_walk, is_run) = (name.contains("_walk_"), name.contains("_run_"));
         if !(is_walk || is_run) {
             continue;
         }
+        walks += usize::from(is_walk);
+        runs += usize::from(is_run);
         let f = clip(&path);
         for c in &f.extraction.cycles {
             let range = if is_walk { 0.6..2.5 } else { 0.3..1.2 };
             assert!(range.contains(&c.duration), "{name}: {:.2} s", c.duration);
         }
     }
+    // File names are matched by content: a renamed data set must not pass by checking nothing.
+    assert!(walks > 0 && runs > 0, "{walks} walks and {runs} runs");
 }
 
 #[test]
 fn walking_files_of_other_rigs() {
-    let root = common::data_root().join("skeletons");
+    let Some(files) = common::require_all(&[
+        "skeletons/cmu3dsmax_131_01_mj_start_walk_stop.bvh",
+        "skeletons/m21_walk.bvh",
+    ]) else {
+        return;
+    };
     // CMU, 120 fps, inches: starts standing, walks about two cycles, stops.
-    let cmu = clip(&root.join("cmu3dsmax_131_01_mj_start_walk_stop.bvh"));
+    let cmu = clip(&files[0]);
     assert!(!cmu.cycles.is_empty());
     for c in &cmu.extraction.cycles {
         assert!((0.8..1.5).contains(&c.duration), "{}", c.duration);
@@ -346,7 +399,7 @@ fn walking_files_of_other_rigs() {
         !cmu.extraction.skipped.is_empty(),
         "start/stop spans are skipped"
     );
-    let m21 = clip(&root.join("m21_walk.bvh"));
+    let m21 = clip(&files[1]);
     assert!(!m21.cycles.is_empty());
     for c in &m21.extraction.cycles {
         assert!((0.8..1.8).contains(&c.duration), "{}", c.duration);
@@ -355,24 +408,30 @@ fn walking_files_of_other_rigs() {
 
 #[test]
 fn non_locomotion_clips_are_clear_errors() {
-    let bow = bvh::parse(&common::read(
-        &common::data_root().join("skeletons/mocapbank_test.bvh"),
-    ))
-    .unwrap();
-    let e = ClipFeatures::from_bvh(&bow, &CycleOptions::default()).unwrap_err();
+    let contents = ["bow", "bye", "guide"];
+    let mut rels = vec!["skeletons/mocapbank_test.bvh".to_owned()];
+    rels.extend(contents.map(|c| dataset1_path(c, "normal", 1)));
+    let Some(files) = common::require_all(&rels.iter().map(String::as_str).collect::<Vec<_>>())
+    else {
+        return;
+    };
+    let bow = bvh::parse(&common::read(&files[0])).unwrap();
+    let e = ClipFeatures::from_bvh(&bow, &CycleOptions::default(), FeatureScales::default())
+        .unwrap_err();
     assert!(e.to_string().contains("not locomotion"), "{e}");
-    for content in ["bow", "bye", "guide"] {
-        let b = bvh::parse(&common::read(&common::data_root().join(format!(
-            "bandai-namco/dataset-1/dataset-1_{content}_normal_001.bvh"
-        ))))
-        .unwrap();
-        let e = ClipFeatures::from_bvh(&b, &CycleOptions::default()).unwrap_err();
+    for (content, path) in contents.iter().zip(&files[1..]) {
+        let b = bvh::parse(&common::read(path)).unwrap();
+        let e = ClipFeatures::from_bvh(&b, &CycleOptions::default(), FeatureScales::default())
+            .unwrap_err();
         assert!(e.to_string().contains("foot"), "{content}: {e}");
     }
 }
 
 #[test]
 fn travel_direction_in_the_heading_frame() {
+    if !have(&grid()) {
+        return;
+    }
     // Mean root velocity of the representative cycle: forward, left (cm/s).
     let travel = |content: &str, style: &str| {
         let f = dataset1(content, style, 1);

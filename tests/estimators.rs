@@ -212,7 +212,9 @@ fn research_rows_run_on_a_synthetic_grid() {
 
 #[test]
 fn kernel_transfer_beats_transfer_on_real_data_and_keeps_identity() {
-    let (loaded, data) = common::locomotion();
+    let Some((loaded, data)) = common::locomotion() else {
+        return;
+    };
     let loo = LeaveOneOut::new(&data, &loaded.layout).unwrap();
     let mut kernel = Variant::baseline(Estimator::KernelTransfer);
     kernel.repeats = Repeats::Mean;
@@ -493,7 +495,9 @@ fn the_mirror_prior_makes_planted_mirror_targets_exact_and_leaves_new_actions_al
 
 #[test]
 fn the_page_synthesis_with_the_mirror_prior_beats_the_model_on_real_mirror_targets() {
-    let (loaded, data) = common::locomotion();
+    let Some((loaded, data)) = common::locomotion() else {
+        return;
+    };
     let corpus = loaded.corpus.filter("take", &["001"]);
     let at = |names: &[String], a: &str| names.iter().position(|n| n == a).unwrap();
     let options = Method::Centred.options();

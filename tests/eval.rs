@@ -288,7 +288,9 @@ fn evaluation_data_errors_are_clear() {
 
 #[test]
 fn real_data_table_matches_the_reference_and_the_best_method_wins() {
-    let (loaded, data) = common::locomotion();
+    let Some((loaded, data)) = common::locomotion() else {
+        return;
+    };
     assert_eq!((data.people.len(), data.actions.len()), (15, 6));
     assert!(
         loaded

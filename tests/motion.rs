@@ -4,15 +4,15 @@
 mod common;
 
 use motion_signatures::bvh;
-use motion_signatures::cycle::CycleOptions;
+use motion_signatures::cycle::{CycleOptions, Walker};
 use motion_signatures::motion::{
-    bones, mean_bone_lengths, BvhExport, ClipFeatures, Layout, Playback,
+    bones, mean_bone_lengths, BvhExport, ClipFeatures, FeatureScales, Layout, MotionError, Playback,
 };
 use motion_signatures::skeleton::{Canonical, JOINT_COUNT};
 
 fn features(path: &std::path::Path) -> ClipFeatures {
     let b = bvh::parse(&common::read(path)).unwrap();
-    ClipFeatures::from_bvh(&b, &CycleOptions::default())
+    ClipFeatures::from_bvh(&b, &CycleOptions::default(), FeatureScales::default())
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
@@ -26,10 +26,12 @@ fn restored(f: &ClipFeatures) -> Playback {
     .unwrap()
 }
 
-fn dataset1(content: &str, style: &str, take: u32) -> std::path::PathBuf {
-    common::data_root().join(format!(
-        "bandai-namco/dataset-1/dataset-1_{content}_{style}_{take:03}.bvh"
-    ))
+/// The features of dataset-1 clips `(content, style)`, take 1, in order; `None` (reported, see
+/// tests/common/mod.rs) when one of the files is not there.
+fn dataset1<const N: usize>(clips: [(&str, &str); N]) -> Option<[ClipFeatures; N]> {
+    let rels = clips.map(|(c, s)| format!("bandai-namco/dataset-1/dataset-1_{c}_{s}_001.bvh"));
+    let paths = common::require_all(&rels.each_ref().map(String::as_str))?;
+    Some(std::array::from_fn(|i| features(&paths[i])))
 }
 
 #[test]
@@ -45,7 +47,9 @@ fn layout_length_matches_blocks() {
 
 #[test]
 fn walk_features_decode_and_play_back() {
-    let f = features(&dataset1("walk", "normal", 1));
+    let Some([f]) = dataset1([("walk", "normal")]) else {
+        return;
+    };
     assert!(f.cycles.len() >= 3, "{} cycles", f.cycles.len());
     let rep = f.representative_features();
     assert_eq!(rep.len(), f.layout.len());
@@ -76,6 +80,30 @@ fn walk_features_decode_and_play_back() {
 }
 
 #[test]
+fn scales_shape_the_vectors_and_bad_scales_are_errors() {
+    let w = Walker::default();
+    let m = w.motion((3.5 * w.period * w.fps) as usize, 0.1);
+    let opts = CycleOptions::default();
+    let plain = ClipFeatures::from_motion(&m, &opts, FeatureScales::default()).unwrap();
+    let doubled = FeatureScales {
+        duration: 200.0,
+        ..FeatureScales::default()
+    };
+    let slow = ClipFeatures::from_motion(&m, &opts, doubled).unwrap();
+    let d = plain.layout.duration_index();
+    assert_eq!(slow.layout.scales, doubled);
+    assert!((slow.cycles[0][d] - 2.0 * plain.cycles[0][d]).abs() < 1e-9);
+    assert_eq!(slow.cycles[0][..d], plain.cycles[0][..d]);
+    let bad = FeatureScales {
+        velocity: 0.0,
+        ..FeatureScales::default()
+    };
+    let e = ClipFeatures::from_motion(&m, &opts, bad).unwrap_err();
+    assert!(matches!(e, MotionError::BadScales { .. }), "{e:?}");
+    assert!(e.to_string().contains("`velocity`"), "{e}");
+}
+
+#[test]
 fn bad_vectors_are_errors_not_panics() {
     let l = Layout::new(8, Default::default());
     assert!(l.decode(&[0.0; 3]).is_err());
@@ -99,8 +127,11 @@ fn bad_vectors_are_errors_not_panics() {
 
 #[test]
 fn export_of_unrestored_real_cycles_stays_within_half_a_centimetre() {
-    for content in ["walk", "walk-right", "run"] {
-        let f = features(&dataset1(content, "happy", 1));
+    let contents = ["walk", "walk-right", "run"];
+    let Some(clips) = dataset1(contents.map(|c| (c, "happy"))) else {
+        return;
+    };
+    for (content, f) in contents.iter().zip(clips) {
         let p = Playback::from_features(&f.layout, f.representative_features(), None).unwrap();
         let e = BvhExport::new(&p);
         assert!(e.max_error < 0.5, "{content}: {}", e.max_error);
@@ -111,13 +142,16 @@ fn export_of_unrestored_real_cycles_stays_within_half_a_centimetre() {
 
 #[test]
 fn playback_loops_seamlessly() {
-    for (content, style) in [
+    let names = [
         ("walk", "normal"),
         ("run", "angry"),
         ("walk-left", "proud"),
         ("dash", "normal"),
-    ] {
-        let f = features(&dataset1(content, style, 1));
+    ];
+    let Some(clips) = dataset1(names) else {
+        return;
+    };
+    for ((content, style), f) in names.iter().zip(clips) {
         let p = restored(&f);
         let n = p.frames;
         let step = |a: &[[f64; 3]], b: &[[f64; 3]]| {
@@ -150,8 +184,9 @@ fn playback_loops_seamlessly() {
 
 #[test]
 fn bone_lengths_are_restored_on_synthesized_motion() {
-    let a = features(&dataset1("walk", "old", 1));
-    let b = features(&dataset1("run", "giant", 1));
+    let Some([a, b]) = dataset1([("walk", "old"), ("run", "giant")]) else {
+        return;
+    };
     // A synthetic vector: the mean of two unrelated cycles, so limbs shrink and stretch.
     let mix: Vec<f64> = a
         .representative_features()
@@ -198,12 +233,15 @@ fn bone_lengths_are_restored_on_synthesized_motion() {
 fn export_parse_fk_round_trip() {
     let out_dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("bvh-export");
     std::fs::create_dir_all(&out_dir).unwrap();
-    for (content, style) in [
+    let names = [
         ("walk", "normal"),
         ("walk-back", "sad"),
         ("dash", "childish"),
-    ] {
-        let f = features(&dataset1(content, style, 1));
+    ];
+    let Some(clips) = dataset1(names) else {
+        return;
+    };
+    for ((content, style), f) in names.iter().zip(clips) {
         let p = restored(&f);
         let export = BvhExport::new(&p);
         let text = export.text();
@@ -239,8 +277,9 @@ fn export_parse_fk_round_trip() {
 
 #[test]
 fn metrics_measure_what_they_say() {
-    let f = features(&dataset1("walk", "proud", 1));
-    let g = features(&dataset1("run", "proud", 1));
+    let Some([f, g]) = dataset1([("walk", "proud"), ("run", "proud")]) else {
+        return;
+    };
     let l = &f.layout;
     let (a, b) = (f.representative_features(), g.representative_features());
     let (pa, pb) = (l.decode(a).unwrap(), l.decode(b).unwrap());
@@ -275,7 +314,9 @@ fn metrics_measure_what_they_say() {
 
 #[test]
 fn repeated_loops_follow_a_turning_walk() {
-    let f = features(&dataset1("walk-left", "chimpira", 1));
+    let Some([f]) = dataset1([("walk-left", "chimpira")]) else {
+        return;
+    };
     let p = restored(&f);
     assert!(p.loop_yaw.abs() > 0.05, "this walk turns: {}", p.loop_yaw);
     // Loop l + 1 starts where loop l would have continued: one more frame after its last.

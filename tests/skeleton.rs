@@ -1,4 +1,4 @@
-//! Canonical skeleton mapping: real rigs of every convention in the shared data, and fixtures.
+//! Canonical skeleton mapping: real rigs of every convention in the real data, and fixtures.
 
 mod common;
 
@@ -14,13 +14,6 @@ fn load(path: &Path) -> bvh::Bvh {
 fn fixture(name: &str) -> bvh::Bvh {
     let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures")).join(name);
     load(&p)
-}
-
-fn shared_files() -> Vec<PathBuf> {
-    let mut files = common::bvh_files("bandai-namco/dataset-1");
-    files.extend(common::bvh_files("bandai-namco/dataset-2"));
-    files.extend(common::bvh_files("skeletons"));
-    files
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -101,16 +94,32 @@ fn source_name(m: &Mapping, c: Canonical) -> &str {
 }
 
 #[test]
-fn every_shared_file_maps_with_plausible_body() {
-    let files = shared_files();
-    assert!(
-        files.len() > 250,
-        "expected all shared files, found {}",
-        files.len()
-    );
+fn every_dataset1_file_maps_with_plausible_body() {
+    if let Some(files) = common::bvh_files(&["bandai-namco/dataset-1"]) {
+        plausible_bodies(&files);
+    }
+}
+
+#[test]
+fn every_dataset2_file_maps_with_plausible_body() {
+    if let Some(files) = common::bvh_files(&["bandai-namco/dataset-2"]) {
+        plausible_bodies(&files);
+    }
+}
+
+#[test]
+fn every_skeletons_file_maps_with_plausible_body() {
+    if let Some(files) = common::bvh_files(&["skeletons"]) {
+        plausible_bodies(&files);
+    }
+}
+
+/// Maps each file and checks the body: every main joint read from a joint, stature, head height,
+/// feet on the floor, head up, left on the left, not mirrored.
+fn plausible_bodies(files: &[PathBuf]) {
     for path in files {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        let bvh = load(&path);
+        let bvh = load(path);
         let (motion, mapping) = Motion::from_bvh(&bvh).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(motion.frames, bvh.frame_count(), "{name}");
         assert_eq!(
@@ -183,7 +192,11 @@ fn every_shared_file_maps_with_plausible_body() {
 fn bandai_maps_by_name() {
     use Canonical::*;
     for sub in ["bandai-namco/dataset-1", "bandai-namco/dataset-2"] {
-        let path = &common::bvh_files(sub)[0];
+        // One data set missing (reported) leaves the other to check.
+        let Some(files) = common::bvh_files(&[sub]) else {
+            continue;
+        };
+        let path = &files[0];
         let m = skeleton::map(&load(path)).unwrap();
         let expect = [
             (Pelvis, "Hips"),
@@ -214,8 +227,9 @@ fn bandai_maps_by_name() {
     }
 }
 
-fn skeleton_file(name: &str) -> bvh::Bvh {
-    load(&common::data_root().join("skeletons").join(name))
+/// Reads `skeletons/{name}`; `None` (reported, see tests/common/mod.rs) when it is not there.
+fn skeleton_file(name: &str) -> Option<bvh::Bvh> {
+    common::require(&format!("skeletons/{name}")).map(|p| load(&p))
 }
 
 /// Asserts that each canonical joint comes from the named source joint.
@@ -228,7 +242,10 @@ fn assert_sources(m: &Mapping, file: &str, expect: &[(Canonical, &str)]) {
 #[test]
 fn cmu_3dsmax_names_map_and_units_are_cmu() {
     use Canonical::*;
-    let m = skeleton::map(&skeleton_file("cmu3dsmax_131_01_mj_start_walk_stop.bvh")).unwrap();
+    let Some(file) = skeleton_file("cmu3dsmax_131_01_mj_start_walk_stop.bvh") else {
+        return;
+    };
+    let m = skeleton::map(&file).unwrap();
     assert_sources(
         &m,
         "cmu3dsmax",
@@ -261,7 +278,10 @@ fn cmu_3dsmax_names_map_and_units_are_cmu() {
 #[test]
 fn cmu_m21_names_map() {
     use Canonical::*;
-    let m = skeleton::map(&skeleton_file("m21_walk.bvh")).unwrap();
+    let Some(file) = skeleton_file("m21_walk.bvh") else {
+        return;
+    };
+    let m = skeleton::map(&file).unwrap();
     assert_sources(
         &m,
         "m21",
@@ -288,7 +308,10 @@ fn cmu_m21_names_map() {
 #[test]
 fn mixamo_names_map_and_fingers_are_unused() {
     use Canonical::*;
-    let m = skeleton::map(&skeleton_file("mixamo_freebvh_test.bvh")).unwrap();
+    let Some(file) = skeleton_file("mixamo_freebvh_test.bvh") else {
+        return;
+    };
+    let m = skeleton::map(&file).unwrap();
     assert_sources(
         &m,
         "mixamo",
@@ -322,7 +345,9 @@ fn mixamo_names_map_and_fingers_are_unused() {
 #[test]
 fn mocapbank_toe_comes_from_the_ankle_end_site() {
     use Canonical::*;
-    let bvh = skeleton_file("mocapbank_test.bvh");
+    let Some(bvh) = skeleton_file("mocapbank_test.bvh") else {
+        return;
+    };
     let (motion, m) = Motion::from_bvh(&bvh).unwrap();
     assert_sources(
         &m,
@@ -575,23 +600,35 @@ fn anonymised(bvh: &bvh::Bvh) -> bvh::Bvh {
     out
 }
 
-/// Mapping by topology alone finds the same joints (and sides) as mapping by names, on every rig
-/// of the shared data and on fixtures with fingers, twist and IK bones.
+/// Mapping by topology alone finds the same joints (and sides) as mapping by names, on fixtures
+/// with fingers, twist and IK bones.
 #[test]
-fn topology_alone_agrees_with_names_on_real_rigs() {
-    let mut files = vec![
-        common::bvh_files("bandai-namco/dataset-1")[0].clone(),
-        common::bvh_files("bandai-namco/dataset-2")[0].clone(),
-    ];
-    files.extend(common::bvh_files("skeletons"));
+fn topology_alone_agrees_with_names_on_fixtures() {
     let fixtures = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures"));
     // (Not the Biped fixture: its pelvis above the thighs' joint is found by name only.)
-    for f in ["skel_unreal_ik.bvh", "skel_fingers_twist.bvh"] {
-        files.push(fixtures.join(f));
-    }
+    let files = ["skel_unreal_ik.bvh", "skel_fingers_twist.bvh"].map(|f| fixtures.join(f));
+    topology_agrees_with_names(&files);
+}
+
+/// The same on every rig of the real data: a file of each Bandai data set and skeletons/.
+#[test]
+fn topology_alone_agrees_with_names_on_real_rigs() {
+    let Some([dataset1, dataset2, skeletons]) = common::bvh_folders([
+        "bandai-namco/dataset-1",
+        "bandai-namco/dataset-2",
+        "skeletons",
+    ]) else {
+        return;
+    };
+    let mut rigs = vec![dataset1[0].clone(), dataset2[0].clone()];
+    rigs.extend(skeletons);
+    topology_agrees_with_names(&rigs);
+}
+
+fn topology_agrees_with_names(files: &[PathBuf]) {
     for path in files {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        let bvh = load(&path);
+        let bvh = load(path);
         let named = skeleton::map(&bvh).unwrap();
         let anon = skeleton::map(&anonymised(&bvh)).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(anon.sides.legs, SideBasis::Geometry, "{name}");
@@ -687,22 +724,40 @@ fn random_and_damaged_rigs_never_panic() {
             );
         }
     }
-    // Real rigs with a random joint (and its subtree) cut away.
-    for path in common::bvh_files("skeletons") {
-        let full = load(&path);
-        for _ in 0..20 {
-            let cut = rng.below(full.joints.len());
-            let mut keep = vec![true; full.joints.len()];
-            for (j, joint) in full.joints.iter().enumerate() {
-                keep[j] = j != cut && joint.parent.map_or(true, |p| keep[p]);
-            }
-            match skeleton::map(&prune(&full, &keep)) {
-                Ok(m) => assert_eq!(m.joints.len(), skeleton::JOINT_COUNT),
-                Err(e) => assert!(!e.to_string().is_empty()),
+    assert!(oks < 300, "random trees should mostly fail to be bodies");
+    // Real rigs with a random joint (and its subtree) cut away (skipped, and reported, without
+    // skeletons/).
+    if let Some(files) = common::bvh_files(&["skeletons"]) {
+        let (mut mapped, mut refused) = (0, 0);
+        for path in files {
+            let full = load(&path);
+            for _ in 0..20 {
+                let cut = rng.below(full.joints.len());
+                let mut keep = vec![true; full.joints.len()];
+                for (j, joint) in full.joints.iter().enumerate() {
+                    keep[j] = j != cut && joint.parent.map_or(true, |p| keep[p]);
+                }
+                let name = &full.joints[cut].name;
+                match Motion::from_bvh(&prune(&full, &keep)) {
+                    Ok((m, _)) => {
+                        mapped += 1;
+                        assert_eq!(m.positions.len(), m.frames * skeleton::JOINT_COUNT);
+                        assert!(
+                            m.positions.iter().all(|p| p.iter().all(|v| v.is_finite())),
+                            "{}: without {name}",
+                            path.display()
+                        );
+                    }
+                    Err(_) => refused += 1,
+                }
             }
         }
+        // Cutting a finger or an end leaves a body; cutting a leg or the spine does not.
+        assert!(
+            mapped > 0 && refused > 0,
+            "{mapped} mapped, {refused} refused"
+        );
     }
-    assert!(oks < 300, "random trees should mostly fail to be bodies");
     // A hierarchy built in code with a parent after its child, or channels beyond the row.
     let mut bad = fixture("skel_metre.bvh");
     bad.joints[1].parent = Some(5);

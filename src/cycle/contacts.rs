@@ -108,8 +108,7 @@ pub(crate) fn detect(motion: &Motion, leg: f64, opts: &CycleOptions) -> FootCont
             previous_end = end;
         }
     }
-    contacts
-        .sort_by(|a, b| (a.start, a.foot == Foot::Right).cmp(&(b.start, b.foot == Foot::Right)));
+    contacts.sort_by_key(|c| (c.start, c.foot == Foot::Right));
     strikes.sort_by(|a, b| a.frame.total_cmp(&b.frame));
     FootContacts { contacts, strikes }
 }

@@ -42,7 +42,6 @@ pub use contacts::{Contact, Strike};
 pub use error::CycleError;
 pub use walker::Walker;
 
-use crate::motion::FeatureScales;
 use crate::skeleton::{Canonical, Motion, JOINT_COUNT};
 use serde::Serialize;
 use vec3::{dist, quantile};
@@ -66,7 +65,7 @@ impl Foot {
     }
 }
 
-/// Options of cycle extraction and feature building.
+/// Options of cycle extraction: how a clip's cycles are found, timed and resampled.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CycleOptions {
     /// Samples per resampled cycle (the paper's N = 96).
@@ -86,8 +85,6 @@ pub struct CycleOptions {
     pub steady_tolerance: f64,
     /// Reads a clip shorter than one cycle circularly when it loops (see the module docs).
     pub circular: bool,
-    /// Scales of the feature blocks (see [`crate::motion::Layout`]).
-    pub scales: FeatureScales,
 }
 
 impl Default for CycleOptions {
@@ -101,7 +98,6 @@ impl Default for CycleOptions {
             max_cycle: 3.0,
             steady_tolerance: 0.35,
             circular: true,
-            scales: FeatureScales::default(),
         }
     }
 }
@@ -134,12 +130,7 @@ impl CycleOptions {
         if self.min_cycle >= self.max_cycle {
             return bad("min_cycle", "must be below max_cycle");
         }
-        self.scales
-            .validate()
-            .map_err(|problem| CycleError::BadOption {
-                option: "scales",
-                problem,
-            })
+        Ok(())
     }
 }
 

@@ -6,7 +6,7 @@ use crate::bvh;
 use crate::cycle::CycleOptions;
 use crate::model::align::PhaseAlignment;
 use crate::model::{Corpus, LabelPattern};
-use crate::motion::{ClipFeatures, Layout};
+use crate::motion::{ClipFeatures, FeatureScales, Layout};
 
 use super::EvalError;
 
@@ -49,6 +49,7 @@ pub fn load_clips(
     actions: &[&str],
     main_take: &str,
     opts: &CycleOptions,
+    scales: FeatureScales,
 ) -> Result<Loaded, EvalError> {
     let mut corpus = Corpus::new();
     let mut layout = None;
@@ -71,7 +72,7 @@ pub fn load_clips(
         }
         let features = bvh::parse(text)
             .map_err(|e| e.to_string())
-            .and_then(|b| ClipFeatures::from_bvh(&b, opts).map_err(|e| e.to_string()));
+            .and_then(|b| ClipFeatures::from_bvh(&b, opts, scales).map_err(|e| e.to_string()));
         let features = match features {
             Ok(f) => f,
             Err(e) => {

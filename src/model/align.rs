@@ -210,13 +210,10 @@ fn mean(vectors: &[&[f64]]) -> Option<Vec<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cycle::CycleOptions;
+    use crate::motion::FeatureScales;
 
     fn layout() -> Layout {
-        Layout::from_options(&CycleOptions {
-            frames: 16,
-            ..CycleOptions::default()
-        })
+        Layout::new(16, FeatureScales::default())
     }
 
     fn wave(layout: &Layout, phase: usize) -> Vec<f64> {

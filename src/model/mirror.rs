@@ -80,7 +80,7 @@ pub fn mirror_prior(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cycle::CycleOptions;
+    use crate::motion::FeatureScales;
 
     fn names(list: &[&str]) -> Vec<String> {
         list.iter().map(|s| s.to_string()).collect()
@@ -97,10 +97,7 @@ mod tests {
 
     #[test]
     fn an_observed_partner_gives_its_mirror_in_the_template_phase() {
-        let layout = Layout::from_options(&CycleOptions {
-            frames: 8,
-            ..CycleOptions::default()
-        });
+        let layout = Layout::new(8, FeatureScales::default());
         let g = layout.len();
         let left: Vec<f64> = (0..g).map(|i| ((i * 7919) % 101) as f64 / 10.0).collect();
         let actions = names(&["walk", "walk-left", "walk-right"]);

@@ -35,6 +35,11 @@ pub enum MotionError {
         /// The joint whose partner is missing.
         joint: &'static str,
     },
+    /// A feature scale is not a positive finite number.
+    BadScales {
+        /// What is wrong, naming the scale.
+        problem: String,
+    },
     /// A given bone length is not a positive finite number.
     BadBoneLength {
         /// The bone's child joint name (the bone runs from its parent to it).
@@ -67,6 +72,7 @@ impl fmt::Display for MotionError {
                 f,
                 "the layout holds {joint} but not its mirror partner, so it cannot be mirrored"
             ),
+            MotionError::BadScales { problem } => write!(f, "feature scales: {problem}"),
             MotionError::BadBoneLength { bone, value } => write!(
                 f,
                 "bone length to {bone} is {value}; it must be a positive number of cm"

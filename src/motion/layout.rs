@@ -2,7 +2,7 @@
 
 use super::MotionError;
 use crate::cycle::vec3::dist;
-use crate::cycle::{CycleOptions, CyclePose};
+use crate::cycle::CyclePose;
 use crate::skeleton::{Canonical, JOINT_COUNT};
 use serde::Serialize;
 
@@ -163,11 +163,6 @@ impl Layout {
             scales: self.scales,
         };
         (index, layout)
-    }
-
-    /// Builds the layout that [`crate::motion::ClipFeatures`] uses for these options.
-    pub fn from_options(opts: &CycleOptions) -> Layout {
-        Layout::new(opts.frames, opts.scales)
     }
 
     /// Returns the number of values in one feature vector.

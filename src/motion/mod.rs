@@ -93,18 +93,31 @@ pub struct ClipFeatures {
 }
 
 impl ClipFeatures {
-    /// Maps a BVH clip onto the canonical skeleton, extracts its cycles and encodes each.
-    pub fn from_bvh(bvh: &Bvh, opts: &CycleOptions) -> Result<ClipFeatures, MotionError> {
+    /// Maps a BVH clip onto the canonical skeleton, extracts its cycles (`opts`) and encodes each
+    /// in the layout of `opts.frames` samples with the block scales `scales`.
+    pub fn from_bvh(
+        bvh: &Bvh,
+        opts: &CycleOptions,
+        scales: FeatureScales,
+    ) -> Result<ClipFeatures, MotionError> {
         let (motion, mapping) = Motion::from_bvh(bvh)?;
-        let mut features = ClipFeatures::from_motion(&motion, opts)?;
+        let mut features = ClipFeatures::from_motion(&motion, opts, scales)?;
         features.mapping = Some(mapping);
         Ok(features)
     }
 
-    /// Extracts the cycles of an already mapped motion and encodes each as a feature vector.
-    pub fn from_motion(motion: &Motion, opts: &CycleOptions) -> Result<ClipFeatures, MotionError> {
+    /// Extracts the cycles of an already mapped motion (`opts`) and encodes each as a feature
+    /// vector in the layout of `opts.frames` samples with the block scales `scales`.
+    pub fn from_motion(
+        motion: &Motion,
+        opts: &CycleOptions,
+        scales: FeatureScales,
+    ) -> Result<ClipFeatures, MotionError> {
+        scales
+            .validate()
+            .map_err(|problem| MotionError::BadScales { problem })?;
         let extraction = Cycles::extract(motion, opts)?;
-        let layout = Layout::from_options(opts);
+        let layout = Layout::new(opts.frames, scales);
         let cycles = extraction
             .cycles
             .iter()

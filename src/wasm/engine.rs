@@ -20,7 +20,7 @@ use crate::model::mirror::mirror_prior;
 use crate::model::{
     Corpus, LabelPattern, Method, Repeats, Ridge, Sample, Signature, SignatureModel,
 };
-use crate::motion::{to_bvh, ClipFeatures, Layout, Playback};
+use crate::motion::{to_bvh, ClipFeatures, FeatureScales, Layout, Playback};
 use crate::skeleton::{Canonical, Mapping, Motion};
 
 /// A loaded clip in a [`Workspace`]: its labels and cycle features (or why it has none).
@@ -345,7 +345,8 @@ impl Workspace {
         let clip = Clip::from_bytes(bytes, Some(name.clone()))?;
         let (motion, mapping) =
             Motion::from_bvh(&clip.bvh).map_err(|e| core_error(&e, Some(&name)))?;
-        let features = ClipFeatures::from_motion(&motion, &self.options).map_err(|e| e.to_string());
+        let features = ClipFeatures::from_motion(&motion, &self.options, FeatureScales::default())
+            .map_err(|e| e.to_string());
         self.files.push(Entry {
             labels: BTreeMap::new(),
             frames: motion.frames,

@@ -7,7 +7,7 @@
 use crate::eval::DEFAULT_ACTIONS as ACTIONS;
 use motion_signatures::bvh;
 use motion_signatures::cycle::CycleOptions;
-use motion_signatures::motion::ClipFeatures;
+use motion_signatures::motion::{ClipFeatures, FeatureScales, Layout};
 use motion_signatures::skeleton::Motion;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -63,7 +63,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
             .push(bvh::parse(&text).map_err(|e| e.in_file(&f.display().to_string()).to_string())?);
     }
     let parse_ms = t.elapsed().as_secs_f64() * 1e3;
-    let opts = CycleOptions::default();
+    let (opts, scales) = (CycleOptions::default(), FeatureScales::default());
     let (mut map_ms, mut cycle_ms) = (Vec::new(), Vec::new());
     let mut cycles = 0;
     for _ in 0..ROUNDS {
@@ -77,8 +77,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
         let t = Instant::now();
         cycles = 0;
         for ((m, _), f) in motions.iter().zip(&files) {
-            let features =
-                ClipFeatures::from_motion(m, &opts).map_err(|e| format!("{}: {e}", f.display()))?;
+            let features = ClipFeatures::from_motion(m, &opts, scales)
+                .map_err(|e| format!("{}: {e}", f.display()))?;
             cycles += features.cycles.len();
         }
         cycle_ms.push(t.elapsed().as_secs_f64() * 1e3);
@@ -86,7 +86,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     println!(
         "bench cycles (native): {} clips, {cycles} cycles × {} features; parse {parse_ms:.1} ms (once)",
         files.len(),
-        motion_signatures::motion::Layout::from_options(&opts).len()
+        Layout::new(opts.frames, scales).len()
     );
     println!(
         "  map to canonical: median {:.1} ms, best {:.1} ms",

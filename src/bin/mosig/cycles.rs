@@ -3,7 +3,7 @@
 
 use motion_signatures::bvh;
 use motion_signatures::cycle::{Contact, CycleOptions, Skipped, Strike};
-use motion_signatures::motion::{BvhExport, ClipFeatures, Playback};
+use motion_signatures::motion::{BvhExport, ClipFeatures, FeatureScales, Playback};
 use serde::Serialize;
 
 const USAGE: &str = "usage: mosig cycles FILE.bvh [--frames N] [--json] [--export OUT.bvh]";
@@ -103,7 +103,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
         frames: args.frames,
         ..CycleOptions::default()
     };
-    let features = ClipFeatures::from_bvh(&bvh, &opts).map_err(|e| format!("{file}: {e}"))?;
+    let features = ClipFeatures::from_bvh(&bvh, &opts, FeatureScales::default())
+        .map_err(|e| format!("{file}: {e}"))?;
     let ex = &features.extraction;
     let layout = &features.layout;
     let rep = features.representative_features();

@@ -11,7 +11,7 @@ use motion_signatures::eval::{
     Table, Variant, LOCOMOTION,
 };
 use motion_signatures::model::{LabelPattern, Method};
-use motion_signatures::motion::{to_bvh, Playback};
+use motion_signatures::motion::{to_bvh, FeatureScales, Playback};
 use serde::Serialize;
 
 const USAGE: &str = "usage: mosig eval --data DIR [--labels PATTERN] [--actions a,b,...] \
@@ -133,8 +133,9 @@ pub fn load(
             actions.join(",")
         ));
     }
-    let loaded = load_clips(&files, labels, &actions, "001", &CycleOptions::default())
-        .map_err(|e| e.to_string())?;
+    let (opts, scales) = (CycleOptions::default(), FeatureScales::default());
+    let loaded =
+        load_clips(&files, labels, &actions, "001", &opts, scales).map_err(|e| e.to_string())?;
     let data = EvalData::from_corpus(&loaded.corpus, &actions, "001").map_err(|e| e.to_string())?;
     Ok((loaded, data))
 }
