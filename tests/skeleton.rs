@@ -189,42 +189,48 @@ fn plausible_bodies(files: &[PathBuf]) {
 }
 
 #[test]
-fn bandai_maps_by_name() {
+fn bandai_dataset1_maps_by_name() {
+    bandai_maps_by_name("bandai-namco/dataset-1");
+}
+
+#[test]
+fn bandai_dataset2_maps_by_name() {
+    bandai_maps_by_name("bandai-namco/dataset-2");
+}
+
+fn bandai_maps_by_name(sub: &str) {
     use Canonical::*;
-    for sub in ["bandai-namco/dataset-1", "bandai-namco/dataset-2"] {
-        // One data set missing (reported) leaves the other to check.
-        let Some(files) = common::bvh_files(&[sub]) else {
-            continue;
-        };
-        let path = &files[0];
-        let m = skeleton::map(&load(path)).unwrap();
-        let expect = [
-            (Pelvis, "Hips"),
-            (Spine, "Spine"),
-            (Chest, "Chest"),
-            (Neck, "Neck"),
-            (Head, "Head"),
-            (LeftCollar, "Shoulder_L"),
-            (LeftShoulder, "UpperArm_L"),
-            (LeftElbow, "LowerArm_L"),
-            (LeftWrist, "Hand_L"),
-            (RightCollar, "Shoulder_R"),
-            (RightWrist, "Hand_R"),
-            (LeftHip, "UpperLeg_L"),
-            (LeftKnee, "LowerLeg_L"),
-            (LeftAnkle, "Foot_L"),
-            (LeftToe, "Toes_L"),
-            (RightHip, "UpperLeg_R"),
-            (RightToe, "Toes_R"),
-        ];
-        for (c, n) in expect {
-            assert_eq!(source_name(&m, c), n, "{}: {}", path.display(), c.name());
-        }
-        assert_eq!(m.units.kind, skeleton::UnitKind::Centimetre);
-        assert_eq!(m.up, skeleton::UpAxis::Y);
-        assert_eq!(m.sides.legs, SideBasis::Names);
-        assert_eq!(m.unused, vec!["joint_Root".to_owned()]);
+    let Some(files) = common::bvh_files(&[sub]) else {
+        return;
+    };
+    let path = &files[0];
+    let m = skeleton::map(&load(path)).unwrap();
+    let expect = [
+        (Pelvis, "Hips"),
+        (Spine, "Spine"),
+        (Chest, "Chest"),
+        (Neck, "Neck"),
+        (Head, "Head"),
+        (LeftCollar, "Shoulder_L"),
+        (LeftShoulder, "UpperArm_L"),
+        (LeftElbow, "LowerArm_L"),
+        (LeftWrist, "Hand_L"),
+        (RightCollar, "Shoulder_R"),
+        (RightWrist, "Hand_R"),
+        (LeftHip, "UpperLeg_L"),
+        (LeftKnee, "LowerLeg_L"),
+        (LeftAnkle, "Foot_L"),
+        (LeftToe, "Toes_L"),
+        (RightHip, "UpperLeg_R"),
+        (RightToe, "Toes_R"),
+    ];
+    for (c, n) in expect {
+        assert_eq!(source_name(&m, c), n, "{}: {}", path.display(), c.name());
     }
+    assert_eq!(m.units.kind, skeleton::UnitKind::Centimetre);
+    assert_eq!(m.up, skeleton::UpAxis::Y);
+    assert_eq!(m.sides.legs, SideBasis::Names);
+    assert_eq!(m.unused, vec!["joint_Root".to_owned()]);
 }
 
 /// Reads `skeletons/{name}`; `None` (reported, see tests/common/mod.rs) when it is not there.
