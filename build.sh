@@ -4,7 +4,10 @@
 #   ./build.sh build      the same without serving
 #   ./build.sh test       set up, then every check and test (what CI runs)
 #   ./build.sh bench      set up, then print every benchmark
-# MOTION_DATA=DIR picks the motion data (default ../shared/data/bandai-namco, else a download).
+# MOTION_DATA=DIR picks the motion data, the folder holding dataset-1/ (default
+# $MOTION_DATA_ROOT/bandai-namco when MOTION_DATA_ROOT is set, else ../shared/data/bandai-namco,
+# else a download into .data/bandai-namco). Tests find it the same way (tests/common/mod.rs): a
+# test missing data it needs skips with one line saying what and where; with CI=true it fails.
 # PORT=N picks the port (default 8080).
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -41,6 +44,7 @@ setup() {
 # page's default files from the data set's public repository when nothing local exists.
 data_dir() {
   if [ -n "${MOTION_DATA:-}" ]; then echo "$MOTION_DATA"; return; fi
+  if [ -n "${MOTION_DATA_ROOT:-}" ]; then echo "$MOTION_DATA_ROOT/bandai-namco"; return; fi
   if [ -d "$ROOT/../shared/data/bandai-namco/dataset-1" ]; then echo "$ROOT/../shared/data/bandai-namco"; return; fi
   local cache="$ROOT/.data/bandai-namco"
   mkdir -p "$cache/dataset-1"
@@ -113,8 +117,20 @@ case "${1:-serve}" in
     log "cargo clippy (host)"; cargo clippy --all-targets -- -D warnings
     log "cargo clippy (wasm32)"; cargo clippy --target wasm32-unknown-unknown --lib --test wasm -- -D warnings
     log "cargo clippy (wasm32 viewer)"; cargo clippy --target wasm32-unknown-unknown --lib --no-default-features -- -D warnings
+    rustup target list --installed | grep -q '^wasm32-wasip1$' || rustup target add wasm32-wasip1
+    log "cargo clippy (wasm32 unit tests)"; cargo clippy --target wasm32-wasip1 --lib --profile test -- -D warnings
     log "cargo doc (no broken or private links)"; RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --lib --quiet
+    # The tests read the same data as the page (downloaded here on a clean clone).
+    MOTION_DATA=$(data_dir)
+    export MOTION_DATA
+    # tests/motion.rs writes the BVH exports that three.js must accept below; none may be stale.
+    rm -rf target/tmp/bvh-export
     log "cargo test"; cargo test
+    log "three.js BVHLoader accepts the BVH exports of cargo test"; node tests/node/bvhloader_accepts.mjs
+    # The library's unit tests again in WebAssembly with SIMD (the kernels of src/tensor/simd.rs
+    # exist only there), run by Node's WASI.
+    log "cargo test --lib in WebAssembly (wasm32-wasip1 + simd128 in Node)"
+    CARGO_TARGET_WASM32_WASIP1_RUNNER="node --no-warnings bench/wasi.mjs" cargo test --target wasm32-wasip1 --lib -- --nocapture
     log "wasm-pack test (headless chromium)"
     CHROMEDRIVER=/usr/bin/chromedriver WASM_BINDGEN_TEST_TIMEOUT=120 wasm-pack test --headless --chrome --release -- --test wasm
     build_wasm

@@ -5,7 +5,9 @@
 //
 // Usage: node tests/node/bvhloader_accepts.mjs [FILE.bvh ...]
 // Without arguments it checks every .bvh in target/tmp/bvh-export/, which
-// `cargo test --test motion` (export_parse_fk_round_trip) writes. Exit status 1 on any failure.
+// `cargo test --test motion` (export_parse_fk_round_trip) writes with its positions beside it
+// (so there a missing positions file is a failure, as is finding no file). Exit status 1 on any
+// failure.
 import { readFileSync, readdirSync, existsSync } from 'node:fs';
 import { join } from 'node:path';
 import { AnimationMixer, LoopOnce, Vector3 } from 'three';
@@ -20,7 +22,7 @@ const JOINTS = [
 ];
 const TOLERANCE_CM = 0.5;
 
-function check(file) {
+function check(file, positionsRequired) {
   const text = readFileSync(file, 'utf8');
   const { skeleton, clip } = new BVHLoader().parse(text);
   const bones = skeleton.bones.filter((b) => b.name !== 'ENDSITE');
@@ -36,6 +38,7 @@ function check(file) {
   }
   let worst = null;
   const sidecar = file.replace(/\.bvh$/, '.positions.json');
+  if (!existsSync(sidecar) && positionsRequired) throw new Error(`no ${sidecar}`);
   if (existsSync(sidecar)) {
     const expected = JSON.parse(readFileSync(sidecar, 'utf8'));
     const root = bones[0];
@@ -62,7 +65,8 @@ function check(file) {
 }
 
 let files = process.argv.slice(2);
-if (files.length === 0) {
+const exported = files.length === 0;
+if (exported) {
   const dir = 'target/tmp/bvh-export';
   files = existsSync(dir) ? readdirSync(dir).filter((f) => f.endsWith('.bvh')).map((f) => join(dir, f)) : [];
   if (files.length === 0) {
@@ -73,7 +77,7 @@ if (files.length === 0) {
 let failed = 0;
 for (const file of files) {
   try {
-    const { frames, frameTime, worst } = check(file);
+    const { frames, frameTime, worst } = check(file, exported);
     const fk = worst === null ? 'no positions to compare' : `three.js FK within ${worst.toFixed(4)} cm`;
     console.log(`ok   ${file}: ${JOINTS.length} joints, ${frames} frames at ${frameTime} s, ${fk}`);
   } catch (e) {
