@@ -17,7 +17,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Where the data was found: the Bandai Namco folder (holding `dataset-1/`), the skeletons
+/// Where the data is looked for: the Bandai Namco folder (holding `dataset-1/`), the skeletons
 /// folder, and which rule of the module docs chose them.
 struct Place {
     bandai: PathBuf,
@@ -46,9 +46,12 @@ fn place() -> Place {
     let crate_dir = Path::new(env!("CARGO_MANIFEST_DIR"));
     let shared = crate_dir.join("../shared/data");
     if shared.join("bandai-namco/dataset-1").is_dir() {
-        return from_root(shared, "../shared/data beside the crate");
+        return from_root(shared, "../shared/data");
     }
-    from_root(crate_dir.join(".data"), "build.sh's download folder")
+    from_root(
+        crate_dir.join(".data"),
+        ".data, build.sh's download (no MOTION_DATA, MOTION_DATA_ROOT or ../shared/data)",
+    )
 }
 
 /// Returns the file or folder `rel` (below a data root, see the module docs) would be at.
@@ -71,16 +74,24 @@ fn in_ci() -> bool {
     std::env::var("CI").is_ok_and(|v| v.eq_ignore_ascii_case("true") || v == "1")
 }
 
-/// Reports what is missing: one line on stderr (past the test harness's capture, so it shows in
-/// `cargo test` output) and `None`, or a panic under CI.
+/// Reports what is missing (`what`: paths below a data root, each perhaps with a note): one line
+/// on stderr (past the test harness's capture, so it shows in `cargo test` output) and `None`,
+/// or a panic under CI.
 fn missing<T>(what: &[String], place: &Place) -> Option<T> {
     let test = std::thread::current()
         .name()
         .unwrap_or("a test")
         .to_string();
+    let mut looked = Vec::new();
+    for top in ["bandai-namco", "skeletons"] {
+        if what.iter().any(|w| w.starts_with(top)) {
+            looked.push(format!("{top}/ = {}", locate(place, top).display()));
+        }
+    }
     let line = format!(
-        "{test} needs {} (data located by {}; see tests/common/mod.rs)",
+        "{test} needs {}; looked in {}, from {} (see tests/common/mod.rs)",
         what.join(", "),
+        looked.join(" and "),
         place.rule
     );
     if in_ci() {
@@ -99,7 +110,7 @@ pub fn require_all(rels: &[&str]) -> Option<Vec<PathBuf>> {
         .iter()
         .zip(&paths)
         .filter(|(_, p)| !p.exists())
-        .map(|(r, p)| format!("{r} (not at {})", p.display()))
+        .map(|(r, _)| r.to_string())
         .collect();
     if absent.is_empty() {
         Some(paths)
@@ -140,7 +151,11 @@ fn folders(subs: &[&str]) -> Option<Vec<Vec<PathBuf>>> {
             })
             .unwrap_or_default();
         if files.is_empty() {
-            absent.push(format!("{sub} (no .bvh files at {})", dir.display()));
+            absent.push(if dir.is_dir() {
+                format!("{sub} (it holds no .bvh file)")
+            } else {
+                sub.to_string()
+            });
         }
         files.sort();
         out.push(files);
