@@ -167,13 +167,6 @@ fn folders(subs: &[&str]) -> Option<Vec<Vec<PathBuf>>> {
     }
 }
 
-/// Returns the dataset-1 file `dataset-1_{content}_{style}_{take:03}.bvh` when it exists.
-pub fn dataset1(content: &str, style: &str, take: u32) -> Option<PathBuf> {
-    require(&format!(
-        "bandai-namco/dataset-1/dataset-1_{content}_{style}_{take:03}.bvh"
-    ))
-}
-
 /// Reads a file of the data as text.
 pub fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()))
