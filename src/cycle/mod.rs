@@ -20,10 +20,10 @@
 //!   [`CycleOptions::steady_tolerance`] (start and stop transients) are skipped, with the reason kept.
 //! - **Short clips.** A clip holding less than one complete cycle (Bandai's `normal` walk-back, run
 //!   and dash: 31, 24 and 20 frames) is read circularly from its one left strike when its last frame
-//!   flows into its first (the clip is itself a loop), as the reference implementation did; the loop
-//!   period is the clip's length, or one frame less when its last frame nearly repeats its first
-//!   (walk_normal_002: 30 frames). Such a cycle has [`Cycle::wrapped`] set; a clip that neither holds
-//!   a cycle nor loops is an error saying why.
+//!   flows into its first (the clip is itself a loop); the loop period is the clip's length, or one
+//!   frame less when its last frame nearly repeats its first (walk_normal_002: 30 frames). Such a
+//!   cycle has [`Cycle::wrapped`] set; a clip that neither holds a cycle nor loops is an error
+//!   saying why.
 //! - **Resampling.** Each cycle is resampled by phase to [`CycleOptions::frames`] samples at phases
 //!   `k / N` (`k = 0..N`, the end excluded: it is the next cycle's start) with Catmull-Rom
 //!   interpolation between frames; the residual mismatch between the cycle's end and start is spread
