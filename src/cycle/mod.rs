@@ -20,10 +20,10 @@
 //!   [`CycleOptions::steady_tolerance`] (start and stop transients) are skipped, with the reason kept.
 //! - **Short clips.** A clip holding less than one complete cycle (Bandai's `normal` walk-back, run
 //!   and dash: 31, 24 and 20 frames) is read circularly from its one left strike when its last frame
-//!   flows into its first (the clip is itself a loop), as the reference implementation did; the loop
-//!   period is the clip's length, or one frame less when its last frame nearly repeats its first
-//!   (walk_normal_002: 30 frames). Such a cycle has [`Cycle::wrapped`] set; a clip that neither holds
-//!   a cycle nor loops is an error saying why.
+//!   flows into its first (the clip is itself a loop); the loop period is the clip's length, or one
+//!   frame less when its last frame nearly repeats its first (walk_normal_002: 30 frames). Such a
+//!   cycle has [`Cycle::wrapped`] set; a clip that neither holds a cycle nor loops is an error
+//!   saying why.
 //! - **Resampling.** Each cycle is resampled by phase to [`CycleOptions::frames`] samples at phases
 //!   `k / N` (`k = 0..N`, the end excluded: it is the next cycle's start) with Catmull-Rom
 //!   interpolation between frames; the residual mismatch between the cycle's end and start is spread
@@ -42,7 +42,6 @@ pub use contacts::{Contact, Strike};
 pub use error::CycleError;
 pub use walker::Walker;
 
-use crate::motion::FeatureScales;
 use crate::skeleton::{Canonical, Motion, JOINT_COUNT};
 use serde::Serialize;
 use vec3::{dist, quantile};
@@ -66,7 +65,7 @@ impl Foot {
     }
 }
 
-/// Options of cycle extraction and feature building.
+/// Options of cycle extraction: how a clip's cycles are found, timed and resampled.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CycleOptions {
     /// Samples per resampled cycle (the paper's N = 96).
@@ -86,8 +85,6 @@ pub struct CycleOptions {
     pub steady_tolerance: f64,
     /// Reads a clip shorter than one cycle circularly when it loops (see the module docs).
     pub circular: bool,
-    /// Scales of the feature blocks (see [`crate::motion::Layout`]).
-    pub scales: FeatureScales,
 }
 
 impl Default for CycleOptions {
@@ -101,7 +98,6 @@ impl Default for CycleOptions {
             max_cycle: 3.0,
             steady_tolerance: 0.35,
             circular: true,
-            scales: FeatureScales::default(),
         }
     }
 }
@@ -134,12 +130,7 @@ impl CycleOptions {
         if self.min_cycle >= self.max_cycle {
             return bad("min_cycle", "must be below max_cycle");
         }
-        self.scales
-            .validate()
-            .map_err(|problem| CycleError::BadOption {
-                option: "scales",
-                problem,
-            })
+        Ok(())
     }
 }
 
