@@ -1,0 +1,323 @@
+//! The workspace's signature model: building it from labelled files with the page's options,
+//! what it tells about its people and actions, and recognition of a file.
+
+use serde::de::Error as _;
+use serde::{Deserialize, Deserializer, Serialize};
+
+use super::{Workspace, WorkspaceError};
+use crate::model::align::PhaseAlignment;
+use crate::model::{Corpus, Method, Repeats, Ridge, Sample, SignatureModel};
+use crate::motion::Layout;
+
+/// The options of a model build: `{ method, personRank, actionRank, ridge }`, each missing or
+/// null for the method's own (`method` defaults to `best`).
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(rename_all = "camelCase", default)]
+pub struct BuildOptions {
+    /// The method's name ([`methods`]).
+    #[serde(deserialize_with = "method_name")]
+    pub method: Option<String>,
+    /// Rank of the person mode.
+    #[serde(deserialize_with = "person_rank")]
+    pub person_rank: Option<usize>,
+    /// Rank of the action mode.
+    #[serde(deserialize_with = "action_rank")]
+    pub action_rank: Option<usize>,
+    /// A fixed relative ridge strength.
+    #[serde(deserialize_with = "ridge")]
+    pub ridge: Option<f64>,
+}
+
+fn method_name<'de, D: Deserializer<'de>>(d: D) -> Result<Option<String>, D::Error> {
+    Option::<String>::deserialize(d)
+        .map_err(|_| D::Error::custom("bad model options: method must be a string"))
+}
+
+fn person_rank<'de, D: Deserializer<'de>>(d: D) -> Result<Option<usize>, D::Error> {
+    rank(d, "personRank")
+}
+
+fn action_rank<'de, D: Deserializer<'de>>(d: D) -> Result<Option<usize>, D::Error> {
+    rank(d, "actionRank")
+}
+
+/// Reads a rank: a whole number ≥ 0 (a JS number arrives as a float), or null.
+fn rank<'de, D: Deserializer<'de>>(d: D, name: &str) -> Result<Option<usize>, D::Error> {
+    let bad = || {
+        D::Error::custom(format!(
+            "bad model options: {name} must be a whole number ≥ 0"
+        ))
+    };
+    match Option::<f64>::deserialize(d).map_err(|_| bad())? {
+        Some(r) if r >= 0.0 && r.fract() == 0.0 && r <= f64::from(u32::MAX) => Ok(Some(r as usize)),
+        Some(_) => Err(bad()),
+        None => Ok(None),
+    }
+}
+
+fn ridge<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+    Option::<f64>::deserialize(d)
+        .map_err(|_| D::Error::custom("bad model options: ridge must be a number"))
+}
+
+/// A model method the page offers.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MethodInfo {
+    /// Its name for [`BuildOptions::method`].
+    pub name: &'static str,
+    /// What it does.
+    pub description: &'static str,
+}
+
+/// Returns the model methods, `best` first.
+pub fn methods() -> Vec<MethodInfo> {
+    let best = MethodInfo {
+        name: "best",
+        description: Method::BEST.description(),
+    };
+    std::iter::once(best)
+        .chain(Method::ALL.iter().map(|m| MethodInfo {
+            name: m.name(),
+            description: m.description(),
+        }))
+        .collect()
+}
+
+/// One mode's singular values.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Spectrum {
+    /// The mode (`person`, `action`, ..., `features`).
+    pub name: String,
+    /// Its singular values, largest first.
+    pub values: Vec<f64>,
+}
+
+/// What a model build tells the page.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct ModelSummary {
+    /// The model's people.
+    pub people: Vec<String>,
+    /// The model's actions.
+    pub actions: Vec<String>,
+    /// The method built.
+    pub method: &'static str,
+    /// What the method does.
+    pub description: &'static str,
+    /// Every mode's singular values.
+    pub spectra: Vec<Spectrum>,
+    /// The first two coordinates of each person in the person factor.
+    pub person_coords: Vec<Vec<f64>>,
+    /// The first two coordinates of each action in the action factor.
+    pub action_coords: Vec<Vec<f64>>,
+}
+
+/// A recognized file: the nearest person and the best-fitting action.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Recognized {
+    /// The nearest known person.
+    pub person: String,
+    /// The recognized action.
+    pub action: String,
+    /// The model's people.
+    pub people: Vec<String>,
+    /// The model's actions.
+    pub actions: Vec<String>,
+    /// Distance of the file's signature to each person's.
+    pub distances: Vec<f64>,
+    /// Relative fit residual as each action.
+    pub residuals: Vec<f64>,
+}
+
+/// The current model and where its rows came from.
+pub(super) struct Built {
+    pub(super) model: SignatureModel,
+    /// Workspace file of every corpus sample.
+    pub(super) files: Vec<usize>,
+    pub(super) people: Vec<String>,
+    pub(super) actions: Vec<String>,
+    pub(super) layout: Layout,
+    /// How the training cycles were phase-aligned; new clips are aligned to the same templates.
+    pub(super) alignment: PhaseAlignment,
+}
+
+/// A corpus of workspace files and what it was built from.
+pub(super) struct FileCorpus {
+    pub(super) corpus: Corpus,
+    /// The workspace file of every sample.
+    pub(super) files: Vec<usize>,
+    pub(super) layout: Layout,
+    pub(super) alignment: PhaseAlignment,
+}
+
+impl Workspace {
+    /// Builds the signature model of some files (each needs cycles and `person` and `action`
+    /// labels). On error the previous model stays.
+    pub fn build(
+        &mut self,
+        options: &BuildOptions,
+        files: &[usize],
+    ) -> Result<ModelSummary, WorkspaceError> {
+        let method =
+            Method::parse(options.method.as_deref().unwrap_or("best")).map_err(|error| {
+                WorkspaceError::BadOption {
+                    option: "method",
+                    error,
+                }
+            })?;
+        let mut opts = method.options();
+        if options.person_rank.is_some() {
+            opts.ranks.person = options.person_rank;
+        }
+        if options.action_rank.is_some() {
+            opts.ranks.action = options.action_rank;
+        }
+        if let Some(r) = options.ridge {
+            opts.ridge = Ridge::Fixed(r);
+        }
+        let FileCorpus {
+            corpus,
+            files,
+            layout,
+            alignment,
+        } = self.corpus(files)?;
+        let model = SignatureModel::from_corpus(&corpus, &opts)?;
+        let level = |mode: usize| {
+            model
+                .data
+                .modes
+                .get(mode)
+                .map(|m| m.levels.clone())
+                .unwrap_or_default()
+        };
+        let (people, actions) = (level(model.person_mode), level(model.action_mode));
+        let hosvd = &model.people.hosvd;
+        let coords = |mode: usize| -> Vec<Vec<f64>> {
+            hosvd.factors.get(mode).map_or_else(Vec::new, |u| {
+                u.row_iter()
+                    .map(|r| r.iter().take(2).copied().collect())
+                    .collect()
+            })
+        };
+        let names = model
+            .data
+            .modes
+            .iter()
+            .map(|m| m.name.clone())
+            .chain(["features".to_owned()]);
+        let spectra = names
+            .zip(&hosvd.singular_values)
+            .map(|(name, values)| Spectrum {
+                name,
+                values: values.clone(),
+            })
+            .collect();
+        let summary = ModelSummary {
+            people: people.clone(),
+            actions: actions.clone(),
+            method: method.name(),
+            description: method.description(),
+            spectra,
+            person_coords: coords(model.person_mode),
+            action_coords: coords(model.action_mode),
+        };
+        self.built = Some(Built {
+            model,
+            files,
+            people,
+            actions,
+            layout,
+            alignment,
+        });
+        Ok(summary)
+    }
+
+    /// Recognizes file `index`: the distance of its signature to each known person's and its fit
+    /// residual as each action.
+    pub fn recognize(&self, index: usize) -> Result<Recognized, WorkspaceError> {
+        let built = self.built()?;
+        let features = self.value(index, built.model.options.repeats)?;
+        let r = built.model.recognize(&features)?;
+        let name = |names: &[String], i: usize| names.get(i).cloned().unwrap_or_default();
+        Ok(Recognized {
+            person: name(&built.people, r.person),
+            action: name(&built.actions, r.action),
+            people: built.people.clone(),
+            actions: built.actions.clone(),
+            distances: r.distances,
+            residuals: r.action_residuals,
+        })
+    }
+
+    pub(super) fn built(&self) -> Result<&Built, WorkspaceError> {
+        self.built.as_ref().ok_or(WorkspaceError::NoModel)
+    }
+
+    /// Returns a file's cycles as a sample, phase-aligned to the built model's template of its
+    /// action (as the training cycles were) when there is a model that knows the action.
+    pub(super) fn aligned(&self, index: usize) -> Result<Sample, WorkspaceError> {
+        let entry = self.entry(index)?;
+        let f = self.features(index)?;
+        let cycles = match &self.built {
+            Some(b) => b.alignment.align_all(
+                &b.layout,
+                entry.labels.get(&b.alignment.field).map(String::as_str),
+                &f.cycles,
+            ),
+            None => f.cycles.clone(),
+        };
+        Ok(Sample {
+            name: String::new(),
+            labels: Default::default(),
+            cycles,
+            representative: f.representative,
+        })
+    }
+
+    /// Returns a file's aligned training vector (representative or mean cycle, as the model's
+    /// options say).
+    pub(super) fn value(&self, index: usize, repeats: Repeats) -> Result<Vec<f64>, WorkspaceError> {
+        Ok(self.aligned(index)?.value(repeats))
+    }
+
+    /// Builds a corpus of workspace files (each needs cycles and `person`/`action` labels), its
+    /// cycles phase-aligned per action as `mosig eval` aligns them.
+    pub(super) fn corpus(&self, files: &[usize]) -> Result<FileCorpus, WorkspaceError> {
+        let mut corpus = Corpus::new();
+        let mut used = Vec::with_capacity(files.len());
+        let mut layout = None;
+        for &i in files {
+            let entry = self.entry(i)?;
+            let f = self.features(i)?;
+            for field in ["person", "action"] {
+                if !entry.labels.contains_key(field) {
+                    return Err(WorkspaceError::MissingLabel {
+                        file: entry.name.clone(),
+                        field,
+                    });
+                }
+            }
+            corpus
+                .push(
+                    &entry.name,
+                    entry.labels.clone(),
+                    f.cycles.clone(),
+                    f.representative,
+                )
+                .map_err(|error| WorkspaceError::Corpus {
+                    file: entry.name.clone(),
+                    error,
+                })?;
+            used.push(i);
+            layout.get_or_insert_with(|| f.layout.clone());
+        }
+        let layout = layout.ok_or(WorkspaceError::NoFiles)?;
+        let alignment = PhaseAlignment::fit(&mut corpus, &layout, "action");
+        Ok(FileCorpus {
+            corpus,
+            files: used,
+            layout,
+            alignment,
+        })
+    }
+}
