@@ -86,7 +86,7 @@ fn a_broken_file_throws_a_located_error() {
 
 #[wasm_bindgen_test]
 fn maps_a_rig_onto_the_canonical_skeleton_in_centimetres() {
-    let skeleton = canonical_skeleton();
+    let skeleton = canonical_skeleton().expect("the skeleton converts");
     let parents: Vec<i32> = js_sys::Int32Array::from(get(&skeleton, "parents")).to_vec();
     assert_eq!(parents.len(), 21);
     assert_eq!(parents[0], -1, "the pelvis is the root");
@@ -169,6 +169,63 @@ fn the_workspace_keeps_good_files_and_rejects_broken_ones_whole() {
     assert!(ws.file_info(5).is_err());
 }
 
+/// Values cross as the page reads them: plain objects (not `Map`s), typed arrays for positions,
+/// `null` for a pattern that matched, and bad inputs throw naming what is wrong.
+#[wasm_bindgen_test]
+fn the_workspace_speaks_the_pages_shapes() {
+    use wasm_bindgen::JsCast;
+    let skeleton = canonical_skeleton().expect("the skeleton converts");
+    assert!(get(&skeleton, "parents").is_instance_of::<js_sys::Int32Array>());
+    assert!(js_sys::Array::is_array(&get(&skeleton, "names")));
+    let clip = Clip::parse(METRE_RIG, None).expect("parses");
+    let canonical = clip.canonical(None).expect("maps");
+    assert!(get(&canonical, "positions").is_instance_of::<js_sys::Float32Array>());
+    assert!(get(&get(&canonical, "mapping"), "joints").is_instance_of::<js_sys::Array>());
+    assert!(!get(&canonical, "mapping").is_instance_of::<js_sys::Map>());
+
+    let mut ws = Workspace::new();
+    let methods = js_sys::Array::from(&ws.methods().expect("methods"));
+    assert_eq!(
+        get(&methods.get(0), "name").as_string().as_deref(),
+        Some("best")
+    );
+    assert!(get(&methods.get(1), "description").is_string());
+
+    ws.add_file("run_old.bvh".into(), METRE_RIG.as_bytes())
+        .expect("kept");
+    ws.add_file("other.bvh".into(), METRE_RIG.as_bytes())
+        .expect("kept");
+    let misses = ws
+        .apply_pattern("{action}_{person}", &[0, 1])
+        .expect("parses");
+    assert!(misses[0].is_null(), "a match is null");
+    assert!(misses[1].as_string().is_some_and(|m| !m.is_empty()));
+    let labels = get(&ws.file_info(0).expect("info"), "labels");
+    assert!(!labels.is_instance_of::<js_sys::Map>());
+    assert_eq!(get(&labels, "person").as_string().as_deref(), Some("old"));
+    assert!(get(&ws.file_info(1).expect("info"), "cycleError").is_string());
+
+    let not_strings = js_sys::JSON::parse(r#"{ "person": 3 }"#).unwrap();
+    let e = ws.set_labels(0, not_strings).unwrap_err();
+    let message = get(&e, "message").as_string().unwrap_or_default();
+    assert!(
+        message.starts_with("labels must be an object of strings"),
+        "{message}"
+    );
+
+    let options = js_sys::JSON::parse(r#"{ "method": "plain", "personRank": 2.5 }"#).unwrap();
+    let e = ws.build(options, &[0]).unwrap_err();
+    let message = get(&e, "message").as_string().unwrap_or_default();
+    assert!(message.contains("personRank"), "{message}");
+    let e = ws.build(JsValue::UNDEFINED, &[0]).unwrap_err();
+    assert_eq!(get(&e, "file").as_string().as_deref(), Some("run_old.bvh"));
+    assert!(get(&e, "problem").is_string());
+    let e = ws.motion(0).unwrap_err();
+    assert!(get(&e, "message")
+        .as_string()
+        .is_some_and(|m| m.contains("no synthesized motion 0")));
+}
+
 /// A clip's own cycle (what the viewer build gives `<motion-figure>`) fails with the file named
 /// when there is no cycle or no mappable rig.
 #[wasm_bindgen_test]
@@ -208,7 +265,7 @@ fn table_parts_reject_foreign_bytes() {
         panic!("no parts is no table");
     };
     assert!(message(e).contains("no parts"));
-    let ws = Workspace::new();
+    let mut ws = Workspace::new();
     assert!(ws.leave_one_out_snapshot(&[]).is_err(), "no files, no grid");
 }
 
