@@ -22,6 +22,8 @@ pub use model::{methods, BuildOptions, MethodInfo, ModelSummary, Recognized, Spe
 pub use outputs::{ActionMotion, Comparison, Nearest, PersonMotion, Synthesized};
 
 use crate::cycle::CycleOptions;
+use crate::motion::{ClipFeatures, MotionError};
+use crate::skeleton::Mapping;
 
 /// A loaded file, its labels and its cycle features (or why it has none).
 struct Entry {
@@ -29,8 +31,8 @@ struct Entry {
     labels: Labels,
     frames: usize,
     frame_time: f64,
-    features: Result<crate::motion::ClipFeatures, crate::motion::MotionError>,
-    mapping: crate::skeleton::Mapping,
+    features: Result<ClipFeatures, MotionError>,
+    mapping: Mapping,
 }
 
 /// The page's working set: loaded files with their cycle features and labels, the signature
