@@ -1,4 +1,4 @@
-//! Tests of the research estimators (kernel transfer, split transfer, the mirror prior): their
+//! Tests of the research estimators (kernel transfer, the mirror prior): their
 //! algebra on planted data, their errors, and their leave-one-out figures on the real Bandai
 //! dataset-1.
 
@@ -12,10 +12,8 @@ use motion_signatures::eval::{
     mirror_estimates, Estimator, EvalData, LeaveOneOut, Metrics, Variant,
 };
 use motion_signatures::model::align::shift_phase;
-use motion_signatures::model::gram::{Fold, FoldOptions};
 use motion_signatures::model::kernel::{KernelRows, KERNEL_RIDGES, KERNEL_SCALES};
 use motion_signatures::model::mirror::mirror_prior;
-use motion_signatures::model::split::{project_on_cell, split_coefficients};
 use motion_signatures::model::{Corpus, Method, Repeats, SignatureModel, TRANSFER_MAX};
 use motion_signatures::motion::{FeatureScales, Layout, MotionError};
 use motion_signatures::skeleton::Canonical;
@@ -102,57 +100,6 @@ fn kernel_transfer_rejects_bad_rows_and_options() {
 }
 
 #[test]
-fn split_projection_keeps_the_target_span_and_drops_what_is_orthogonal() {
-    // Cell 1's training vectors live in coordinates 0..5; vector 9 is orthogonal to all of them.
-    let (rows, cells, g) = (4, 2, 12);
-    let mut rng = Rng(17);
-    let mut x = DMatrix::zeros(g, rows * cells + 2);
-    for t in 0..rows {
-        for c in 0..cells {
-            for i in 0..5 {
-                x[(i + 5 * c, t * cells + c)] = rng.next();
-            }
-        }
-    }
-    x[(11, rows * cells)] = 1.0;
-    x[(0, rows * cells + 1)] = 1.0;
-    let k = x.transpose() * &x;
-    let fold = Fold::new(
-        &k,
-        grid_ids(rows, cells),
-        FoldOptions {
-            centred: true,
-            row_rank: None,
-            cell_rank: None,
-        },
-    )
-    .unwrap();
-    let m = k.nrows();
-    // A training deviation from the cell's mean projects onto itself.
-    let mut v = vec![0.0; m];
-    v[cells + 1] += 1.0;
-    for t in 0..rows {
-        v[t * cells + 1] -= 1.0 / rows as f64;
-    }
-    let p = project_on_cell(&k, &fold, &v, 1).unwrap();
-    let diff: Vec<f64> = p.iter().zip(&v).map(|(a, b)| a - b).collect();
-    assert!(norm(&x, &diff) < 1e-9 * norm(&x, &v));
-    // An orthogonal vector projects onto nothing.
-    let mut w = vec![0.0; m];
-    w[rows * cells] = 1.0;
-    assert!(norm(&x, &project_on_cell(&k, &fold, &w, 1).unwrap()) < 1e-12);
-    assert!(project_on_cell(&k, &fold, &w, cells).is_err());
-    assert!(project_on_cell(&k, &fold, &w[1..], 1).is_err());
-    // Equal weights on both parts are plain residual transfer.
-    let q = fold.query(&k, rows * cells + 1, 0).unwrap();
-    let sol = fold.solve(&[&q], 0.1).unwrap();
-    let split = split_coefficients(&k, &fold, &[&q], &sol, 1, [0.7, 0.7]).unwrap();
-    let plain = fold.coefficients(&[&q], &sol, 1, 0.7).unwrap();
-    let diff: Vec<f64> = split.iter().zip(&plain).map(|(a, b)| a - b).collect();
-    assert!(norm(&x, &diff) < 1e-9 * norm(&x, &plain));
-}
-
-#[test]
 fn research_rows_run_on_a_synthetic_grid() {
     let mut rng = Rng(23);
     let (people, actions, g) = (6, 4, 18);
@@ -188,18 +135,15 @@ fn research_rows_run_on_a_synthetic_grid() {
         }
     }
     let loo = LeaveOneOut::new(&data, &L2).unwrap();
-    let variants: Vec<Variant> = [Estimator::KernelTransfer, Estimator::SplitTransfer]
-        .into_iter()
-        .map(|e| Variant {
-            repeats: Repeats::Mean,
-            ..Variant::baseline(e)
-        })
-        .collect();
+    let variants = vec![Variant {
+        repeats: Repeats::Mean,
+        ..Variant::baseline(Estimator::KernelTransfer)
+    }];
     assert!(Variant::standard()
         .iter()
         .any(|v| v.estimator == Estimator::KernelTransfer));
     let t = loo.rows(&variants).unwrap();
-    assert_eq!(t.len(), 8);
+    assert_eq!(t.len(), 4);
     for r in &t {
         assert!(r.mpjpe_cm.is_finite() && r.mpjpe_cm > 0.0, "{r:?}");
     }

@@ -9,8 +9,16 @@ use serde_json::Value;
 
 const GOLDEN: &str = include_str!("golden/eval-dataset-1.json");
 
-/// Methods of the recorded table that the table no longer computes.
-const REMOVED: [&str; 0] = [];
+/// Methods of the recorded table that the table no longer computes (options or ablations whose
+/// figures docs/research.md keeps).
+const REMOVED: [&str; 6] = [
+    "plain-rank3",
+    "centred",
+    "centred-rank3",
+    "transfer, rep. cycles",
+    "shrunk offset",
+    "full transfer",
+];
 
 /// Relative tolerance of every error figure.
 const TOLERANCE: f64 = 1e-9;

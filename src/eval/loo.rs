@@ -15,7 +15,6 @@ use crate::model::gram::{
     Query, Selection,
 };
 use crate::model::kernel::{KernelRows, KernelSelection};
-use crate::model::split::{select_split, split_coefficients};
 use crate::model::{Method, ModelOptions, Repeats, Ridge, Transfer};
 use crate::tensor::kernels::{matmul, Strided};
 
@@ -35,13 +34,6 @@ pub enum Estimator {
     Nearest,
     /// The signature model with these options.
     Model(ModelOptions),
-    /// Split residual transfer ([`crate::model::split`]) on the centred full-rank model: the
-    /// residual's projection on the target cell's training span and the rest weighted apart, ridge
-    /// and both weights chosen by inner leave-one-out. Not in [`Variant::standard`]: on dataset-1
-    /// (mean cycles) it lowers the people sections' MPJPE (1 → 5: 6.36 vs transfer's 6.45 cm;
-    /// eq. 8: 5.75 vs 5.83) but loses identity with several observed actions (NN-action 31.1 vs
-    /// 35.6 %) and is worse for new actions (basis C), at eight times transfer's cost.
-    SplitTransfer,
     /// Kernel transfer ([`crate::model::kernel`]): Gaussian-kernel ridge regression from the observed
     /// cells to the targets plus residual transfer, all chosen by inner leave-one-out. On dataset-1
     /// (mean cycles) its MPJPE is below transfer's in all four sections (1 → 5: 6.30 vs 6.45 cm,
@@ -101,10 +93,6 @@ impl Variant {
                 "kernel transfer",
                 "Gaussian-kernel ridge across people + residual transfer (inner LOO)",
             ),
-            Estimator::SplitTransfer => (
-                "split transfer",
-                "transfer with v∥ (in the target's training span) and v⊥ weighted apart (inner LOO)",
-            ),
             Estimator::Mirrored(_) => ("mirrored", "an estimator with the mirror prior"),
         };
         Variant {
@@ -128,15 +116,23 @@ impl Variant {
         }
     }
 
-    /// Returns the table's rows: the three baselines and every named method, plus ablations of
-    /// the best method (representative cycles; no signature, transfer only; the whole residual
-    /// transferred, which trades error for identity), kernel transfer, and the mirror prior on
-    /// transfer and on kernel transfer.
+    /// Returns the table's rows: the three baselines, the paper's plain method, centred + ridge,
+    /// transfer (the best method), kernel transfer, and the mirror prior on transfer and on
+    /// kernel transfer. Truncated ranks are options ([`Method`]), not rows.
     pub fn standard() -> Vec<Variant> {
+        let kernel = Variant {
+            repeats: Repeats::Mean,
+            ..Variant::baseline(Estimator::KernelTransfer)
+        };
         let mut v = Variant::summary();
-        v.truncate(3);
-        v.extend(Method::ALL.into_iter().map(Variant::method));
-        v.extend(Variant::ablations());
+        v.truncate(4);
+        v.extend([
+            Variant::method(Method::CentredRidge),
+            Variant::method(Method::Transfer),
+            kernel.clone(),
+            Variant::mirrored(Variant::method(Method::Transfer)),
+            Variant::mirrored(kernel),
+        ]);
         v
     }
 
@@ -152,48 +148,6 @@ impl Variant {
             Variant::method(Method::BEST),
             Variant::mirrored(Variant::method(Method::BEST)),
         ]
-    }
-
-    /// Returns the ablations of the best method and the research estimators of [`Variant::standard`].
-    fn ablations() -> Vec<Variant> {
-        let mut v = Vec::new();
-        let best = Method::Transfer.options();
-        v.push(Variant {
-            name: "transfer, rep. cycles".into(),
-            description: "as transfer, representative cycles only".into(),
-            repeats: Repeats::Representative,
-            estimator: Estimator::Model(ModelOptions {
-                repeats: Repeats::Representative,
-                ..best.clone()
-            }),
-        });
-        v.push(Variant {
-            name: "shrunk offset".into(),
-            description: "centred, no signature (ρ → ∞), transfer only (inner LOO)".into(),
-            repeats: Repeats::Mean,
-            estimator: Estimator::Model(ModelOptions {
-                ridge: Ridge::Fixed(1e12),
-                ..best.clone()
-            }),
-        });
-        v.push(Variant {
-            name: "full transfer".into(),
-            description: "as transfer with λ = 1: the whole residual kept (identity over error)"
-                .into(),
-            repeats: Repeats::Mean,
-            estimator: Estimator::Model(ModelOptions {
-                transfer: Transfer::Fixed(1.0),
-                ..best
-            }),
-        });
-        let kernel = Variant {
-            repeats: Repeats::Mean,
-            ..Variant::baseline(Estimator::KernelTransfer)
-        };
-        v.push(kernel.clone());
-        v.push(Variant::mirrored(Variant::method(Method::Transfer)));
-        v.push(Variant::mirrored(kernel));
-        v
     }
 }
 
@@ -354,11 +308,10 @@ struct Case {
 }
 
 /// Returns the model options a variant fits the signature model with (none for the baselines and
-/// kernel transfer; split transfer shares the best method's folds and selection grid).
+/// kernel transfer).
 fn model_options(variant: &Variant) -> Option<ModelOptions> {
     match &variant.estimator {
         Estimator::Model(o) => Some(o.clone()),
-        Estimator::SplitTransfer => Some(Method::Transfer.options()),
         _ => None,
     }
 }
@@ -1251,11 +1204,6 @@ impl<'a> LeaveOneOut<'a> {
                         let selection = kernels.get(self, roles, repeats, &obs, r)?;
                         self.kernel_case(roles, r, &ids, &obs, &targets, repeats, selection)?
                     }
-                    Some((o, _, fold, Some(inner), _))
-                        if variant.estimator == Estimator::SplitTransfer =>
-                    {
-                        self.split_case(roles, r, &obs, &targets, o, fold, inner)?
-                    }
                     Some((o, f, fold, inner, queries)) => {
                         let selection = match inner {
                             Some(inner) => {
@@ -1522,39 +1470,6 @@ impl<'a> LeaveOneOut<'a> {
             residual,
             targets,
             parts,
-        })
-    }
-
-    /// Synthesizes the targets of one case with split transfer (every target's whole motion in its
-    /// base coefficients: the residual's split differs per target).
-    #[allow(clippy::too_many_arguments)]
-    #[inline(never)]
-    fn split_case(
-        &self,
-        roles: Roles,
-        r: usize,
-        obs: &[usize],
-        targets: &[usize],
-        options: &ModelOptions,
-        fold: &Fold,
-        inner: &InnerFolds,
-    ) -> Result<Case, EvalError> {
-        let queries = self.queries(fold, roles, r, obs, options.repeats)?;
-        let qrefs: Vec<&Query> = queries.iter().collect();
-        let selection = select_split(&self.k, inner, obs, options.ridge)?;
-        let sol = fold.solve(&qrefs, selection.rho)?;
-        let targets = targets
-            .iter()
-            .map(|&e| {
-                let lambda = selection.lambda.get(e).copied().unwrap_or([0.0, 0.0]);
-                let coef = split_coefficients(&self.k, fold, &qrefs, &sol, e, lambda)?;
-                Ok((e, coef, 0.0))
-            })
-            .collect::<Result<_, EvalError>>()?;
-        Ok(Case {
-            residual: None,
-            targets,
-            parts: None,
         })
     }
 

@@ -109,16 +109,6 @@ pub(crate) fn sorted_eigen(m: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
     crate::linalg::symmetric_eigen(m)
 }
 
-/// Solves `min ‖d − Bᵀp‖² + μ‖p‖²` from `M = B Bᵀ` and `b = B d` for every `ρ` of `rhos`
-/// (`μ = ρ·trace(M)/r`) with one eigen-decomposition (see [`RidgeEigen`]).
-pub(crate) fn ridge_solve_many(
-    m: &DMatrix<f64>,
-    b: &DVector<f64>,
-    rhos: &[f64],
-) -> Vec<DVector<f64>> {
-    RidgeEigen::new(m).solve_many(b, rhos)
-}
-
 /// The eigen-decomposition of a ridge system `M = B Bᵀ`: what its solves for any right-hand side
 /// and ridge strength share. Directions with eigenvalue `≤ PINV_RCOND² · max` are dropped (the
 /// pseudo-inverse's rule, squared because `M`'s eigenvalues are squared singular values).

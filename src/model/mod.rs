@@ -15,9 +15,8 @@
 //! `D_p = B ×1 pᵀ`. The other variants are options ([`ModelOptions`]): centring per action,
 //! truncated ranks, a ridge term, residual transfer, and how repeat cycles enter
 //! ([`Repeats`]). Hyper-parameters marked `Auto` are chosen by leave-one-person-out inside the
-//! training people only (see [`gram`]). [`split`] is an evaluation variant of residual transfer
-//! that weights the residual's part inside the target cell's training span apart from the rest;
-//! [`kernel`] replaces the linear signature regression by a Gaussian-kernel one.
+//! training people only (see [`gram`]). [`kernel`] replaces the linear signature regression by a
+//! Gaussian-kernel one.
 
 pub mod align;
 mod corpus;
@@ -28,7 +27,6 @@ mod labels;
 pub mod mirror;
 mod options;
 mod signature;
-pub mod split;
 
 pub use corpus::{Corpus, DataTensor, Mode, Repeats, Sample};
 pub use error::ModelError;
