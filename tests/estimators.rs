@@ -8,11 +8,11 @@ use common::Rng;
 
 use std::collections::BTreeMap;
 
+use motion_signatures::eval::kernel::{KernelRows, KERNEL_RIDGES, KERNEL_SCALES};
 use motion_signatures::eval::{
     mirror_estimates, Estimator, EvalData, LeaveOneOut, Metrics, Variant,
 };
 use motion_signatures::model::align::shift_phase;
-use motion_signatures::model::kernel::{KernelRows, KERNEL_RIDGES, KERNEL_SCALES};
 use motion_signatures::model::mirror::mirror_prior;
 use motion_signatures::model::{Corpus, Method, Repeats, SignatureModel, TRANSFER_MAX};
 use motion_signatures::motion::{FeatureScales, Layout, MotionError};

@@ -9,7 +9,8 @@
 //! Distances for the classification are plain Euclidean distances between feature vectors.
 //!
 //! Hyper-parameters are never tuned on the held-out data: `Auto` options are chosen by an inner
-//! leave-one-out inside the training rows ([`crate::model::gram::InnerFolds`]).
+//! leave-one-out inside the training rows ([`crate::model::gram::InnerFolds`], and
+//! [`kernel`] for kernel transfer).
 //!
 //! [`load_clips`] phase-aligns every cycle to its action's template before anything is compared
 //! ([`crate::model::align`]), so every row, the noise floors included, is measured in the same
@@ -20,22 +21,26 @@
 
 mod bytes;
 mod data;
+pub mod kernel;
 mod load;
 mod loo;
 mod mirror;
 mod paper;
 mod parts;
 mod snapshot;
+mod sums;
 mod table;
+mod variants;
 
 pub use data::{Clip, EvalData};
 pub use load::{load_clips, unfair_take, Loaded};
-pub use loo::{Estimator, LeaveOneOut, Variant};
+pub use loo::LeaveOneOut;
 pub use mirror::{mirror_estimates, mirror_partners};
 pub use paper::{paper_experiment, PaperCase, PaperExperiment, PaperSetup};
 pub use parts::TablePart;
 pub use snapshot::{read_snapshot, write_snapshot};
 pub use table::{Row, Table};
+pub use variants::{Estimator, Variant};
 
 use std::fmt;
 
@@ -89,13 +94,14 @@ pub trait Metrics {
         ]
     }
     /// Returns [`Metrics::errors`] of the cycle `a + λ·d` against `b`. This default builds the
-    /// sum; an implementation may add it where its errors read it instead (the same bits).
+    /// sum; an implementation may add it where its errors read it instead.
     fn errors_of_sum(&self, a: &[f64], lambda: f64, d: &[f64], b: &[f64]) -> [f64; 3] {
         let sum: Vec<f64> = a.iter().zip(d).map(|(x, y)| x + lambda * y).collect();
         self.errors(&sum, b)
     }
     /// Returns the indices of the features these errors read and the same errors on vectors that
-    /// hold only those features in that order (the same bits), or `None` to keep whole vectors.
+    /// hold only those features in that order, or `None` to keep whole vectors (synthesized
+    /// motions are then built on every feature).
     fn compact(&self) -> Option<(Vec<usize>, Box<dyn Metrics>)> {
         None
     }

@@ -5,25 +5,15 @@
 //! `t % count == index` and the last part also computes the noise floors
 //! ([`LeaveOneOut::part`](super::LeaveOneOut::part)). Each task's sums are kept apart, and
 //! [`TablePart::merge`] adds them up in task order whatever the number of parts, so a table
-//! merged from parts has the same bits as one computed in a single part.
+//! merged from parts equals one computed in a single part.
 
 use super::bytes::{Reader, Writer};
-use super::loo::{Acc, Roles, Variant, SECTIONS};
-use super::table::{Row, Table};
+use super::sums::{Acc, Roles, RowSums};
+use super::table::{Row, Table, SECTIONS};
+use super::variants::Variant;
 use super::EvalError;
 
 const MAGIC: &[u8; 8] = b"MOSIGTP1";
-
-/// The sums of one held-out row: per variant, one observed action and all others observed.
-#[derive(Clone, Debug, PartialEq)]
-pub(super) struct RowSums {
-    /// People (basis B) or actions (basis C) held out.
-    pub(super) roles: Roles,
-    /// The held-out row.
-    pub(super) row: usize,
-    /// Per variant, `[one observed, all others observed]`.
-    pub(super) sums: Vec<[Acc; 2]>,
-}
 
 /// One part of a leave-one-out table: the sums of the held-out rows it owns.
 #[derive(Clone, Debug, PartialEq)]
@@ -52,9 +42,9 @@ impl TablePart {
         task % count.max(1)
     }
 
-    /// Returns the part as bytes that [`TablePart::from_bytes`] reads back with every sum's bits
-    /// (little-endian: the magic `MOSIGTP1`, then the fields in order; counts as u32, sums as f64
-    /// bits, text as a u32 length and UTF-8).
+    /// Returns the part as bytes that [`TablePart::from_bytes`] reads back exactly
+    /// (little-endian: the magic `MOSIGTP1`, then the fields in order; counts as u32, sums as
+    /// f64, text as a u32 length and UTF-8).
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut w = Writer(MAGIC.to_vec());
         w.u32(self.index);

@@ -4,6 +4,15 @@ use std::fmt;
 
 use serde::Serialize;
 
+/// Section titles, in table order.
+pub(crate) const SECTIONS: [&str; 5] = [
+    "1 observed action -> each other action (eq. 7)",
+    "all other actions observed -> the last (eq. 8)",
+    "new action (basis C): 1 person observed -> each other person",
+    "new action (basis C): all other people observed -> the last",
+    "noise floor and bounds: real recordings (the oracle sees the truth)",
+];
+
 /// One row: a method (or baseline, or noise floor) in one section, averaged over its cases.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Row {

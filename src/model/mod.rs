@@ -15,14 +15,12 @@
 //! `D_p = B ×1 pᵀ`. The other variants are options ([`ModelOptions`]): centring per action,
 //! truncated ranks, a ridge term, residual transfer, and how repeat cycles enter
 //! ([`Repeats`]). Hyper-parameters marked `Auto` are chosen by leave-one-person-out inside the
-//! training people only (see [`gram`]). [`kernel`] replaces the linear signature regression by a
-//! Gaussian-kernel one.
+//! training people only (see [`gram`]).
 
 pub mod align;
 mod corpus;
 mod error;
 pub mod gram;
-pub mod kernel;
 mod labels;
 pub mod mirror;
 mod options;
