@@ -39,6 +39,8 @@ pub struct KernelSelection {
 /// `K` for the base of every cell and for the mean residual.
 #[derive(Clone, Debug, PartialEq)]
 pub struct KernelFit {
+    /// The row weights `w`: the base of cell `e` is `Σ_t w_t x_{t,e}`.
+    pub weights: Vec<f64>,
     /// Per cell, `m_e + Σ_t a_t (x_{t,e} − m_e)` as coefficients.
     pub base: Vec<Vec<f64>>,
     /// The mean residual of the observed motions as coefficients.
@@ -155,7 +157,11 @@ impl KernelRows {
                 residual[r[c]] -= f * wt;
             }
         }
-        Ok(KernelFit { base, residual })
+        Ok(KernelFit {
+            weights: w,
+            base,
+            residual,
+        })
     }
 
     /// Chooses the bandwidth, the ridge and every target's transfer weight for the observed cells

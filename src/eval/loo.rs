@@ -5,8 +5,8 @@
 //! them (a coefficient vector), so fitting, inner hyper-parameter selection and nearest-neighbour
 //! classification run on `K` alone; only the MPJPE / velocity / duration errors need the motion
 //! itself, built on the features the errors read. Every synthesis of a case is a target's base
-//! plus `λ ×` a residual that the case's targets share; a held-out row's motions are built
-//! together, by a few products of the vectors with their coefficients.
+//! plus `λ ×` a residual that the case's targets share, so each is built once; so is a base that
+//! several cases share (a baseline's training mean, a copied recording).
 
 use nalgebra::DMatrix;
 
@@ -46,17 +46,22 @@ impl Observe {
     }
 }
 
-/// The synthesized motions of one case, as coefficients over the stacked vectors. Target `e` is
-/// `base_e + λ_e · mean_O (y_c − base_c)`: its base plus a share of what the bases miss on the
-/// observed cells `c` (their vectors `y_c`), the same residual for every target.
+/// The synthesized motions of one case. Target `e` is `base_e + λ_e · mean_O (y_c − base_c)`:
+/// its base plus a share of what the bases miss on the observed cells `c` (their vectors `y_c`),
+/// the same residual for every target. Bases are kept in the held-out row's [`Bases`].
 struct Case {
-    /// Per cell, the estimator's base for it (empty for the cells it needs no base of: the
+    /// Per cell, its base in [`Bases`] (none for the cells the case needs no base of: the
     /// observed cells when no target takes the residual).
-    bases: Vec<Vec<f64>>,
+    bases: Vec<Option<usize>>,
+    /// The data: representative or mean cycles.
+    repeats: Repeats,
     /// The observed cells, with their vectors.
     observed: Vec<(usize, usize)>,
     /// The target cells, with their residual weights `λ`.
     targets: Vec<(usize, f64)>,
+    /// The row weights `w` when every base is `Σ_t w_t x_{t,e}` over the training rows (in
+    /// [`LeaveOneOut::train_ids`] order) with the same weights for every cell.
+    weights: Option<Vec<f64>>,
 }
 
 impl Case {
@@ -64,28 +69,61 @@ impl Case {
     fn transfers(&self) -> bool {
         self.targets.iter().any(|&(_, l)| l != 0.0)
     }
+
+    /// Returns the cells whose bases the case needs: its targets, and its observed cells when
+    /// the residual is taken.
+    fn needs_bases(&self) -> Vec<usize> {
+        let targets = self.targets.iter().map(|&(e, _)| e);
+        let observed = self.observed.iter().map(|&(c, _)| c);
+        if self.transfers() {
+            targets.chain(observed).collect()
+        } else {
+            targets.collect()
+        }
+    }
 }
 
-/// Evenly spaced columns of the stacked vectors: `count` of them from `first`, `step` apart. The
-/// vectors of one cell of one half of the stack are such columns, so are a half and the stack.
+/// The residual of a case (see [`Case`]): its coefficients `c`, its motion once built, and `K c`
+/// with `cᵀ K c` (for distances).
+struct Residual {
+    coef: Vec<f64>,
+    motion: Option<Vec<f64>>,
+    kc: Vec<f64>,
+    cc: f64,
+}
+
+/// A base that several cases of a held-out row share.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Span {
-    first: usize,
-    count: usize,
-    step: usize,
+enum Shared {
+    /// The training mean of a cell on some data (the same whatever is observed).
+    Mean(Repeats, usize),
+    /// A real recording, copied.
+    Recording(usize),
 }
 
-impl Span {
-    /// Returns the column indices.
-    fn columns(self) -> impl Iterator<Item = usize> {
-        (0..self.count).map(move |i| self.first + i * self.step)
+/// The bases of one held-out row's cases as coefficient vectors over the stacked vectors, each
+/// with its cell; a shared base ([`Shared`]) is kept once, so its motion is built and scored once.
+#[derive(Default)]
+struct Bases {
+    coefs: Vec<(usize, Vec<f64>)>,
+    shared: Vec<(Shared, usize)>,
+}
+
+impl Bases {
+    /// Keeps the base `coef` of `cell`; returns its index.
+    fn add(&mut self, cell: usize, coef: Vec<f64>) -> usize {
+        self.coefs.push((cell, coef));
+        self.coefs.len() - 1
     }
 
-    /// Returns whether column `j` is one of these.
-    fn holds(self, j: usize) -> bool {
-        j >= self.first
-            && (j - self.first) % self.step == 0
-            && (j - self.first) / self.step < self.count
+    /// Returns the index of shared base `key` of `cell`, built by `build` the first time.
+    fn shared(&mut self, key: Shared, cell: usize, build: impl FnOnce() -> Vec<f64>) -> usize {
+        if let Some(&(_, at)) = self.shared.iter().find(|(k, _)| *k == key) {
+            return at;
+        }
+        let at = self.add(cell, build());
+        self.shared.push((key, at));
+        at
     }
 }
 
@@ -151,6 +189,32 @@ fn fixed_selection(options: &ModelOptions, cells: usize) -> Selection {
     }
 }
 
+/// Returns `Σ_k w_k x_k` of the terms `(x_k, w_k)`, vectors of length `len`.
+fn combine(terms: &[(&[f64], f64)], len: usize) -> Vec<f64> {
+    let mut v = vec![0.0; len];
+    // A chunk of the sum at a time, so that it stays in cache while every term is added; four
+    // terms per pass over it.
+    const CHUNK: usize = 512;
+    for (at, sum) in v.chunks_mut(CHUNK).enumerate() {
+        let (from, to) = (at * CHUNK, at * CHUNK + sum.len());
+        let mut quads = terms.chunks_exact(4);
+        for q in &mut quads {
+            let (a, b) = (&q[0].0[from..to], &q[1].0[from..to]);
+            let (c, d) = (&q[2].0[from..to], &q[3].0[from..to]);
+            let (wa, wb, wc, wd) = (q[0].1, q[1].1, q[2].1, q[3].1);
+            let xs = a.iter().zip(b).zip(c.iter().zip(d));
+            for (s, ((a, b), (c, d))) in sum.iter_mut().zip(xs) {
+                *s += wa * a + wb * b + wc * c + wd * d;
+            }
+        }
+        for &(x, w) in quads.remainder() {
+            let x = &x[from..to];
+            sum.iter_mut().zip(x).for_each(|(s, x)| *s += w * x);
+        }
+    }
+    v
+}
+
 /// The leave-one-out evaluation of a data grid: shared vectors and Gram matrix.
 pub struct LeaveOneOut<'a> {
     /// The data.
@@ -166,6 +230,9 @@ pub struct LeaveOneOut<'a> {
     /// `K = Xᵀ X` of `vectors`.
     k: DMatrix<f64>,
     n: usize,
+    /// Per role and half of the stack, every row's total over its cells, on the features of `x`
+    /// (see [`LeaveOneOut::total`]).
+    totals: DMatrix<f64>,
 }
 
 impl<'a> LeaveOneOut<'a> {
@@ -205,7 +272,7 @@ impl<'a> LeaveOneOut<'a> {
             Some((index, _)) => DMatrix::from_fn(index.len(), 2 * n, |r, c| vectors[(index[r], c)]),
             None => vectors.clone(),
         };
-        Ok(LeaveOneOut {
+        let mut loo = LeaveOneOut {
             data,
             metrics,
             compact,
@@ -213,7 +280,24 @@ impl<'a> LeaveOneOut<'a> {
             x,
             k,
             n,
-        })
+            totals: DMatrix::zeros(0, 0),
+        };
+        let (people, actions) = (loo.people(), loo.actions());
+        let mut totals = DMatrix::zeros(loo.x.nrows(), 2 * (people + actions));
+        for roles in [Roles::People, Roles::Actions] {
+            let (rows, cells) = loo.shape(roles);
+            for repeats in [Repeats::Representative, Repeats::Mean] {
+                for t in 0..rows {
+                    let mut total = totals.column_mut(loo.total(roles, repeats, t));
+                    for c in 0..cells {
+                        let j = loo.data_id(roles, t, c, repeats);
+                        total += loo.x.column(j);
+                    }
+                }
+            }
+        }
+        loo.totals = totals;
+        Ok(loo)
     }
 
     fn people(&self) -> usize {
@@ -245,6 +329,15 @@ impl<'a> LeaveOneOut<'a> {
         self.id(roles, row, cell) + if repeats == Repeats::Mean { self.n } else { 0 }
     }
 
+    /// Returns the column of [`LeaveOneOut::totals`] holding row `t`'s total under `repeats`.
+    fn total(&self, roles: Roles, repeats: Repeats, t: usize) -> usize {
+        let half = usize::from(repeats == Repeats::Mean) * (self.people() + self.actions());
+        match roles {
+            Roles::People => half + t,
+            Roles::Actions => half + self.people() + t,
+        }
+    }
+
     /// Returns the training rows' data vectors when row `r` is held out: `ids[t][c]`.
     fn train_ids(&self, roles: Roles, r: usize, repeats: Repeats) -> Vec<Vec<usize>> {
         let (rows, cells) = self.shape(roles);
@@ -271,49 +364,15 @@ impl<'a> LeaveOneOut<'a> {
         &self.x.as_slice()[j * g..(j + 1) * g]
     }
 
-    /// Returns the narrowest span that holds every non-zero coefficient of a base of `cell`: the
-    /// cell's vectors in one half of the stack (a base at full cell rank), one half, or all.
-    fn span(&self, roles: Roles, cell: usize, coef: &[f64]) -> Span {
-        let (rows, n) = (self.shape(roles).0, self.n);
-        let nonzero = || {
-            coef.iter()
-                .enumerate()
-                .filter(|(_, c)| **c != 0.0)
-                .map(|(j, _)| j)
-        };
-        let half = nonzero().next().map_or(0, |j| j / n) * n;
-        let of_cell = match roles {
-            Roles::People => Span {
-                first: half + cell,
-                count: rows,
-                step: self.actions(),
-            },
-            Roles::Actions => Span {
-                first: half + cell * self.actions(),
-                count: rows,
-                step: 1,
-            },
-        };
-        let of_half = Span {
-            first: half,
-            count: n,
-            step: 1,
-        };
-        [of_cell, of_half]
-            .into_iter()
-            .find(|s| nonzero().all(|j| s.holds(j)))
-            .unwrap_or(Span {
-                first: 0,
-                count: 2 * n,
-                step: 1,
-            })
-    }
-
-    /// Returns the columns of a span of `x` as a matrix view (no copy).
-    fn view(&self, span: Span) -> Strided<'_> {
-        let g = self.x.nrows();
-        let data = &self.x.as_slice()[span.first * g..];
-        Strided::col_major(data, span.step * g, span.count).rows_range(0, g)
+    /// Returns the motion of a coefficient vector on the features of `x`.
+    fn motion(&self, coef: &[f64]) -> Vec<f64> {
+        let terms: Vec<(&[f64], f64)> = coef
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| **c != 0.0)
+            .map(|(j, &c)| (self.column(j), c))
+            .collect();
+        combine(&terms, self.x.nrows())
     }
 
     /// Returns the squared distances of every vector of `vs` (all features) to every real
@@ -359,119 +418,128 @@ impl<'a> LeaveOneOut<'a> {
         acc
     }
 
-    /// Builds the motions of the bases `members` (`(case, cell)`) of `cases` and hands each to
-    /// `f` with its index in `members`: one product per span of the stack the bases combine
-    /// (mostly a cell's vectors: see [`LeaveOneOut::span`]).
-    fn motions(
-        &self,
-        roles: Roles,
-        cases: &[&Case],
-        members: &[(usize, usize)],
-        mut f: impl FnMut(usize, &[f64]),
-    ) {
-        let mut groups: Vec<(Span, Vec<usize>)> = Vec::new();
-        for (k, &(c, cell)) in members.iter().enumerate() {
-            let span = self.span(roles, cell, &cases[c].bases[cell]);
-            match groups.iter_mut().find(|(s, _)| *s == span) {
-                Some((_, group)) => group.push(k),
-                None => groups.push((span, vec![k])),
-            }
-        }
-        let g = self.x.nrows();
-        for (span, group) in groups {
-            let ids: Vec<usize> = span.columns().collect();
-            let coefs = DMatrix::from_fn(ids.len(), group.len(), |i, k| {
-                let (c, cell) = members[group[k]];
-                cases[c].bases[cell][ids[i]]
-            });
-            let motions = matmul(self.view(span), Strided::of(&coefs));
-            for (k, v) in group.iter().zip(motions.as_slice().chunks_exact(g)) {
-                f(*k, v);
-            }
-        }
-    }
-
     /// Scores the synthesized motions of cases of held-out row `r`: per case, one score per
-    /// target.
-    fn score_cases(&self, roles: Roles, r: usize, cases: &[&Case]) -> Vec<Vec<Acc>> {
-        // mean_O (y_c − base_c) of the cases whose targets take it, as coefficients and motions.
-        let mut residuals: Vec<Option<(Vec<f64>, Vec<f64>)>> = cases
+    /// target. Each base is built and, when no residual is added, scored once.
+    fn score_cases(&self, roles: Roles, r: usize, cases: &[&Case], bases: &Bases) -> Vec<Vec<Acc>> {
+        let m = self.k.nrows();
+        // mean_O (y_c − base_c) of the cases whose targets take it (its motion built at its first
+        // target: see `LeaveOneOut::residual`).
+        let mut residuals: Vec<Option<Residual>> = cases
             .iter()
             .map(|case| {
                 case.transfers().then(|| {
                     let f = 1.0 / case.observed.len() as f64;
-                    let mut coef = vec![0.0; 2 * self.n];
-                    let mut v = vec![0.0; self.x.nrows()];
+                    let mut coef = vec![0.0; m];
                     for &(cell, y) in &case.observed {
                         coef[y] += f;
-                        for (a, b) in coef.iter_mut().zip(&case.bases[cell]) {
-                            *a -= f * b;
-                        }
-                        for (a, x) in v.iter_mut().zip(self.column(y)) {
-                            *a += f * x;
+                        if let Some(b) = case.bases[cell] {
+                            for (a, x) in coef.iter_mut().zip(&bases.coefs[b].1) {
+                                *a -= f * x;
+                            }
                         }
                     }
-                    (coef, v)
+                    let (kc, cc) = self.gram_terms(&coef);
+                    Residual {
+                        coef,
+                        motion: None,
+                        kc,
+                        cc,
+                    }
                 })
             })
             .collect();
-        let observed: Vec<(usize, usize)> = (0..cases.len())
-            .filter(|&c| residuals[c].is_some())
-            .flat_map(|c| cases[c].observed.iter().map(move |&(cell, _)| (c, cell)))
-            .collect();
-        self.motions(roles, cases, &observed, |k, base| {
-            let c = observed[k].0;
-            if let Some((_, v)) = &mut residuals[c] {
-                let f = 1.0 / cases[c].observed.len() as f64;
-                v.iter_mut().zip(base).for_each(|(a, b)| *a -= f * b);
+        // The targets of each base.
+        let mut as_target: Vec<Vec<(usize, usize)>> = vec![Vec::new(); bases.coefs.len()];
+        for (c, case) in cases.iter().enumerate() {
+            for (t, &(cell, _)) in case.targets.iter().enumerate() {
+                if let Some(b) = case.bases[cell] {
+                    as_target[b].push((c, t));
+                }
             }
-        });
+        }
         let mut out: Vec<Vec<Acc>> = cases
             .iter()
             .map(|c| vec![Acc::default(); c.targets.len()])
             .collect();
-        let targets: Vec<(usize, usize, usize)> = cases
-            .iter()
-            .enumerate()
-            .flat_map(|(c, case)| {
-                let all = case.targets.iter().enumerate();
-                all.map(move |(t, &(cell, _))| (c, cell, t))
-            })
-            .collect();
-        let members: Vec<(usize, usize)> = targets.iter().map(|&(c, cell, _)| (c, cell)).collect();
         let metrics = self.metric_set();
-        self.motions(roles, cases, &members, |k, base| {
-            let (c, cell, t) = targets[k];
-            let lambda = cases[c].targets[t].1;
-            let target = self.id(roles, r, cell);
+        for (b, users) in as_target.iter().enumerate().filter(|(_, u)| !u.is_empty()) {
+            let (cell, coef) = &bases.coefs[b];
+            let base = self.motion(coef);
+            let target = self.id(roles, r, *cell);
             let truth = self.column(target);
-            let mut coef = cases[c].bases[cell].clone();
-            let errors = match &residuals[c] {
-                Some((rc, rv)) if lambda != 0.0 => {
-                    for (a, x) in coef.iter_mut().zip(rc) {
-                        *a += lambda * x;
+            // ‖X(b + λ rc) − x_q‖² = bᵀKb + 2λ bᵀK rc + λ² rcᵀK rc − 2(Kb + λ K rc)_q + K_qq.
+            let (kb, bb) = self.gram_terms(coef);
+            let mut alone = None;
+            for &(c, t) in users {
+                let lambda = cases[c].targets[t].1;
+                out[c][t] = match &mut residuals[c] {
+                    Some(res) if lambda != 0.0 => {
+                        let motion = match &res.motion {
+                            Some(v) => v,
+                            None => res
+                                .motion
+                                .insert(self.residual(roles, r, cases[c], &res.coef, &base)),
+                        };
+                        let errors = metrics.errors_of_sum(&base, lambda, motion, truth);
+                        let br: f64 = coef.iter().zip(&res.kc).map(|(x, k)| x * k).sum();
+                        let cc = bb + 2.0 * lambda * br + lambda * lambda * res.cc;
+                        let dist =
+                            |q: usize| cc - 2.0 * (kb[q] + lambda * res.kc[q]) + self.k[(q, q)];
+                        self.scores(errors, dist, target)
                     }
-                    metrics.errors_of_sum(base, lambda, rv, truth)
-                }
-                _ => metrics.errors(base, truth),
-            };
-            out[c][t] = self.score(&coef, errors, target);
-        });
+                    _ => alone
+                        .get_or_insert_with(|| {
+                            let dist = |q: usize| bb - 2.0 * kb[q] + self.k[(q, q)];
+                            self.scores(metrics.errors(&base, truth), dist, target)
+                        })
+                        .clone(),
+                };
+            }
+        }
         out
     }
 
-    /// Returns the scores of a synthesized motion with coefficients `coef` and `errors` against
-    /// real recording `target`.
-    fn score(&self, coef: &[f64], errors: [f64; 3], target: usize) -> Acc {
-        // ‖Xc − x_q‖² = cᵀKc − 2(Kc)_q + K_qq over the non-zero coefficients.
+    /// Returns the motion of the residual (coefficients `coef`) of a case of held-out row `r`,
+    /// `base` being the motion of a target's base. With one target cell `e` and row weights `w`
+    /// (every base `Σ_t w_t x_{t,c}`), and `S_t` the total of row `t` over its cells,
+    /// `|O| · mean_O (y_c − base_c) = (S_r − y_e) − Σ_t w_t S_t + base_e`: a term per training row
+    /// rather than one per row and observed cell.
+    fn residual(
+        &self,
+        roles: Roles,
+        r: usize,
+        case: &Case,
+        coef: &[f64],
+        base: &[f64],
+    ) -> Vec<f64> {
+        let (Some(w), [(e, _)]) = (&case.weights, case.targets.as_slice()) else {
+            return self.motion(coef);
+        };
+        let f = 1.0 / case.observed.len() as f64;
+        let total = |t: usize| {
+            let g = self.totals.nrows();
+            let j = self.total(roles, case.repeats, t);
+            &self.totals.as_slice()[j * g..(j + 1) * g]
+        };
+        let training = (0..self.shape(roles).0).filter(|&t| t != r);
+        let mut terms: Vec<(&[f64], f64)> =
+            training.zip(w).map(|(t, w)| (total(t), -f * w)).collect();
+        terms.push((total(r), f));
+        terms.push((self.column(self.data_id(roles, r, *e, case.repeats)), -f));
+        terms.push((base, f));
+        combine(&terms, self.x.nrows())
+    }
+
+    /// Returns `K c` and `cᵀ K c` of a coefficient vector (over its non-zero entries).
+    fn gram_terms(&self, coef: &[f64]) -> (Vec<f64>, f64) {
         let m = self.k.nrows();
         let mut kc = vec![0.0; m];
         for (j, &c) in coef.iter().enumerate().filter(|(_, c)| **c != 0.0) {
             let col = &self.k.as_slice()[j * m..(j + 1) * m];
             kc.iter_mut().zip(col).for_each(|(s, kq)| *s += c * kq);
         }
-        let cc: f64 = coef.iter().zip(&kc).map(|(c, k)| c * k).sum();
-        self.scores(errors, |q| cc - 2.0 * kc[q] + self.k[(q, q)], target)
+        let cc = coef.iter().zip(&kc).map(|(c, k)| c * k).sum();
+        (kc, cc)
     }
 
     /// Evaluates estimators in one role, both observation schemes, on the held-out rows `keep`
@@ -515,21 +583,22 @@ impl<'a> LeaveOneOut<'a> {
         let partners = mirror_partners(&self.data.actions);
         let mut out = Vec::new();
         for r in (0..rows).filter(|&r| keep(r)) {
-            let mut folds = Folds::default();
+            let (mut folds, mut bases) = (Folds::default(), Bases::default());
             // (estimate, scheme, observed cells, case) of every case of every estimate.
             let mut cases = Vec::new();
             for (e, &(estimator, repeats)) in estimates.iter().enumerate() {
                 for (scheme, observe) in [Observe::One, Observe::AllButOne].into_iter().enumerate()
                 {
                     for (obs, targets) in observe.sets(cells) {
-                        let case = self
-                            .synthesize(roles, r, estimator, repeats, &obs, &targets, &mut folds)?;
+                        let work = (&mut folds, &mut bases);
+                        let case =
+                            self.synthesize(roles, r, estimator, repeats, &obs, &targets, work)?;
                         cases.push((e, scheme, obs, case));
                     }
                 }
             }
             let all: Vec<&Case> = cases.iter().map(|c| &c.3).collect();
-            let scores = self.score_cases(roles, r, &all);
+            let scores = self.score_cases(roles, r, &all, &bases);
             let mut sums = vec![[Acc::default(), Acc::default()]; variants.len()];
             for ((e, scheme, obs, case), scores) in cases.iter().zip(&scores) {
                 let repeats = estimates[*e].1;
@@ -600,7 +669,8 @@ impl<'a> LeaveOneOut<'a> {
         Ok(out)
     }
 
-    /// Synthesizes the targets of one case of held-out row `r` with an estimator on `repeats`.
+    /// Synthesizes the targets of one case of held-out row `r` with an estimator on `repeats`,
+    /// keeping its bases in `work.1`.
     #[allow(clippy::too_many_arguments)]
     fn synthesize(
         &self,
@@ -610,11 +680,23 @@ impl<'a> LeaveOneOut<'a> {
         repeats: Repeats,
         obs: &[usize],
         targets: &[usize],
-        folds: &mut Folds,
+        work: (&mut Folds, &mut Bases),
     ) -> Result<Case, EvalError> {
+        let (folds, bases) = work;
+        let cells = self.shape(roles).1;
+        let observed: Vec<(usize, usize)> = obs
+            .iter()
+            .map(|&c| (c, self.data_id(roles, r, c, repeats)))
+            .collect();
+        let mut case = Case {
+            bases: vec![None; cells],
+            repeats,
+            observed,
+            targets: Vec::new(),
+            weights: None,
+        };
         match estimator {
             Estimator::Model(options) => {
-                let cells = self.shape(roles).1;
                 let fopts = FoldOptions::from_model(options, roles == Roles::People);
                 let held = folds.get(self, roles, r, repeats, fopts)?;
                 let selection = if needs_selection(options) {
@@ -628,123 +710,80 @@ impl<'a> LeaveOneOut<'a> {
                 } else {
                     fixed_selection(options, cells)
                 };
-                self.model_case(&held.fold, roles, r, repeats, obs, targets, &selection)
+                let fold = &held.fold;
+                let queries: Vec<Query> = case
+                    .observed
+                    .iter()
+                    .map(|&(c, y)| fold.query(&self.k, y, c))
+                    .collect::<Result<_, _>>()?;
+                let queries: Vec<&Query> = queries.iter().collect();
+                let sol = fold.solve(&queries, selection.rho)?;
+                let lambda = |e: usize| selection.lambda.get(e).copied().unwrap_or(0.0);
+                case.targets = targets.iter().map(|&e| (e, lambda(e))).collect();
+                case.weights = fold.row_weights(&sol)?;
+                for e in case.needs_bases() {
+                    case.bases[e] = Some(bases.add(e, fold.base_coefficients(&sol, e)?));
+                }
             }
             Estimator::KernelTransfer => {
                 let rows = KernelRows::new(self.train_ids(roles, r, repeats), self.k.nrows())?;
                 let s = rows.select(&self.k, obs)?;
-                let observed: Vec<(usize, usize)> = obs
-                    .iter()
-                    .map(|&c| (c, self.data_id(roles, r, c, repeats)))
-                    .collect();
-                let fit = rows.fit(&self.k, &observed, s.scale, s.ridge)?;
-                let targets = targets.iter().map(|&e| (e, s.lambda[e])).collect();
-                Ok(Case {
-                    bases: fit.base,
-                    observed,
-                    targets,
-                })
+                let fit = rows.fit(&self.k, &case.observed, s.scale, s.ridge)?;
+                case.targets = targets.iter().map(|&e| (e, s.lambda[e])).collect();
+                case.weights = Some(fit.weights);
+                for (e, coef) in fit.base.into_iter().enumerate() {
+                    case.bases[e] = Some(bases.add(e, coef));
+                }
             }
             Estimator::Mirrored(inner) => {
-                self.synthesize(roles, r, inner, repeats, obs, targets, folds)
+                return self.synthesize(roles, r, inner, repeats, obs, targets, (folds, bases));
             }
-            baseline => Ok(self.baseline_case(roles, r, baseline, repeats, obs, targets)),
-        }
-    }
-
-    /// Synthesizes the targets of one case with a model fold and chosen hyper-parameters from
-    /// the observed vectors of held-out row `r`.
-    #[allow(clippy::too_many_arguments)]
-    fn model_case(
-        &self,
-        fold: &Fold,
-        roles: Roles,
-        r: usize,
-        repeats: Repeats,
-        obs: &[usize],
-        targets: &[usize],
-        selection: &Selection,
-    ) -> Result<Case, EvalError> {
-        let queries: Vec<Query> = obs
-            .iter()
-            .map(|&c| fold.query(&self.k, self.data_id(roles, r, c, repeats), c))
-            .collect::<Result<_, _>>()?;
-        let observed: Vec<&Query> = queries.iter().collect();
-        let sol = fold.solve(&observed, selection.rho)?;
-        let lambda = |e: usize| selection.lambda.get(e).copied().unwrap_or(0.0);
-        let mut case = Case {
-            bases: vec![Vec::new(); fold.cells()],
-            observed: queries.iter().map(|q| (q.cell, q.j)).collect(),
-            targets: targets.iter().map(|&e| (e, lambda(e))).collect(),
-        };
-        // The observed cells' bases make the residual.
-        let needed = if case.transfers() {
-            [targets, obs].concat()
-        } else {
-            targets.to_vec()
-        };
-        for e in needed {
-            case.bases[e] = fold.base_coefficients(&sol, e)?;
+            Estimator::Nearest => {
+                let ids = self.train_ids(roles, r, repeats);
+                // The training row whose observed vectors are nearest, by ‖x − y‖² from K.
+                let d = |row: &Vec<usize>| -> f64 {
+                    let k = &self.k;
+                    let at =
+                        |c: usize, y: usize| k[(row[c], row[c])] - 2.0 * k[(row[c], y)] + k[(y, y)];
+                    case.observed.iter().map(|&(c, y)| at(c, y)).sum()
+                };
+                let nearest = ids.iter().min_by(|a, b| d(a).total_cmp(&d(b)));
+                case.targets = targets.iter().map(|&e| (e, 0.0)).collect();
+                for &e in targets {
+                    if let Some(row) = nearest {
+                        let j = row[e];
+                        let mut coef = vec![0.0; 2 * self.n];
+                        coef[j] = 1.0;
+                        case.bases[e] = Some(bases.shared(Shared::Recording(j), e, || coef));
+                    }
+                }
+            }
+            Estimator::Mean | Estimator::Additive => {
+                let lambda = if *estimator == Estimator::Additive {
+                    1.0
+                } else {
+                    0.0
+                };
+                case.targets = targets.iter().map(|&e| (e, lambda)).collect();
+                let rows = self.shape(roles).0 - 1;
+                case.weights = Some(vec![1.0 / rows as f64; rows]);
+                for e in case.needs_bases() {
+                    let mean = || self.training_mean(roles, r, repeats, e);
+                    case.bases[e] = Some(bases.shared(Shared::Mean(repeats, e), e, mean));
+                }
+            }
         }
         Ok(case)
     }
 
-    /// Synthesizes the targets of one case with a baseline.
-    fn baseline_case(
-        &self,
-        roles: Roles,
-        r: usize,
-        estimator: &Estimator,
-        repeats: Repeats,
-        obs: &[usize],
-        targets: &[usize],
-    ) -> Case {
+    /// Returns the mean of cell `e` over the training rows of held-out row `r` as coefficients.
+    fn training_mean(&self, roles: Roles, r: usize, repeats: Repeats, e: usize) -> Vec<f64> {
         let ids = self.train_ids(roles, r, repeats);
-        let m = 2 * self.n;
-        let t = ids.len() as f64;
-        let add_mean = |coef: &mut Vec<f64>, c: usize, f: f64| {
-            for row in &ids {
-                coef[row[c]] += f / t;
-            }
-        };
-        let observed: Vec<usize> = obs
-            .iter()
-            .map(|&c| self.data_id(roles, r, c, repeats))
-            .collect();
-        let nearest = (0..ids.len()).min_by(|&a, &b| {
-            let d = |row: &Vec<usize>| -> f64 {
-                obs.iter()
-                    .zip(&observed)
-                    .map(|(&c, &y)| {
-                        self.k[(row[c], row[c])] - 2.0 * self.k[(row[c], y)] + self.k[(y, y)]
-                    })
-                    .sum()
-            };
-            d(&ids[a]).total_cmp(&d(&ids[b]))
-        });
-        let additive = *estimator == Estimator::Additive;
-        let mut bases = vec![Vec::new(); self.shape(roles).1];
-        let needed = if additive {
-            [targets, obs].concat()
-        } else {
-            targets.to_vec()
-        };
-        for e in needed {
-            let mut coef = vec![0.0; m];
-            match (estimator, nearest) {
-                (Estimator::Nearest, Some(row)) => coef[ids[row][e]] = 1.0,
-                _ => add_mean(&mut coef, e, 1.0),
-            }
-            bases[e] = coef;
+        let mut coef = vec![0.0; 2 * self.n];
+        for row in &ids {
+            coef[row[e]] += 1.0 / ids.len() as f64;
         }
-        Case {
-            bases,
-            observed: obs.iter().copied().zip(observed).collect(),
-            targets: targets
-                .iter()
-                .map(|&e| (e, if additive { 1.0 } else { 0.0 }))
-                .collect(),
-        }
+        coef
     }
 
     /// Computes the noise-floor rows: second takes, other cycles of the same clip, and the
@@ -826,18 +865,19 @@ impl<'a> LeaveOneOut<'a> {
     /// all of their real actions at once (eq. 8 with every action observed, the truth included).
     /// It bounds what any signature solve can reach; it is not a method.
     fn oracle(&self) -> Result<Acc, EvalError> {
-        let options = Method::Centred.options();
+        let centred = Estimator::Model(Method::Centred.options());
         let (rows, cells) = self.shape(Roles::People);
-        let fopts = FoldOptions::from_model(&options, true);
         let all: Vec<usize> = (0..cells).collect();
-        let selection = fixed_selection(&options, cells);
         let mut acc = Acc::default();
         for r in 0..rows {
-            let ids = self.train_ids(Roles::People, r, options.repeats);
-            let fold = Fold::new(&self.k, ids, fopts)?;
-            let roles = Roles::People;
-            let case = self.model_case(&fold, roles, r, options.repeats, &all, &all, &selection)?;
-            for one in self.score_cases(roles, r, &[&case]).concat() {
+            let (mut folds, mut bases) = (Folds::default(), Bases::default());
+            let work = (&mut folds, &mut bases);
+            let repeats = Repeats::Representative;
+            let case = self.synthesize(Roles::People, r, &centred, repeats, &all, &all, work)?;
+            for one in self
+                .score_cases(Roles::People, r, &[&case], &bases)
+                .concat()
+            {
                 acc.add(&one);
             }
         }

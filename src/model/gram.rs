@@ -409,6 +409,23 @@ impl Fold {
         Ok(coef)
     }
 
+    /// Returns the row weights `w` of a solution when every cell's synthesis without transfer is
+    /// `Σ_t w_t x_{t,e}`, the same weights for every cell `e` (at full cell rank); `None` when
+    /// the cell projection mixes cells.
+    pub fn row_weights(&self, sol: &Solution) -> Result<Option<Vec<f64>>, ModelError> {
+        self.check_solution(sol, 0)?;
+        if self.projected {
+            return Ok(None);
+        }
+        let w = &self.p * &sol.p;
+        let (wbar, mean) = if self.centred {
+            (w.mean(), 1.0 / self.rows() as f64)
+        } else {
+            (0.0, 0.0)
+        };
+        Ok(Some(w.iter().map(|x| x - wbar + mean).collect()))
+    }
+
     /// Returns the mean residual of the observed motions, `mean_O (ȳ_c − B_cᵀ p)`, as coefficients.
     pub fn residual_coefficients(
         &self,
