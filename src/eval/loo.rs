@@ -8,6 +8,8 @@
 //! plus `λ ×` a residual that the case's targets share, so each is built once; so is a base that
 //! several cases share (a baseline's training mean, a copied recording).
 
+use std::sync::Arc;
+
 use nalgebra::DMatrix;
 
 use crate::model::gram::{needs_selection, Fold, FoldOptions, InnerFolds, Query, Selection};
@@ -169,6 +171,52 @@ impl Folds {
             }
         };
         Ok(&mut self.0[at])
+    }
+}
+
+/// Inner folds that two held-out rows share: leaving out row `u` when row `r` is held out trains
+/// on the rows (in the same order) that leaving out `r` when `u` is held out does. Such a fold is
+/// built once, with the ridge systems of every observed set of the role decomposed ahead, and
+/// handed over at the second row; one [`LeaveOneOut::run`] owns the store.
+#[derive(Default)]
+struct PairFolds(Vec<(PairKey, Arc<Fold>)>);
+
+/// The data, fold options and the two left-out rows (in order) of a shared inner fold.
+type PairKey = (Repeats, FoldOptions, usize, usize);
+
+impl PairFolds {
+    /// Returns the inner folds of held-out row `r` (one per training row left out).
+    fn inner(
+        &mut self,
+        loo: &LeaveOneOut<'_>,
+        roles: Roles,
+        r: usize,
+        repeats: Repeats,
+        options: FoldOptions,
+    ) -> Result<InnerFolds, EvalError> {
+        let (rows, cells) = loo.shape(roles);
+        let ids = loo.train_ids(roles, r, repeats);
+        let sets: Vec<Vec<usize>> = [Observe::One, Observe::AllButOne]
+            .into_iter()
+            .flat_map(|o| o.sets(cells).into_iter().map(|(obs, _)| obs))
+            .collect();
+        let mut folds = Vec::with_capacity(ids.len());
+        for (i, u) in (0..rows).filter(|&u| u != r).enumerate() {
+            let key = (repeats, options, r.min(u), r.max(u));
+            let fold = match self.0.iter().position(|(k, _)| *k == key) {
+                Some(at) => self.0.swap_remove(at).1,
+                None => {
+                    let others = [&ids[..i], &ids[i + 1..]].concat();
+                    let mut fold = Fold::new(&loo.k, others, options)?;
+                    fold.prepare(&sets);
+                    let fold = Arc::new(fold);
+                    self.0.push((key, Arc::clone(&fold)));
+                    fold
+                }
+            };
+            folds.push((ids[i].clone(), fold));
+        }
+        Ok(InnerFolds::from_folds(&loo.k, folds)?)
     }
 }
 
@@ -581,6 +629,7 @@ impl<'a> LeaveOneOut<'a> {
             .collect();
         let mirror = self.mirror_scores(variants, &mirrored)?;
         let partners = mirror_partners(&self.data.actions);
+        let mut pairs = PairFolds::default();
         let mut out = Vec::new();
         for r in (0..rows).filter(|&r| keep(r)) {
             let (mut folds, mut bases) = (Folds::default(), Bases::default());
@@ -590,7 +639,7 @@ impl<'a> LeaveOneOut<'a> {
                 for (scheme, observe) in [Observe::One, Observe::AllButOne].into_iter().enumerate()
                 {
                     for (obs, targets) in observe.sets(cells) {
-                        let work = (&mut folds, &mut bases);
+                        let work = (&mut folds, &mut pairs, &mut bases);
                         let case =
                             self.synthesize(roles, r, estimator, repeats, &obs, &targets, work)?;
                         cases.push((e, scheme, obs, case));
@@ -680,9 +729,9 @@ impl<'a> LeaveOneOut<'a> {
         repeats: Repeats,
         obs: &[usize],
         targets: &[usize],
-        work: (&mut Folds, &mut Bases),
+        work: (&mut Folds, &mut PairFolds, &mut Bases),
     ) -> Result<Case, EvalError> {
-        let (folds, bases) = work;
+        let (folds, pairs, bases) = work;
         let cells = self.shape(roles).1;
         let observed: Vec<(usize, usize)> = obs
             .iter()
@@ -702,7 +751,7 @@ impl<'a> LeaveOneOut<'a> {
                 let selection = if needs_selection(options) {
                     let inner = match held.inner.take() {
                         Some(inner) => inner,
-                        None => InnerFolds::new(&self.k, &held.fold.ids, fopts)?,
+                        None => pairs.inner(self, roles, r, repeats, fopts)?,
                     };
                     let s = inner.select(&self.k, obs, options.ridge, options.transfer);
                     held.inner = Some(inner);
@@ -736,7 +785,8 @@ impl<'a> LeaveOneOut<'a> {
                 }
             }
             Estimator::Mirrored(inner) => {
-                return self.synthesize(roles, r, inner, repeats, obs, targets, (folds, bases));
+                let work = (folds, pairs, bases);
+                return self.synthesize(roles, r, inner, repeats, obs, targets, work);
             }
             Estimator::Nearest => {
                 let ids = self.train_ids(roles, r, repeats);
@@ -871,7 +921,7 @@ impl<'a> LeaveOneOut<'a> {
         let mut acc = Acc::default();
         for r in 0..rows {
             let (mut folds, mut bases) = (Folds::default(), Bases::default());
-            let work = (&mut folds, &mut bases);
+            let work = (&mut folds, &mut PairFolds::default(), &mut bases);
             let repeats = Repeats::Representative;
             let case = self.synthesize(Roles::People, r, &centred, repeats, &all, &all, work)?;
             for one in self

@@ -13,6 +13,9 @@
 //! are eigenvectors of the mode Gram matrices, which are sums of blocks of `K`. Synthesized motions
 //! are linear combinations of the vectors: [`Fold::coefficients`] returns them.
 
+use std::borrow::Cow;
+use std::sync::Arc;
+
 use nalgebra::{DMatrix, DVector};
 
 use crate::linalg::symmetric_eigen;
@@ -68,6 +71,8 @@ pub struct Fold {
     projected: bool,
     /// `bb[c * C + c'] = ⟨B_c, B_c'⟩` as an `r × r` matrix (rows of `B_c` are basis motions).
     bb: Vec<DMatrix<f64>>,
+    /// The ridge systems decomposed ahead ([`Fold::prepare`]), by observed cells.
+    systems: Vec<(Vec<usize>, RidgeEigen)>,
 }
 
 /// A vector seen from a fold: held-out data centred by the fold's mean of cell `cell`.
@@ -102,7 +107,7 @@ pub struct Selection {
 /// The eigen-decomposition of a ridge system `M = B Bᵀ`: what its solves for any right-hand side
 /// and ridge strength share. Directions with eigenvalue `≤ PINV_RCOND² · max` are dropped (the
 /// pseudo-inverse's rule, squared because `M`'s eigenvalues are squared singular values).
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 struct RidgeEigen {
     /// `trace(M)/r`, the unit of the ridge strength.
     trace: f64,
@@ -197,6 +202,7 @@ impl Fold {
             pi: DMatrix::identity(cells, cells),
             projected: false,
             bb: Vec::new(),
+            systems: Vec::new(),
         };
         // Centred Gram of the model cells, as blocks kc[c][c'] (rows × rows).
         let kc: Vec<DMatrix<f64>> = (0..cells * cells)
@@ -361,12 +367,32 @@ impl Fold {
         Ok(Solution { p, rho })
     }
 
+    /// Decomposes the ridge systems of the observed cell sets `sets` ahead, for a fold that
+    /// solves them many times (an inner fold shared by several selections).
+    pub fn prepare(&mut self, sets: &[Vec<usize>]) {
+        let systems = sets
+            .iter()
+            .filter(|cells| cells.iter().all(|&c| c < self.cells()))
+            .map(|cells| (cells.clone(), self.decompose(cells)))
+            .collect();
+        self.systems = systems;
+    }
+
     /// Returns the ridge system `M = Σ_O B_c B_cᵀ` of the observed queries' cells, decomposed.
-    fn system(&self, observed: &[&Query]) -> RidgeEigen {
+    fn system(&self, observed: &[&Query]) -> Cow<'_, RidgeEigen> {
+        let cells: Vec<usize> = observed.iter().map(|q| q.cell).collect();
+        match self.systems.iter().find(|(c, _)| *c == cells) {
+            Some((_, system)) => Cow::Borrowed(system),
+            None => Cow::Owned(self.decompose(&cells)),
+        }
+    }
+
+    /// Returns the decomposed ridge system of observed cells `cells` (checked).
+    fn decompose(&self, cells: &[usize]) -> RidgeEigen {
         let r = self.p.ncols();
         let mut m = DMatrix::zeros(r, r);
-        for q in observed {
-            m += self.bb(q.cell, q.cell);
+        for &c in cells {
+            m += self.bb(c, c);
         }
         RidgeEigen::new(&m)
     }
@@ -592,7 +618,7 @@ pub fn needs_selection(options: &ModelOptions) -> bool {
 pub struct InnerFolds {
     /// Per left-out row, the fold on the other rows and the left-out row's vectors as queries of
     /// their own cells.
-    folds: Vec<(Fold, Vec<Query>)>,
+    folds: Vec<(Arc<Fold>, Vec<Query>)>,
 }
 
 impl InnerFolds {
@@ -616,9 +642,30 @@ impl InnerFolds {
                     .filter(|(u, _)| *u != t)
                     .map(|(_, r)| r.clone())
                     .collect();
-                let fold = Fold::new(k, others, opts)?;
+                Ok((ids[t].clone(), Arc::new(Fold::new(k, others, opts)?)))
+            })
+            .collect::<Result<_, ModelError>>()?;
+        InnerFolds::from_folds(k, folds)
+    }
+
+    /// Wraps inner folds built elsewhere: per left-out row, its vectors (one per cell) and the
+    /// fold on the other rows (which may be shared with other selections).
+    pub fn from_folds(
+        k: &DMatrix<f64>,
+        folds: Vec<(Vec<usize>, Arc<Fold>)>,
+    ) -> Result<InnerFolds, ModelError> {
+        let folds = folds
+            .into_iter()
+            .map(|(own, fold)| {
+                if own.len() != fold.cells() {
+                    return Err(ModelError::Corpus(format!(
+                        "a left-out row of {} vectors for a fold of {} cells",
+                        own.len(),
+                        fold.cells()
+                    )));
+                }
                 let queries = (0..fold.cells())
-                    .map(|c| fold.query(k, ids[t][c], c))
+                    .map(|c| fold.query(k, own[c], c))
                     .collect::<Result<_, _>>()?;
                 Ok((fold, queries))
             })
