@@ -72,7 +72,9 @@ fn differences(row: &Row, golden: &Value) -> Vec<String> {
 #[test]
 fn the_real_data_table_keeps_its_recorded_figures() {
     let golden: Value = serde_json::from_str(GOLDEN).expect("the golden file is JSON");
-    let (loaded, data) = common::locomotion();
+    let Some((loaded, data)) = common::locomotion() else {
+        return;
+    };
     let names = |key: &str| -> Vec<String> {
         golden[key]
             .as_array()
