@@ -4,8 +4,10 @@
 #   ./build.sh build      the same without serving
 #   ./build.sh test       set up, then every check and test (what CI runs)
 #   ./build.sh bench      set up, then print every benchmark
+#   ./build.sh fuzz [S]   fuzz the BVH reader and the whole import pipeline, S seconds each (60)
 # MOTION_DATA=DIR picks the motion data (default ../shared/data/bandai-namco, else a download).
 # PORT=N picks the port (default 8080).
+# FUZZ_SANITIZER=none fuzzes without AddressSanitizer (about three times the executions).
 set -euo pipefail
 cd "$(dirname "$0")"
 ROOT=$PWD
@@ -149,5 +151,17 @@ case "${1:-serve}" in
     node tests/web/bench-page.mjs || { log "page benchmarks failed"; failed=1; }
     exit "$failed"
     ;;
-  *) echo "usage: ./build.sh [serve|build|test|bench]" >&2; exit 2 ;;
+  fuzz)
+    seconds=${2:-60}
+    rustup toolchain list | grep -q '^nightly' || { log "installing the nightly toolchain"; rustup toolchain install nightly --profile minimal; }
+    command -v cargo-fuzz >/dev/null || { log "installing cargo-fuzz"; cargo install cargo-fuzz --locked || cargo install cargo-fuzz; }
+    log "writing seeds (tests/fixtures/ and generated walks) into fuzz/corpus/"
+    cargo run --quiet --manifest-path fuzz/Cargo.toml --bin seeds
+    for target in parse pipeline; do
+      log "fuzzing $target for ${seconds}s (findings go to fuzz/artifacts/$target/)"
+      cargo +nightly fuzz run -s "${FUZZ_SANITIZER:-address}" "$target" "fuzz/corpus/$target" -- -dict=fuzz/bvh.dict \
+        -max_total_time="$seconds" -max_len=131072 -timeout=20 -rss_limit_mb=2048 -print_final_stats=1
+    done
+    ;;
+  *) echo "usage: ./build.sh [serve|build|test|bench|fuzz [SECONDS]]" >&2; exit 2 ;;
 esac

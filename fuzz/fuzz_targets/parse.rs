@@ -33,5 +33,8 @@ fuzz_target!(|data: &[u8]| {
         Err(e) => panic!("the written file does not parse: {e}\n{written}"),
     };
     assert_eq!(positions, again.world_positions());
-    assert!(without_lines(again) == without_lines(b), "round trip changed the file");
+    assert!(
+        without_lines(again) == without_lines(b),
+        "round trip changed the file"
+    );
 });

@@ -62,6 +62,7 @@ impl LooTable {
 }
 
 /// A leave-one-out grid and what it was built from.
+#[derive(Clone)]
 pub(super) struct Evaluated {
     /// The files and their labels (a label edit builds the grid again).
     key: Vec<(usize, Labels)>,

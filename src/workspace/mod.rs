@@ -24,6 +24,7 @@ pub use outputs::{ActionMotion, Comparison, Nearest, PersonMotion, Synthesized};
 use crate::cycle::CycleOptions;
 
 /// A loaded file, its labels and its cycle features (or why it has none).
+#[derive(Clone)]
 struct Entry {
     name: String,
     labels: Labels,
@@ -34,7 +35,9 @@ struct Entry {
 }
 
 /// The page's working set: loaded files with their cycle features and labels, the signature
-/// model once built, every synthesized motion and the last leave-one-out grid.
+/// model once built, every synthesized motion and the last leave-one-out grid. A clone is an
+/// independent copy (what-if edits without touching the original).
+#[derive(Clone)]
 pub struct Workspace {
     files: Vec<Entry>,
     options: CycleOptions,

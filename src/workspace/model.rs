@@ -130,6 +130,7 @@ pub struct Recognized {
 }
 
 /// The current model and where its rows came from.
+#[derive(Clone)]
 pub(super) struct Built {
     pub(super) model: SignatureModel,
     /// Workspace file of every corpus sample.

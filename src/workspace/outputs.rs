@@ -9,6 +9,7 @@ use crate::model::{Repeats, Signature};
 use crate::motion::{to_bvh, Playback};
 
 /// A synthesized motion kept for playback and export (empty once forgotten).
+#[derive(Clone)]
 pub(super) struct Output {
     features: Vec<f64>,
     bone_lengths: Vec<f64>,
