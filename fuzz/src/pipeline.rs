@@ -2,7 +2,7 @@
 //! corpus and its model (both made once per process): `add_file` (parse → canonical skeleton →
 //! cycles → features), synthesis of a new person from the file, playback and BVH export of every
 //! synthesized motion, nearest file, comparison, recognition, and — when the file has cycles — a
-//! model build with the file as a second take of a corpus cell. Every success is checked for NaN and infinity, every refusal for
+//! model build with the file in place of the corpus file of its cell. Every success is checked for NaN and infinity, every refusal for
 //! a non-empty message; how far each input got is counted per stage.
 
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -184,7 +184,7 @@ pub fn run(bytes: &[u8]) {
         }
         Err(e) => refused(&e),
     }
-    // The visitor walks like the first person: a second take of a known cell.
+    // The visitor is labelled as the first corpus file (the first person's first action).
     let ws_labels = labels(walk::PEOPLE[0], walk::ACTIONS[0]);
     ws.set_labels(visitor, ws_labels).expect("the file exists");
     let with_visitor: Vec<usize> = corpus_files.iter().copied().chain([visitor]).collect();
@@ -224,7 +224,9 @@ pub fn run(bytes: &[u8]) {
         Err(e) => refused(&e),
     }
     if info.cycles > 0 {
-        match ws.build(&BuildOptions::default(), &with_visitor) {
+        // The file takes the place of the corpus file of the same cell (the first one).
+        let replaced: Vec<usize> = with_visitor.iter().copied().skip(1).collect();
+        match ws.build(&BuildOptions::default(), &replaced) {
             Ok(summary) => {
                 finite_summary(&summary);
                 reached(7);

@@ -10,6 +10,8 @@ use std::fmt::Write as _;
 
 use arbitrary::Arbitrary;
 
+use crate::walk;
+
 /// Synonyms per body role, as the mapper's vocabulary spells them (`src/skeleton/names.rs`).
 const ROLES: &[&[&str]] = &[
     &["Hips", "Pelvis", "root", "Hip"],
@@ -174,7 +176,8 @@ pub struct Spec {
     tree: Tree,
     side_style: SideStyle,
     prefix: u8,
-    frame_time: FrameTime,
+    /// The frame time, 1/30 s unless its first byte is below 64.
+    frame_time: (u8, FrameTime),
     /// Frames: up to 2 × 255.
     frames: u8,
     long: bool,
@@ -186,7 +189,8 @@ pub struct Spec {
     up: u8,
     /// Units multiplier: cm, m, inches, mm.
     units: u8,
-    extreme: Extreme,
+    /// Something unusual, used for about one file in five.
+    extreme: (u8, Extreme),
     /// Per-frame jitter bytes, cycled.
     jitter: Vec<i8>,
 }
@@ -261,6 +265,14 @@ const HUMAN: &[(usize, bool, Option<usize>, [f64; 3])] = &[
 ];
 
 impl Spec {
+    fn extreme(&self) -> Extreme {
+        if self.extreme.0 < 52 {
+            self.extreme.1
+        } else {
+            Extreme::None
+        }
+    }
+
     fn name(&self, role: usize, left: bool, n: Option<&NameSpec>, index: usize) -> String {
         let syn = ROLES[role % ROLES.len()];
         let pick = n.map_or(0, |n| n.synonym as usize);
@@ -281,7 +293,7 @@ impl Spec {
                 name = EXTRAS[(e as usize / 5) % EXTRAS.len()].to_owned();
             }
         }
-        if matches!(self.extreme, Extreme::SameName) {
+        if matches!(self.extreme(), Extreme::SameName) {
             return "Hips".to_owned();
         }
         if name.trim().is_empty() {
@@ -383,7 +395,7 @@ impl Spec {
                 _ => v,
             }
         };
-        let offset_scale = match self.extreme {
+        let offset_scale = match self.extreme() {
             Extreme::ZeroOffsets => 0.0,
             Extreme::HugeOffsets => 1e300,
             _ => units,
@@ -419,7 +431,7 @@ impl Spec {
             let o = axes(n.offset).map(|v| v * offset_scale);
             let _ = writeln!(s, "{pad}{kw} {}\n{pad}{{", n.name);
             let _ = writeln!(s, "{pad}  OFFSET {} {} {}", o[0], o[1], o[2]);
-            let count = if matches!(self.extreme, Extreme::FewerValues) && i == 1 {
+            let count = if matches!(self.extreme(), Extreme::FewerValues) && i == 1 {
                 n.channels.len() + 1
             } else {
                 n.channels.len()
@@ -431,12 +443,13 @@ impl Spec {
                 stack.push((k, false, depth + 1));
             }
         }
-        let frames = match self.extreme {
+        let frames = match self.extreme() {
             Extreme::OneFrame => 1,
             Extreme::NoFrames => 0,
             _ => self.frames as usize * if self.long { 2 } else { 1 },
         };
-        let frame_time = match self.frame_time {
+        let frame_time = match self.frame_time.1 {
+            _ if self.frame_time.0 >= 64 => 1.0 / 30.0,
             FrameTime::Fps(f) => 1.0 / (10.0 + f64::from(f)),
             FrameTime::Raw(t) if t.is_finite() => t,
             FrameTime::Raw(_) => 1.0 / 30.0,
@@ -445,17 +458,23 @@ impl Spec {
             FrameTime::Huge => 1e300,
         };
         let _ = write!(s, "MOTION\nFrames: {frames}\nFrame Time: {frame_time}\n");
-        let period = 8.0 + f64::from(self.period % 64);
-        let [hip_amp, knee_amp, speed] = self.amplitude.map(f64::from);
-        let (hip_amp, knee_amp) = (5.0 + hip_amp / 6.0, knee_amp / 4.0);
-        let speed = speed / 8.0 * units;
+        // Legs by the planted-foot walk of [`walk::Gait`] (the template's leg lengths are its own).
+        let [stance, lift, stride] = self.amplitude.map(f64::from);
+        let gait = walk::Gait {
+            period: (8.0 + f64::from(self.period % 64)) / 30.0,
+            stride: 40.0 + stride / 4.0,
+            stance: 0.5 + stance / 1000.0,
+            lift: 4.0 + lift / 16.0,
+            ..walk::Gait::default()
+        };
         for f in 0..frames {
-            let t = if matches!(self.extreme, Extreme::RepeatedFrames) {
-                (f / 4) as f64
+            let t = if matches!(self.extreme(), Extreme::RepeatedFrames) {
+                (f / 4) as f64 / 30.0
             } else {
-                f as f64
+                f as f64 / 30.0
             };
-            let w = 2.0 * std::f64::consts::PI * t / period;
+            let legs = [gait.leg(t, 0.0), gait.leg(t, 0.5)];
+            let position = axes(gait.pelvis(t)).map(|v| v * units);
             let jitter = |k: usize| {
                 if self.jitter.is_empty() {
                     0.0
@@ -466,16 +485,14 @@ impl Spec {
             let mut row: Vec<String> = Vec::new();
             for &i in &order {
                 let n = &nodes[i];
-                let phase = if n.left { 0.0 } else { std::f64::consts::PI };
+                let leg = legs[usize::from(!n.left)];
                 // The rotation about the body's lateral axis, degrees.
                 let lateral = match n.role {
-                    Some(THIGH) => -hip_amp * (w + phase).sin(),
-                    Some(SHIN) => knee_amp * (1.0 - (w + phase + 1.0).cos()),
-                    Some(FOOT) => -0.5 * knee_amp * (1.0 - (w + phase).cos()),
+                    Some(THIGH) => leg.hip,
+                    Some(SHIN) => leg.knee,
+                    Some(FOOT) => leg.ankle,
                     _ => 0.0,
                 };
-                let pelvis = 85.0 + 1.5 * (2.0 * w).cos();
-                let position = axes([0.0, pelvis, speed * t]).map(|v| v * units);
                 let rotation = axes([lateral, 0.0, 0.0]);
                 for (k, ch) in n.channels.iter().enumerate() {
                     let axis = match ch.as_bytes()[0] {
@@ -493,10 +510,10 @@ impl Spec {
                         rotation[axis]
                     };
                     v += jitter(i * 6 + k);
-                    if matches!(self.extreme, Extreme::HugeAngles) && ch.ends_with("rotation") {
+                    if matches!(self.extreme(), Extreme::HugeAngles) && ch.ends_with("rotation") {
                         v *= 1e300;
                     }
-                    if matches!(self.extreme, Extreme::NonNumber) && f == frames / 2 && k == 0 {
+                    if matches!(self.extreme(), Extreme::NonNumber) && f == frames / 2 && k == 0 {
                         row.push(["nan", "inf", "-inf", "1e999", "x"][i % 5].to_owned());
                         continue;
                     }
@@ -507,5 +524,35 @@ impl Spec {
             s.push('\n');
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use arbitrary::Unstructured;
+
+    #[test]
+    fn generated_files_reach_every_stage() {
+        let mut x: u64 = 0x2545_F491_4F6C_DD1D;
+        for _ in 0..300 {
+            let bytes: Vec<u8> = (0..400)
+                .map(|_| {
+                    x ^= x << 13;
+                    x ^= x >> 7;
+                    x ^= x << 17;
+                    (x >> 24) as u8
+                })
+                .collect();
+            if let Ok(spec) = Spec::arbitrary_take_rest(Unstructured::new(&bytes)) {
+                crate::pipeline::run(spec.to_bvh().as_bytes());
+            }
+        }
+        let c = crate::pipeline::counts();
+        eprintln!("{}", crate::pipeline::report());
+        assert!(
+            c[7] > 0,
+            "no generated file reaches the model rebuild: {c:?}"
+        );
     }
 }
