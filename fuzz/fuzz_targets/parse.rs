@@ -2,8 +2,8 @@
 //! input must give Ok or Err without panicking, and whatever parses must survive FK, the
 //! mapping, and an exact write → parse round trip.
 //!
-//! Run: `cargo +nightly fuzz run parse -- -dict=fuzz/bvh.dict -max_total_time=60` (from the
-//! crate root; seed corpus: `tests/fixtures/`).
+//! Run: `./build.sh fuzz [SECONDS]` (both targets; seeds from `tests/fixtures/` and generated
+//! walks, see `docs/fuzzing.md`).
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;

@@ -10,7 +10,9 @@ use std::sync::OnceLock;
 
 use motion_signatures::bvh;
 use motion_signatures::motion::Playback;
-use motion_signatures::workspace::{BuildOptions, Labels, ModelSummary, Workspace, WorkspaceError};
+use motion_signatures::workspace::{
+    BuildOptions, FileInfo, Labels, ModelSummary, Workspace, WorkspaceError,
+};
 
 use crate::walk;
 
@@ -154,9 +156,9 @@ fn finite_summary(summary: &ModelSummary) {
 /// Runs one file through the pipeline (see the module docs); panics on a broken promise.
 pub fn run(bytes: &[u8]) {
     reached(0);
-    let (base, corpus_files) = base();
-    let mut ws = base.clone();
-    let info = match ws.add_file("visitor.bvh", bytes) {
+    // A file is first read into an empty workspace: refusals end there, without copying the
+    // corpus workspace.
+    let alone = match Workspace::new().add_file("visitor.bvh", bytes) {
         Ok(info) => info,
         Err(e) => {
             refused(&e);
@@ -166,6 +168,20 @@ pub fn run(bytes: &[u8]) {
             return;
         }
     };
+    let (base, corpus_files) = base();
+    let mut ws = base.clone();
+    let info = match ws.add_file("visitor.bvh", bytes) {
+        Ok(info) => info,
+        Err(e) => panic!("a file that loads alone does not load beside the corpus: {e}"),
+    };
+    assert_eq!(
+        FileInfo {
+            index: 0,
+            ..info.clone()
+        },
+        alone,
+        "the file reads differently beside the corpus"
+    );
     reached(1);
     reached(2);
     let visitor = info.index;
