@@ -26,6 +26,7 @@ use crate::motion::{ClipFeatures, MotionError};
 use crate::skeleton::Mapping;
 
 /// A loaded file, its labels and its cycle features (or why it has none).
+#[derive(Clone)]
 struct Entry {
     name: String,
     labels: Labels,
@@ -36,7 +37,9 @@ struct Entry {
 }
 
 /// The page's working set: loaded files with their cycle features and labels, the signature
-/// model once built, every synthesized motion and the last leave-one-out grid.
+/// model once built, every synthesized motion and the last leave-one-out grid. A clone is an
+/// independent copy (what-if edits without touching the original).
+#[derive(Clone)]
 pub struct Workspace {
     files: Vec<Entry>,
     options: CycleOptions,
