@@ -402,7 +402,7 @@ impl MetricLayout {
         self.frames * (3 * self.slots + 3) + 1
     }
 
-    /// Computes [`Layout::mpjpe`] (the same bits) on these vectors.
+    /// Computes [`Layout::mpjpe`] on these vectors.
     pub(crate) fn mpjpe(&self, a: &[f64], b: &[f64]) -> f64 {
         if a.len() != self.len() || b.len() != self.len() {
             return f64::NAN;
@@ -410,7 +410,7 @@ impl MetricLayout {
         self.position_error(a, None, b)
     }
 
-    /// Computes [`Layout::root_velocity_error`] (the same bits) on these vectors.
+    /// Computes [`Layout::root_velocity_error`] on these vectors.
     pub(crate) fn root_velocity_error(&self, a: &[f64], b: &[f64]) -> f64 {
         if a.len() != self.len() || b.len() != self.len() {
             return f64::NAN;
@@ -501,7 +501,7 @@ impl MetricLayout {
         total / self.frames as f64 / self.scales.velocity
     }
 
-    /// Computes [`Layout::duration_error`] (the same bits) on these vectors.
+    /// Computes [`Layout::duration_error`] on these vectors.
     pub(crate) fn duration_error(&self, a: &[f64], b: &[f64]) -> f64 {
         if a.len() != self.len() || b.len() != self.len() {
             return f64::NAN;
