@@ -100,14 +100,24 @@ fn kernel_transfer_rejects_bad_rows_and_options() {
 }
 
 #[test]
-fn research_rows_run_on_a_synthetic_grid() {
+fn kernel_transfer_finds_the_cluster_of_a_held_out_row() {
+    // Two kinds of people: each person's motions are their kind's prototype plus a little noise.
+    // Observing one action, a narrow kernel picks the held-out person's kind; the mean of all
+    // training people mixes both kinds.
     let mut rng = Rng(23);
-    let (people, actions, g) = (6, 4, 18);
+    let (people, actions, g) = (8, 4, 18);
+    let prototypes: Vec<Vec<Vec<f64>>> = (0..2)
+        .map(|_| {
+            (0..actions)
+                .map(|_| (0..g).map(|_| 5.0 * rng.next()).collect())
+                .collect()
+        })
+        .collect();
     let mut c = motion_signatures::model::Corpus::new();
     for p in 0..people {
-        for e in 0..actions {
+        for (e, proto) in prototypes[p % 2].iter().enumerate() {
             let cycles: Vec<Vec<f64>> = (0..2)
-                .map(|_| (0..g).map(|_| rng.next()).collect())
+                .map(|_| proto.iter().map(|v| v + 0.01 * rng.next()).collect())
                 .collect();
             let labels = BTreeMap::from([
                 ("person".to_string(), format!("p{p}")),
@@ -135,23 +145,30 @@ fn research_rows_run_on_a_synthetic_grid() {
         }
     }
     let loo = LeaveOneOut::new(&data, &L2).unwrap();
-    let variants = vec![Variant {
+    let kernel = Variant {
         repeats: Repeats::Mean,
         ..Variant::baseline(Estimator::KernelTransfer)
-    }];
-    assert!(Variant::standard()
-        .iter()
-        .any(|v| v.estimator == Estimator::KernelTransfer));
-    let t = loo.rows(&variants).unwrap();
-    assert_eq!(t.len(), 4);
-    for r in &t {
-        assert!(r.mpjpe_cm.is_finite() && r.mpjpe_cm > 0.0, "{r:?}");
-    }
-    let one = t
-        .iter()
-        .find(|r| r.section.starts_with("1 observed") && r.method == "kernel transfer")
+    };
+    let t = loo
+        .rows(&[Variant::baseline(Estimator::Mean), kernel])
         .unwrap();
-    assert_eq!(one.cases, people * actions * (actions - 1));
+    let find = |section: &str, method: &str| {
+        t.iter()
+            .find(|r| r.section.starts_with(section) && r.method == method)
+            .unwrap()
+    };
+    for section in ["1 observed", "all other actions"] {
+        let (k, m) = (
+            find(section, "kernel transfer"),
+            find(section, "baseline: mean"),
+        );
+        assert!(k.mpjpe_cm < 0.1 * m.mpjpe_cm, "{section}: {k:?} vs {m:?}");
+        assert_eq!(k.cases, m.cases);
+    }
+    assert_eq!(
+        find("1 observed", "kernel transfer").cases,
+        people * actions * (actions - 1)
+    );
 }
 
 #[test]
@@ -408,7 +425,7 @@ fn the_mirror_prior_makes_planted_mirror_targets_exact_and_leaves_new_actions_al
             row(section, &mirrored).mpjpe_cm
         );
     }
-    // Alone (no inner row to swap terms in), the mirrored row is computed in full: the same figures.
+    // Alone (without the inner estimator's row to share its motions), the same figures.
     for alone in loo.rows(std::slice::from_ref(&mirrored)).unwrap() {
         let twin = t.find(&alone.section, &alone.method).unwrap();
         assert_eq!(

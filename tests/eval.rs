@@ -219,7 +219,7 @@ fn leave_one_out_rows_equal_the_explicit_model_case_by_case() {
 }
 
 #[test]
-fn a_table_merged_from_parts_has_the_bits_of_one_table() {
+fn a_table_merged_from_parts_equals_one_table() {
     let mut rng = Rng(17);
     let (people, actions, g) = (7, 4, 18);
     let mut values = Rng(23);
@@ -339,8 +339,16 @@ fn real_data_table_matches_the_reference_and_the_best_method_wins() {
         take2.mpjpe_cm < mean.mpjpe_cm,
         "a real take beats every synthesis"
     );
-    let json = serde_json::to_string(&t).unwrap();
-    assert!(json.contains("\"nn_action_pct\""));
+    // The JSON `mosig eval --json` prints: every row, the context row without identity figures.
+    let json: serde_json::Value = serde_json::to_value(&t).unwrap();
+    let rows = json["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), t.rows.len());
+    let context = rows
+        .iter()
+        .find(|r| r["method"] == "a different person, same action")
+        .unwrap();
+    assert!(context["nn_action_pct"].is_null() && context["mpjpe_cm"].as_f64() > Some(0.0));
+    assert_eq!(rows[0]["nn_action_pct"].as_f64(), t.rows[0].nn_action_pct);
     // The paper's own experiment with real ground truth.
     let paper = paper_experiment(
         &data,
