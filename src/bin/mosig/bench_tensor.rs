@@ -2,7 +2,7 @@
 //!
 //! DIR is accepted for symmetry with the other benches and ignored: the real motion tensor is
 //! benchmarked by `mosig bench eval`. A 15 × 6 × 5761 tensor stands in for the motion tensor
-//! (15 people × 6 actions × 5761 features), and 100 × 20 × 6000 is the large case of the issue.
+//! (15 people × 6 actions × 5761 features), and 100 × 20 × 6000 is a large case (100 people × 20 actions).
 
 use std::time::Instant;
 
