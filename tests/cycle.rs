@@ -4,7 +4,9 @@
 mod common;
 
 use motion_signatures::bvh;
-use motion_signatures::cycle::{CycleError, CycleOptions, Cycles, Foot, Walker};
+use motion_signatures::cycle::{
+    CycleError, CycleOptions, Cycles, Foot, Kind, NotLocomotion, Walker,
+};
 use motion_signatures::motion::{ClipFeatures, FeatureScales};
 use motion_signatures::skeleton::{Canonical, Motion};
 use std::f64::consts::PI;
@@ -486,4 +488,151 @@ fn extreme_frame_times_are_clear_errors() {
         Cycles::extract(&m, &CycleOptions::default()),
         Err(CycleError::Malformed { .. })
     ));
+}
+
+/// Every non-locomotion clip of dataset-1 and the shared Mixamo and mocapbank files.
+fn non_locomotion_files() -> Option<Vec<std::path::PathBuf>> {
+    let mut files: Vec<std::path::PathBuf> = common::bvh_files(&["bandai-namco/dataset-1"])?
+        .into_iter()
+        .filter(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().to_string();
+            let content = name.split('_').nth(1).unwrap_or("");
+            [
+                "bow",
+                "bye",
+                "byebye",
+                "guide",
+                "call",
+                "dance-short",
+                "punch",
+                "kick",
+                "respond",
+                "slash",
+            ]
+            .contains(&content)
+        })
+        .collect();
+    files.extend(common::require_all(&[
+        "skeletons/mixamo_freebvh_test.bvh",
+        "skeletons/mocapbank_test.bvh",
+    ])?);
+    Some(files)
+}
+
+#[test]
+fn every_non_locomotion_clip_is_refused_with_a_reason() {
+    let Some(files) = non_locomotion_files() else {
+        return;
+    };
+    let mut accepted = Vec::new();
+    for path in &files {
+        let b = bvh::parse(&common::read(path)).unwrap();
+        match ClipFeatures::from_bvh(&b, &CycleOptions::default(), FeatureScales::default()) {
+            Ok(f) => accepted.push(format!(
+                "{} as {}",
+                path.display(),
+                f.extraction.kind.kind.name()
+            )),
+            Err(e) => assert!(!e.to_string().is_empty()),
+        }
+    }
+    assert!(files.len() >= 60, "{} files", files.len());
+    assert!(accepted.is_empty(), "accepted: {accepted:?}");
+    // The in-place Mixamo loop and the dance turn on the spot.
+    let mixamo = files
+        .iter()
+        .find(|p| p.ends_with("mixamo_freebvh_test.bvh"))
+        .unwrap();
+    let b = bvh::parse(&common::read(mixamo)).unwrap();
+    let (m, _) = Motion::from_bvh(&b).unwrap();
+    let e = Cycles::extract(&m, &CycleOptions::default()).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            CycleError::NotLocomotion {
+                reason: NotLocomotion::Spins { .. },
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(e.is_not_locomotion());
+}
+
+#[test]
+fn clip_kinds_of_both_data_sets() {
+    let Some([one, two]) =
+        common::bvh_folders(["bandai-namco/dataset-1", "bandai-namco/dataset-2"])
+    else {
+        return;
+    };
+    let (mut right, mut total, mut wrong) = (0, 0, Vec::new());
+    for path in one.iter().chain(&two) {
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        let content = name.split('_').nth(1).unwrap_or("");
+        let expected = match content {
+            "walk-turn-left" | "walk-turn-right" => Kind::Turn,
+            "walk" => Kind::Walk,
+            "walk-back" => Kind::WalkBack,
+            "walk-left" => Kind::WalkLeft,
+            "walk-right" => Kind::WalkRight,
+            "run" => Kind::Run,
+            "dash" => Kind::Dash,
+            _ => continue,
+        };
+        let f = clip(path);
+        let k = f.extraction.kind;
+        assert!((0.5..=1.0).contains(&k.confidence), "{name}: {k:?}");
+        total += 1;
+        if k.kind == expected {
+            right += 1;
+        } else {
+            wrong.push(format!("{name}: {}", k.kind.name()));
+        }
+        // Walks in every direction and turns are told apart without error; run and dash differ
+        // by degree only (and the elderly "run" of dataset-2 has no flight phase).
+        let walking = matches!(
+            expected,
+            Kind::Walk | Kind::WalkBack | Kind::WalkLeft | Kind::WalkRight | Kind::Turn
+        );
+        if walking {
+            assert_eq!(k.kind, expected, "{name}: {k:?}");
+        } else {
+            assert!(
+                matches!(k.kind, Kind::Run | Kind::Dash | Kind::Walk),
+                "{name}: {k:?}"
+            );
+        }
+    }
+    eprintln!("clip kinds: {right} of {total} as named; others: {wrong:?}");
+    assert!(
+        total >= 180 && right as f64 >= 0.9 * total as f64,
+        "{right}/{total}: {wrong:?}"
+    );
+}
+
+#[test]
+fn a_cycle_from_the_right_foot_when_no_left_span_exists() {
+    // 1.3 cycles starting just before a right strike: right, left, right strikes only.
+    let w = Walker::default();
+    let m = w.motion((1.3 * w.period * w.fps) as usize, 0.45 * w.period);
+    let c = Cycles::extract(&m, &CycleOptions::default()).unwrap();
+    assert_eq!(c.cycles.len(), 1);
+    let cycle = &c.cycles[0];
+    assert_eq!(cycle.read_from, Foot::Right);
+    assert!(
+        (cycle.duration - w.period).abs() < 0.05,
+        "{}",
+        cycle.duration
+    );
+    // Phase 0 is the left strike, the right strike half a cycle on.
+    assert!(
+        (cycle.right_strike - 0.5).abs() < 0.05,
+        "{}",
+        cycle.right_strike
+    );
+    // The same cycle as a full clip gives, sample by sample.
+    let full = Cycles::extract(&w.motion(120, 0.0), &CycleOptions::default()).unwrap();
+    let d = cycle.pose.mpjpe(&full.cycles[0].pose).unwrap();
+    assert!(d < 1.0, "{d} cm");
 }

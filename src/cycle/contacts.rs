@@ -1,5 +1,6 @@
 //! Foot contacts and strikes from toe/ankle height and speed.
 
+use super::ground::horizontal_speed;
 use super::vec3::quantile;
 use super::{CycleOptions, Foot};
 use crate::skeleton::{Canonical, Motion};
@@ -29,6 +30,8 @@ pub struct Strike {
 pub(crate) struct FootContacts {
     pub contacts: Vec<Contact>,
     pub strikes: Vec<Strike>,
+    /// Frames of the longest contact.
+    pub longest: usize,
 }
 
 /// Heights (above each joint's own floor level) and horizontal speeds of one foot joint.
@@ -43,24 +46,19 @@ fn track(motion: &Motion, joint: Canonical) -> Track {
     // The joint's floor is a low quantile of its height: robust to a few noisy frames.
     let floor = quantile(&heights, 0.05).unwrap_or(0.0);
     let low = heights.iter().map(|h| h - floor).collect();
-    let speed = (0..n)
-        .map(|f| {
-            let a = f.saturating_sub(1);
-            let b = (f + 1).min(n - 1);
-            let (pa, pb) = (motion.at(a, joint), motion.at(b, joint));
-            let dt = (b - a).max(1) as f64 * motion.frame_time;
-            (pb[0] - pa[0]).hypot(pb[2] - pa[2]) / dt
-        })
-        .collect();
-    Track { low, speed }
+    Track {
+        low,
+        speed: horizontal_speed(motion, joint),
+    }
 }
 
-/// Finds contact intervals and strikes of both feet.
+/// Finds contact intervals and strikes of both feet of a levelled motion (see [`super::ground`]).
 ///
 /// A foot joint (ankle or toe) is in contact when it is within `contact_height × leg` of its own floor
 /// level and moves horizontally slower than `contact_speed × leg` per second; the foot is in contact
-/// when either joint is. Gaps up to 0.07 s inside a contact are closed and contacts shorter than
-/// 0.05 s dropped. Two contacts with no swing between (the foot neither rose above the contact band
+/// when either joint is (speeds over 1/30 s, see [`super::ground::speed_window`]). Gaps up to
+/// 0.07 s inside a contact are closed and contacts shorter than 0.05 s dropped, except one that
+/// reaches the clip's last frame (a foot landing as the clip ends). Two contacts with no swing between (the foot neither rose above the contact band
 /// nor moved a quarter leg length: a slide or a hesitation) are one contact. A strike is the start of
 /// a contact that follows a swing (a contact at the clip's first frame has no swing seen before it):
 /// the moment the foot comes to rest on the ground, interpolated between frames (see [`onset`]).
@@ -91,6 +89,9 @@ pub(crate) fn detect(motion: &Motion, leg: f64, opts: &CycleOptions) -> FootCont
         };
         let mut merged: Vec<(usize, usize)> = Vec::new();
         for (start, end) in segments(&on, max_gap, min_len) {
+            if start == 0 && lands_at_first_frame(&tracks, h, v, ft) {
+                strikes.push(Strike { foot, frame: 0.0 });
+            }
             match merged.last_mut() {
                 Some(last) if !swung(last.1, start) => last.1 = end,
                 _ => merged.push((start, end)),
@@ -110,7 +111,27 @@ pub(crate) fn detect(motion: &Motion, leg: f64, opts: &CycleOptions) -> FootCont
     }
     contacts.sort_by_key(|c| (c.start, c.foot == Foot::Right));
     strikes.sort_by(|a, b| a.frame.total_cmp(&b.frame));
-    FootContacts { contacts, strikes }
+    let longest = contacts.iter().map(|c| c.end - c.start).max().unwrap_or(0);
+    FootContacts {
+        contacts,
+        strikes,
+        longest,
+    }
+}
+
+/// Tells whether a foot in contact at frame 0 lands there: a joint in contact at frame 0 still
+/// moves at over a third of the contact speed and slows by half within the next 0.1 s, as a foot
+/// coming to rest does (a foot standing since before the clip began is already still).
+fn lands_at_first_frame(tracks: &[Track], h: f64, v: f64, frame_time: f64) -> bool {
+    let ahead = ((0.1 / frame_time).round() as usize).max(1);
+    tracks.iter().any(|t| {
+        let n = t.speed.len();
+        t.low[0] < h
+            && t.speed[0] < v
+            && t.speed[0] > v / 3.0
+            && n > ahead
+            && t.speed[1..=ahead].iter().any(|&s| s < 0.5 * t.speed[0])
+    })
 }
 
 /// Returns when, between frames `start − 1` and `start`, the first foot joint came to rest: for each
@@ -141,7 +162,7 @@ fn onset(tracks: &[Track], start: usize, h: f64, v: f64) -> f64 {
 }
 
 /// Returns the `[start, end)` runs of `true`, after closing gaps of at most `max_gap` frames and
-/// dropping runs shorter than `min_len`.
+/// dropping runs shorter than `min_len` that end before the clip does.
 fn segments(on: &[bool], max_gap: usize, min_len: usize) -> Vec<(usize, usize)> {
     let mut runs: Vec<(usize, usize)> = Vec::new();
     let mut f = 0;
@@ -159,7 +180,8 @@ fn segments(on: &[bool], max_gap: usize, min_len: usize) -> Vec<(usize, usize)> 
             _ => runs.push((s, f)),
         }
     }
-    runs.retain(|(s, e)| e - s >= min_len);
+    let n = on.len();
+    runs.retain(|&(s, e)| e - s >= min_len || (e == n && e > s));
     runs
 }
 

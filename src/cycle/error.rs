@@ -1,9 +1,64 @@
 //! Errors of cycle extraction.
 
+use serde::Serialize;
 use std::fmt;
 
+/// Why a clip whose feet were tracked is not locomotion.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "reason", rename_all = "snake_case")]
+pub enum NotLocomotion {
+    /// The feet step, but no strike-to-strike span carries the body anywhere.
+    InPlace {
+        /// The largest root travel of a candidate span, cm.
+        travel: f64,
+        /// The body's leg length, cm.
+        leg_length: f64,
+    },
+    /// The body travels, but its feet do not take turns in stance: one stays planted while the
+    /// other steps, or both leave and land together.
+    FeetDoNotAlternate {
+        /// Fraction of the cycles' frames with both feet on the ground.
+        double_support: f64,
+        /// Fraction of the cycles' frames with neither foot on the ground.
+        flight: f64,
+    },
+    /// The body turns on the spot (a dance, a pirouette, an in-place loop): its facing changes by
+    /// more per cycle than any walk along a curve.
+    Spins {
+        /// Facing change per cycle, degrees (positive to the left).
+        degrees_per_cycle: f64,
+    },
+}
+
+impl fmt::Display for NotLocomotion {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            NotLocomotion::InPlace { travel, leg_length } => write!(
+                f,
+                "the feet step but the body stays in place (at most {travel:.0} cm per cycle, {:.2} leg lengths)",
+                travel / leg_length.max(1e-9)
+            ),
+            NotLocomotion::FeetDoNotAlternate {
+                double_support,
+                flight,
+            } => write!(
+                f,
+                "the feet do not take turns on the ground (both down {:.0} % and both up {:.0} % of the time)",
+                100.0 * double_support,
+                100.0 * flight
+            ),
+            NotLocomotion::Spins { degrees_per_cycle } => write!(
+                f,
+                "the body turns on the spot ({:.0}° per cycle), it does not walk along a path",
+                degrees_per_cycle.abs()
+            ),
+        }
+    }
+}
+
 /// Why no usable cycle could be cut from a motion.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "error", rename_all = "snake_case")]
 pub enum CycleError {
     /// An option is out of its valid range.
     BadOption {
@@ -56,6 +111,25 @@ pub enum CycleError {
         /// Why each candidate (or the clip as a whole) was rejected.
         reason: String,
     },
+    /// The clip is not locomotion (in place, a dance, a gesture, a fight), for the reason given.
+    NotLocomotion {
+        /// What shows it.
+        reason: NotLocomotion,
+        /// Clip length in seconds.
+        seconds: f64,
+    },
+}
+
+impl CycleError {
+    /// Tells whether the clip was refused for not being locomotion (rather than for being
+    /// malformed or too short): [`CycleError::NotLocomotion`], or a foot that never lands after
+    /// a swing ([`CycleError::NoStrikes`] with contacts).
+    pub fn is_not_locomotion(&self) -> bool {
+        matches!(
+            self,
+            CycleError::NotLocomotion { .. } | CycleError::NoStrikes { contacts: 1.., .. }
+        )
+    }
 }
 
 impl fmt::Display for CycleError {
@@ -103,6 +177,9 @@ impl fmt::Display for CycleError {
                 f,
                 "no complete gait cycle in {seconds:.2} s ({left_strikes} left and {right_strikes} right foot strike(s)): {reason}"
             ),
+            CycleError::NotLocomotion { reason, seconds } => {
+                write!(f, "not locomotion ({seconds:.2} s): {reason}")
+            }
         }
     }
 }

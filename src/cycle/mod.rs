@@ -6,12 +6,22 @@
 //!   (the direction the body faces, which differs from the direction of travel in diagonal or backward
 //!   walks). Facing comes from the hip and shoulder "across" vectors, unwrapped and Gaussian-smoothed
 //!   over [`CycleOptions::heading_smoothing`] seconds. Yaw is measured about +Y, yaw 0 facing world +Z.
-//! - **Ground.** The lowest floor level (5 % height quantile) of the four foot joints.
+//! - **Ground.** A plane fitted to the feet's stance points ([`ground`]); the clip is rotated so
+//!   that plane is level before anything else is measured, then the ground height is the lowest
+//!   floor level (5 % height quantile) of the four foot joints.
 //! - **Body scale.** Contact thresholds are fractions of the median leg length (hip → knee → ankle), so
 //!   they hold for any unit the source used once [`Motion`] is in cm, and for small or tall bodies.
 //! - **Contacts and strikes.** A foot is on the ground when its ankle or toe is near its floor level
 //!   and nearly still (thresholds × leg length, see [`CycleOptions`]); a strike is the moment a foot
 //!   that swung comes to rest, interpolated between frames.
+//! - **Phase convention.** Phase 0 of every cycle is a left-foot strike. A clip holding no usable
+//!   left-to-left span (1.5 cycles that start and end on right strikes) gives its right-to-right
+//!   spans instead, each read circularly from the left strike inside it ([`Cycle::read_from`]).
+//! - **Closure bound.** A span whose end pose is more than [`MAX_CLOSURE`] leg lengths from its
+//!   start pose (heading frame, pelvis at the origin: travel does not count) is rejected, and so is
+//!   one travelling under [`MIN_TRAVEL`] leg lengths (stepping in place).
+//! - **Kind.** Every accepted clip is classified ([`kind`]); clips that spin on the spot or whose
+//!   feet do not take turns are refused with [`CycleError::NotLocomotion`].
 //! - **Cycle.** From a left-foot strike to the next left-foot strike, with exactly one right-foot strike
 //!   between (a second landing of the same foot — a hop — is ignored as a strike). Spans that last
 //!   outside [`CycleOptions::min_cycle`]`..`[`CycleOptions::max_cycle`], that are mostly spent standing
@@ -28,22 +38,28 @@
 //!   `k / N` (`k = 0..N`, the end excluded: it is the next cycle's start) with Catmull-Rom
 //!   interpolation between frames; the residual mismatch between the cycle's end and start is spread
 //!   linearly over it (on bone directions, so no bone stretches) so the cycle loops without a jump.
-//! - **Representative.** The medoid of a clip's cycles: the one with the least summed MPJPE to the
+//! - **Representative.** The medoid of (at most [`REPRESENTATIVE_SAMPLE`] evenly spread) cycles of
+//!   a clip: the one with the least summed MPJPE to the
 //!   others (ties: the one nearest the middle of the clip, farthest from the transients).
 
 mod contacts;
 mod error;
 mod frame;
+pub mod ground;
+pub mod kind;
 mod resample;
 pub(crate) mod vec3;
 mod walker;
 
 pub use contacts::{Contact, Strike};
-pub use error::CycleError;
+pub use error::{CycleError, NotLocomotion};
+pub use ground::GroundFit;
+pub use kind::{ClipKind, Kind};
 pub use walker::Walker;
 
 use crate::skeleton::{Canonical, Motion, JOINT_COUNT};
 use serde::Serialize;
+use std::borrow::Cow;
 use vec3::{dist, quantile};
 
 /// A foot.
@@ -175,14 +191,22 @@ impl CyclePose {
 /// One gait cycle of a clip.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Cycle {
-    /// Time of the starting left strike, in fractional frames of the clip.
+    /// Time of the left strike at phase 0, in fractional frames of the clip.
     pub start: f64,
-    /// Time of the next left strike, in fractional frames (beyond the clip's end when wrapped).
+    /// `start` plus one cycle, fractional frames (beyond the clip's end when wrapped or read from
+    /// the right foot).
     pub end: f64,
     /// `end − start` in seconds.
     pub duration: f64,
     /// Phase (0..1) of the right-foot strike within the cycle.
     pub right_strike: f64,
+    /// Whose strikes bound the span of frames the cycle was read from: the left foot's, or the
+    /// right foot's when the clip holds no usable left-to-left span (phase 0 is then the left
+    /// strike inside the span and the cycle is read circularly from there to the span's end and
+    /// on from its start).
+    pub read_from: Foot,
+    /// The span of clip frames the cycle was read from, fractional frames.
+    pub span: [f64; 2],
     /// Contacts overlapping the cycle (clip frames; for a wrapped cycle, the clip's contacts).
     pub contacts: Vec<Contact>,
     /// Horizontal root travel over the cycle, cm.
@@ -205,6 +229,8 @@ pub struct Skipped {
     pub end: f64,
     /// Why it was skipped.
     pub reason: String,
+    /// The span's root travel (cm) when it was skipped for staying in place.
+    pub in_place: Option<f64>,
 }
 
 /// Every complete cycle of a clip, with the analysis that found them.
@@ -222,8 +248,12 @@ pub struct Cycles {
     pub frames: usize,
     /// Median leg length, cm: the body scale of the contact thresholds.
     pub leg_length: f64,
-    /// Ground height in the motion's coordinates, cm.
+    /// Ground height in the levelled motion's coordinates, cm.
     pub ground: f64,
+    /// The fitted floor (before levelling): tilt and height drift.
+    pub ground_fit: GroundFit,
+    /// What kind of locomotion the clip is, with a confidence.
+    pub kind: ClipKind,
     /// Smoothed facing yaw per frame, radians.
     pub heading: Vec<f64>,
     /// Every foot contact of the clip.
@@ -235,57 +265,96 @@ pub struct Cycles {
 }
 
 /// Per-frame analysis of a clip that cycles are cut from.
-struct Analysis {
+struct Analysis<'a> {
+    /// The motion levelled on its fitted floor.
+    motion: Cow<'a, Motion>,
+    fit: GroundFit,
     leg: f64,
     ground: f64,
     heading: Vec<f64>,
     local: Vec<[f64; 3]>,
     velocity: Vec<[f64; 4]>,
     found: contacts::FootContacts,
+    /// Per frame: bit 0 set when the left foot is in contact, bit 1 the right.
+    support: Vec<u8>,
 }
 
-impl Analysis {
-    fn new(motion: &Motion, opts: &CycleOptions) -> Result<Analysis, CycleError> {
+impl<'a> Analysis<'a> {
+    fn new(motion: &'a Motion, opts: &CycleOptions) -> Result<Analysis<'a>, CycleError> {
         let leg = frame::leg_length(motion);
         if leg.is_nan() || leg <= 1.0 {
             return Err(CycleError::DegenerateSkeleton { leg_length: leg });
         }
-        let ground = frame::ground(motion);
-        let heading = frame::heading(motion, opts.heading_smoothing / motion.frame_time);
-        let local = frame::local_poses(motion, &heading, ground);
-        let velocity = frame::root_velocity(motion, &heading);
-        let found = contacts::detect(motion, leg, opts);
+        let fit = ground::fit(motion, opts.contact_speed * leg);
+        let motion = ground::level(motion, &fit);
+        let m: &Motion = &motion;
+        let ground = frame::ground(m);
+        let heading = frame::heading(m, opts.heading_smoothing / m.frame_time);
+        let local = frame::local_poses(m, &heading, ground);
+        let velocity = frame::root_velocity(m, &heading);
+        let found = contacts::detect(m, leg, opts);
+        let mut support = vec![0u8; m.frames];
+        for c in &found.contacts {
+            let bit = if c.foot == Foot::Left { 1 } else { 2 };
+            for s in &mut support[c.start.min(m.frames)..c.end.min(m.frames)] {
+                *s |= bit;
+            }
+        }
         Ok(Analysis {
+            motion,
+            fit,
             leg,
             ground,
             heading,
             local,
             velocity,
             found,
+            support,
         })
     }
 
-    fn cycle(&self, motion: &Motion, span: &Span, opts: &CycleOptions) -> Cycle {
+    /// Returns the contacts overlapping `start..end` (frames); contacts are sorted by start.
+    fn contacts_in(&self, start: f64, end: f64) -> Vec<Contact> {
+        let contacts = &self.found.contacts;
+        // Contacts of one foot do not overlap, so none starting before the span's start minus the
+        // longest contact can reach into it; a binary search finds where to begin.
+        let first = contacts.partition_point(|c| (c.start as f64) < start - self.longest_contact());
+        contacts[first..]
+            .iter()
+            .take_while(|c| (c.start as f64) < end)
+            .filter(|c| (c.end as f64) > start)
+            .copied()
+            .collect()
+    }
+
+    fn longest_contact(&self) -> f64 {
+        self.found.longest as f64
+    }
+
+    fn cycle(&self, span: &Span, opts: &CycleOptions) -> Cycle {
+        let period = span.end - span.start;
+        // Phase 0 is a left strike: for a right-to-right span, the left strike inside it.
+        let (left, shift, right) = match span.foot {
+            Foot::Left => (span.start, 0.0, span.other),
+            Foot::Right => (span.other, (span.other - span.start) / period, span.end),
+        };
         let pose = resample::resample(
             &self.local,
             &self.velocity,
             span.start,
             span.end,
+            shift,
             opts.frames,
-            motion.frame_time,
+            self.motion.frame_time,
         );
         Cycle {
-            start: span.start,
-            end: span.end,
-            duration: (span.end - span.start) * motion.frame_time,
-            right_strike: (span.right - span.start) / (span.end - span.start),
-            contacts: self
-                .found
-                .contacts
-                .iter()
-                .filter(|c| (c.end as f64) > span.start && (c.start as f64) < span.end)
-                .copied()
-                .collect(),
+            start: left,
+            end: left + period,
+            duration: period * self.motion.frame_time,
+            right_strike: (right - left) / period,
+            read_from: span.foot,
+            span: [span.start, span.end],
+            contacts: self.contacts_in(span.start, span.end),
             travel: span.travel,
             closure: resample::pose_gap(&self.local, span.start, span.end),
             wrapped: false,
@@ -294,9 +363,39 @@ impl Analysis {
     }
 }
 
+/// The feet of a clip, whether or not it holds a cycle: the fitted floor, contacts and strikes
+/// (what a refusal is explained with).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Footing {
+    /// Median leg length, cm.
+    pub leg_length: f64,
+    /// The fitted floor.
+    pub ground_fit: GroundFit,
+    /// Every foot contact.
+    pub contacts: Vec<Contact>,
+    /// Every foot strike, in time order (before dropping repeated landings of one foot).
+    pub strikes: Vec<Strike>,
+}
+
+impl Footing {
+    /// Finds the floor, contacts and strikes of `motion` as [`Cycles::extract`] does.
+    pub fn of(motion: &Motion, opts: &CycleOptions) -> Result<Footing, CycleError> {
+        opts.validate()?;
+        check_motion(motion)?;
+        let a = Analysis::new(motion, opts)?;
+        Ok(Footing {
+            leg_length: a.leg,
+            ground_fit: a.fit,
+            contacts: a.found.contacts,
+            strikes: a.found.strikes,
+        })
+    }
+}
+
 impl Cycles {
-    /// Finds every complete gait cycle of `motion`, resamples each to `opts.frames` samples and
-    /// picks the representative one.
+    /// Finds every complete gait cycle of `motion`, resamples each to `opts.frames` samples,
+    /// picks the representative one and tells what kind of locomotion the clip is; refuses a clip
+    /// that is not locomotion ([`CycleError::NotLocomotion`]).
     pub fn extract(motion: &Motion, opts: &CycleOptions) -> Result<Cycles, CycleError> {
         opts.validate()?;
         check_motion(motion)?;
@@ -305,58 +404,39 @@ impl Cycles {
         let analysis = Analysis::new(motion, opts)?;
         let mut skipped = Vec::new();
         let strikes = alternate(&analysis.found.strikes, &mut skipped);
-        let spans = candidate_spans(motion, &analysis, &strikes, opts, &mut skipped);
-        let steady = steady_spans(spans, opts, &mut skipped);
-        let mut cycles: Vec<Cycle> = steady
-            .iter()
-            .map(|s| analysis.cycle(motion, s, opts))
-            .collect();
+        let mut cycles = Vec::new();
+        for foot in [Foot::Left, Foot::Right] {
+            let spans = candidate_spans(&analysis, &strikes, foot, opts, &mut skipped);
+            let steady = steady_spans(spans, opts, &mut skipped);
+            cycles = steady.iter().map(|s| analysis.cycle(s, opts)).collect();
+            if !cycles.is_empty() {
+                break;
+            }
+        }
         let mut strikes = strikes;
-        let mut contacts = analysis.found.contacts;
+        let mut contacts = analysis.found.contacts.clone();
         if cycles.is_empty() && opts.circular {
-            if let Some((c, clip_strikes)) = circular_cycle(motion, &analysis.local, opts)? {
+            if let Some((c, clip_strikes)) =
+                circular_cycle(&analysis.motion, &analysis.local, opts)?
+            {
                 strikes = clip_strikes;
                 contacts = c.contacts.clone();
                 cycles.push(c);
             }
         }
         if cycles.is_empty() {
-            for foot in [Foot::Left, Foot::Right] {
-                if !strikes.iter().any(|s| s.foot == foot) {
-                    return Err(CycleError::NoStrikes {
-                        foot: foot.name(),
-                        contacts: contacts.iter().filter(|c| c.foot == foot).count(),
-                        seconds,
-                    });
-                }
-            }
-            let count = |foot| strikes.iter().filter(|s| s.foot == foot).count();
-            let mut reason = if skipped.is_empty() {
-                "the clip holds less than one left-strike to left-strike span".to_string()
-            } else {
-                let mut listed: Vec<String> = skipped
-                    .iter()
-                    .take(4)
-                    .map(|s| format!("frames {:.1}–{:.1}: {}", s.start, s.end, s.reason))
-                    .collect();
-                if skipped.len() > 4 {
-                    listed.push(format!("{} more span(s) skipped", skipped.len() - 4));
-                }
-                listed.join("; ")
-            };
-            if opts.circular {
-                reason.push_str(
-                    "; and it cannot be read circularly: its last frame does not flow into its first",
-                );
-            }
-            return Err(CycleError::NoCompleteCycle {
-                left_strikes: count(Foot::Left),
-                right_strikes: count(Foot::Right),
+            return Err(no_cycle(
+                &strikes,
+                &contacts,
+                &skipped,
                 seconds,
-                reason,
-            });
+                analysis.leg,
+                opts,
+            ));
         }
         let representative = medoid(&cycles, motion.frames as f64 * 0.5);
+        let kind = kind::classify(&cycles, &analysis.support, &analysis.heading, analysis.leg)
+            .map_err(|reason| CycleError::NotLocomotion { reason, seconds })?;
         Ok(Cycles {
             cycles,
             representative,
@@ -364,6 +444,8 @@ impl Cycles {
             frames: motion.frames,
             leg_length: analysis.leg,
             ground: analysis.ground,
+            ground_fit: analysis.fit,
+            kind,
             heading: analysis.heading,
             contacts,
             strikes,
@@ -374,6 +456,63 @@ impl Cycles {
     /// Returns the representative cycle.
     pub fn representative_cycle(&self) -> &Cycle {
         &self.cycles[self.representative]
+    }
+}
+
+/// The error for a clip without a usable cycle: why, from its strikes and skipped spans.
+fn no_cycle(
+    strikes: &[Strike],
+    contacts: &[Contact],
+    skipped: &[Skipped],
+    seconds: f64,
+    leg: f64,
+    opts: &CycleOptions,
+) -> CycleError {
+    for foot in [Foot::Left, Foot::Right] {
+        if !strikes.iter().any(|s| s.foot == foot) {
+            return CycleError::NoStrikes {
+                foot: foot.name(),
+                contacts: contacts.iter().filter(|c| c.foot == foot).count(),
+                seconds,
+            };
+        }
+    }
+    // Every candidate span stayed in place: the feet step, the body does not go anywhere.
+    let in_place: Vec<f64> = skipped.iter().filter_map(|s| s.in_place).collect();
+    if !in_place.is_empty() && in_place.len() == skipped.len() {
+        let travel = in_place.iter().copied().fold(0.0, f64::max);
+        return CycleError::NotLocomotion {
+            reason: NotLocomotion::InPlace {
+                travel,
+                leg_length: leg,
+            },
+            seconds,
+        };
+    }
+    let count = |foot| strikes.iter().filter(|s| s.foot == foot).count();
+    let mut reason = if skipped.is_empty() {
+        "the clip holds less than one strike-to-strike span of either foot".to_string()
+    } else {
+        let mut listed: Vec<String> = skipped
+            .iter()
+            .take(4)
+            .map(|s| format!("frames {:.1}–{:.1}: {}", s.start, s.end, s.reason))
+            .collect();
+        if skipped.len() > 4 {
+            listed.push(format!("{} more span(s) skipped", skipped.len() - 4));
+        }
+        listed.join("; ")
+    };
+    if opts.circular {
+        reason.push_str(
+            "; and it cannot be read circularly: its last frame does not flow into its first",
+        );
+    }
+    CycleError::NoCompleteCycle {
+        left_strikes: count(Foot::Left),
+        right_strikes: count(Foot::Right),
+        seconds,
+        reason,
     }
 }
 
@@ -425,6 +564,7 @@ fn alternate(strikes: &[Strike], skipped: &mut Vec<Skipped>) -> Vec<Strike> {
                     "{} foot landed twice without the other landing between (a hop?)",
                     s.foot.name()
                 ),
+                in_place: None,
             }),
             _ => kept.push(*s),
         }
@@ -432,46 +572,57 @@ fn alternate(strikes: &[Strike], skipped: &mut Vec<Skipped>) -> Vec<Strike> {
     kept
 }
 
-/// Largest [`Cycle::closure`] of a gait cycle, × leg length: the pose must come back near where it
-/// started (seen on the real data: at most 0.15 for walks, runs and dashes; 0.2–0.3 for dances and
-/// sword fights).
-const MAX_CLOSURE: f64 = 0.2;
+/// Largest [`Cycle::closure`] of a gait cycle, × leg length: the pose at the cycle's end must come
+/// back near its pose at the start, both in the heading frame with the pelvis at the origin (so the
+/// body's travel does not count). Seen on the real data: at most 0.15 for walks, runs and dashes,
+/// 0.2–0.3 for dances and sword fights; a span over the bound is skipped, never kept.
+pub const MAX_CLOSURE: f64 = 0.2;
 
-/// A left-to-left span that passed the plausibility checks.
+/// Least horizontal root travel of a gait cycle, × leg length. Walks of the real data travel 1–2
+/// leg lengths per cycle, slow diagonal and backward walks at least 0.5; clips that step without
+/// going anywhere (dances, gestures, in-place loops) travel under 0.2.
+pub const MIN_TRAVEL: f64 = 0.3;
+
+/// A strike-to-strike span of one foot that passed the plausibility checks.
 struct Span {
+    /// Which foot's strikes bound the span.
+    foot: Foot,
     start: f64,
     end: f64,
-    right: f64,
+    /// The other foot's strike inside the span.
+    other: f64,
     travel: f64,
 }
 
-/// Returns left-strike to left-strike spans that last a plausible time and are not spent standing.
+/// Returns `foot`-strike to `foot`-strike spans (with one strike of the other foot between) that
+/// last a plausible time, are not spent standing, close, and travel.
 fn candidate_spans(
-    motion: &Motion,
     analysis: &Analysis,
     strikes: &[Strike],
+    foot: Foot,
     opts: &CycleOptions,
     skipped: &mut Vec<Skipped>,
 ) -> Vec<Span> {
-    let contacts = &analysis.found.contacts;
+    let motion: &Motion = &analysis.motion;
     let ft = motion.frame_time;
     let mut out = Vec::new();
     for (i, s) in strikes.iter().enumerate() {
-        if s.foot != Foot::Left {
+        if s.foot != foot {
             continue;
         }
-        let Some(right) = strikes.get(i + 1).filter(|r| r.foot == Foot::Right) else {
+        let Some(other) = strikes.get(i + 1).filter(|r| r.foot != foot) else {
             continue;
         };
-        let Some(end) = strikes.get(i + 2).filter(|e| e.foot == Foot::Left) else {
+        let Some(end) = strikes.get(i + 2).filter(|e| e.foot == foot) else {
             continue;
         };
         let duration = (end.frame - s.frame) * ft;
-        let reject = |reason: String, skipped: &mut Vec<Skipped>| {
+        let reject = |reason: String, in_place: Option<f64>, skipped: &mut Vec<Skipped>| {
             skipped.push(Skipped {
                 start: s.frame,
                 end: end.frame,
                 reason,
+                in_place,
             })
         };
         if duration < opts.min_cycle || duration > opts.max_cycle {
@@ -480,17 +631,19 @@ fn candidate_spans(
                     "lasts {duration:.2} s, outside the plausible {:.2}–{:.2} s",
                     opts.min_cycle, opts.max_cycle
                 ),
+                None,
                 skipped,
             );
             continue;
         }
-        let standing = double_support(contacts, s.frame, end.frame);
+        let standing = double_support(&analysis.support, s.frame, end.frame);
         if standing > 0.6 {
             reject(
                 format!(
                     "both feet on the ground for {:.0} % of it (standing)",
                     standing * 100.0
                 ),
+                None,
                 skipped,
             );
             continue;
@@ -499,41 +652,55 @@ fn candidate_spans(
         if gap > MAX_CLOSURE * analysis.leg {
             reject(
                 format!(
-                    "does not repeat: its end pose is {gap:.1} cm from its start pose (not a gait cycle)"
+                    "does not repeat: its end pose is {gap:.1} cm from its start pose, over the {:.1} cm bound (not a gait cycle)",
+                    MAX_CLOSURE * analysis.leg
                 ),
+                None,
                 skipped,
             );
             continue;
         }
-        let a = motion.at(s.frame.round() as usize, Canonical::Pelvis);
+        let a = motion.at(
+            (s.frame.round() as usize).min(motion.frames - 1),
+            Canonical::Pelvis,
+        );
         let b = motion.at(
             (end.frame.round() as usize).min(motion.frames - 1),
             Canonical::Pelvis,
         );
+        let travel = (b[0] - a[0]).hypot(b[2] - a[2]);
+        if travel < MIN_TRAVEL * analysis.leg {
+            reject(
+                format!(
+                    "travels {travel:.0} cm, under {:.0} cm ({MIN_TRAVEL} leg lengths): stepping in place",
+                    MIN_TRAVEL * analysis.leg
+                ),
+                Some(travel),
+                skipped,
+            );
+            continue;
+        }
         out.push(Span {
+            foot,
             start: s.frame,
             end: end.frame,
-            right: right.frame,
-            travel: (b[0] - a[0]).hypot(b[2] - a[2]),
+            other: other.frame,
+            travel,
         });
     }
     out
 }
 
-/// Returns the fraction of frames in `start..end` with both feet in contact.
-fn double_support(contacts: &[Contact], start: f64, end: f64) -> f64 {
-    let (a, b) = (start.ceil() as usize, end.floor() as usize);
+/// Returns the fraction of frames in `start..end` with both feet in contact (`support` bits 1 | 2).
+fn double_support(support: &[u8], start: f64, end: f64) -> f64 {
+    let (a, b) = (
+        start.ceil() as usize,
+        (end.floor() as usize).min(support.len()),
+    );
     if b <= a {
         return 0.0;
     }
-    let on = |foot: Foot, f: usize| {
-        contacts
-            .iter()
-            .any(|c| c.foot == foot && c.start <= f && f < c.end)
-    };
-    let both = (a..b)
-        .filter(|&f| on(Foot::Left, f) && on(Foot::Right, f))
-        .count();
+    let both = support[a..b].iter().filter(|&&s| s == 3).count();
     both as f64 / (b - a) as f64
 }
 
@@ -569,6 +736,7 @@ fn steady_spans(spans: Vec<Span>, opts: &CycleOptions, skipped: &mut Vec<Skipped
                         start: s.start,
                         end: s.end,
                         reason,
+                        in_place: None,
                     });
                     false
                 }
@@ -629,14 +797,16 @@ fn circular_cycle(
         return Ok(None);
     };
     let span = Span {
+        foot: Foot::Left,
         start: left.frame,
         end: left.frame + p,
-        right: right.frame,
+        other: right.frame,
         travel: shift[0].hypot(shift[2]),
     };
-    let mut cycle = analysis.cycle(&unrolled, &span, opts);
+    let mut cycle = analysis.cycle(&span, opts);
     cycle.start -= p;
     cycle.end -= p;
+    cycle.span = [cycle.start, cycle.end];
     cycle.wrapped = true;
     cycle.contacts = analysis
         .found
@@ -695,26 +865,41 @@ fn loop_period(local: &[[f64; 3]], frames: usize) -> Option<(usize, f64)> {
     }
 }
 
-/// Returns the medoid cycle by MPJPE; ties go to the cycle nearest `middle` (frames).
+/// Most cycles the representative is chosen among (and compared with).
+pub const REPRESENTATIVE_SAMPLE: usize = 24;
+
+/// Returns the medoid cycle by MPJPE among at most [`REPRESENTATIVE_SAMPLE`] cycles spread evenly
+/// over the clip (all of them in a clip holding fewer); ties go to the cycle nearest `middle`
+/// (frames). The bounded sample keeps the choice linear in the clip's length.
 fn medoid(cycles: &[Cycle], middle: f64) -> usize {
     let n = cycles.len();
-    let mut cost = vec![0.0; n];
-    for a in 0..n {
-        for b in a + 1..n {
-            let d = cycles[a].pose.mpjpe(&cycles[b].pose).unwrap_or(0.0);
+    let m = n.min(REPRESENTATIVE_SAMPLE);
+    let sample: Vec<usize> = if m == n {
+        (0..n).collect()
+    } else {
+        (0..m).map(|i| i * (n - 1) / (m - 1).max(1)).collect()
+    };
+    let mut cost = vec![0.0; m];
+    for a in 0..m {
+        for b in a + 1..m {
+            let d = cycles[sample[a]]
+                .pose
+                .mpjpe(&cycles[sample[b]].pose)
+                .unwrap_or(0.0);
             cost[a] += d;
             cost[b] += d;
         }
     }
     let off_middle = |c: &Cycle| (0.5 * (c.start + c.end) - middle).abs();
-    (0..n)
+    let best = (0..m)
         .min_by(|&a, &b| {
             let d = cost[a] - cost[b];
             if d.abs() > 1e-9 * (1.0 + cost[a].abs()) {
                 d.total_cmp(&0.0)
             } else {
-                off_middle(&cycles[a]).total_cmp(&off_middle(&cycles[b]))
+                off_middle(&cycles[sample[a]]).total_cmp(&off_middle(&cycles[sample[b]]))
             }
         })
-        .unwrap_or(0)
+        .unwrap_or(0);
+    sample.get(best).copied().unwrap_or(0)
 }

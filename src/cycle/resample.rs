@@ -107,7 +107,9 @@ fn unit(a: V3, b: V3) -> V3 {
 }
 
 /// Resamples the span `t0..t1` (fractional frames) of per-frame local poses and root velocities to
-/// `n` samples at phases `k / n`, `k = 0..n` (the end itself is the next cycle's first sample).
+/// `n` samples at phases `(shift + k / n) mod 1`, `k = 0..n` (the end itself is the next cycle's
+/// first sample): `shift` 0 starts at `t0`; otherwise the span is read circularly from `shift`
+/// through its end and on from its start, which the closing below makes seamless.
 ///
 /// The residual between the signal at `t1` and at `t0` (a real cycle never closes exactly) is spread
 /// linearly over the samples, so the cycle repeats without a jump: for poses on the pelvis height and
@@ -118,6 +120,7 @@ pub(crate) fn resample(
     velocity: &[[f64; 4]],
     t0: f64,
     t1: f64,
+    shift: f64,
     n: usize,
     frame_time: f64,
 ) -> CyclePose {
@@ -141,7 +144,7 @@ pub(crate) fn resample(
     let mismatch = Mismatch::new(&as_joints(&pose_start), &as_joints(&pose_end));
     let mut pose = [[0.0; 3]; JOINT_COUNT];
     for k in 0..n {
-        let phase = k as f64 / n as f64;
+        let phase = (shift + k as f64 / n as f64).rem_euclid(1.0);
         let t = t0 + phase * (t1 - t0);
         interpolate(flat_pose, pw, t, &mut buf);
         for (j, p) in pose.iter_mut().enumerate() {

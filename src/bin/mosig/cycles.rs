@@ -2,8 +2,12 @@
 //! strikes, contacts, every complete cycle, the representative one — and its export as BVH.
 
 use motion_signatures::bvh;
-use motion_signatures::cycle::{Contact, CycleOptions, Skipped, Strike};
-use motion_signatures::motion::{BvhExport, ClipFeatures, FeatureScales, Playback};
+use motion_signatures::cycle::{
+    ClipKind, Contact, CycleError, CycleOptions, Foot, Footing, GroundFit, Skipped, Strike,
+    MAX_CLOSURE,
+};
+use motion_signatures::motion::{BvhExport, ClipFeatures, FeatureScales, MotionError, Playback};
+use motion_signatures::skeleton::Motion;
 use serde::Serialize;
 
 const USAGE: &str = "usage: mosig cycles FILE.bvh [--frames N] [--json] [--export OUT.bvh]";
@@ -16,8 +20,11 @@ struct CycleRow<'a> {
     start_s: f64,
     duration_s: f64,
     right_strike_phase: f64,
+    read_from: Foot,
+    span_frames: [f64; 2],
     travel_cm: f64,
     closure_cm: f64,
+    closure_bound_cm: f64,
     wrapped: bool,
     representative: bool,
     mpjpe_to_representative_cm: f64,
@@ -41,14 +48,74 @@ struct Report<'a> {
     fps: f64,
     duration_s: f64,
     leg_length_cm: f64,
+    ground: GroundRow,
+    kind: &'a ClipKind,
     samples_per_cycle: usize,
     feature_length: usize,
     representative: usize,
     representative_rule: &'static str,
     cycles: Vec<CycleRow<'a>>,
-    strikes: &'a [Strike],
+    strikes: FootStrikes,
     skipped: &'a [Skipped],
     export: Option<ExportReport>,
+}
+
+/// The fitted floor as reported.
+#[derive(Serialize)]
+struct GroundRow {
+    tilt_degrees: f64,
+    height_drift_cm: f64,
+    stance_points: usize,
+}
+
+impl From<&GroundFit> for GroundRow {
+    fn from(g: &GroundFit) -> GroundRow {
+        GroundRow {
+            tilt_degrees: g.tilt_degrees,
+            height_drift_cm: g.height_drift,
+            stance_points: g.stance_points,
+        }
+    }
+}
+
+/// Strike times per foot, fractional frames.
+#[derive(Serialize)]
+struct FootStrikes {
+    left: Vec<f64>,
+    right: Vec<f64>,
+}
+
+impl FootStrikes {
+    fn new(strikes: &[Strike]) -> FootStrikes {
+        let of = |foot| {
+            strikes
+                .iter()
+                .filter(|s| s.foot == foot)
+                .map(|s| s.frame)
+                .collect()
+        };
+        FootStrikes {
+            left: of(Foot::Left),
+            right: of(Foot::Right),
+        }
+    }
+}
+
+/// A clip without cycles: why, with what its feet did.
+#[derive(Serialize)]
+struct Refusal<'a> {
+    file: &'a str,
+    frames: usize,
+    fps: f64,
+    duration_s: f64,
+    refused: bool,
+    not_locomotion: bool,
+    reason: String,
+    detail: Option<&'a CycleError>,
+    leg_length_cm: Option<f64>,
+    ground: Option<GroundRow>,
+    strikes: Option<FootStrikes>,
+    contacts: Option<Vec<Contact>>,
 }
 
 struct Args {
@@ -103,8 +170,12 @@ pub fn run(args: &[String]) -> Result<(), String> {
         frames: args.frames,
         ..CycleOptions::default()
     };
-    let features = ClipFeatures::from_bvh(&bvh, &opts, FeatureScales::default())
-        .map_err(|e| format!("{file}: {e}"))?;
+    let (motion, mapping) = Motion::from_bvh(&bvh).map_err(|e| format!("{file}: {e}"))?;
+    let mut features = match ClipFeatures::from_motion(&motion, &opts, FeatureScales::default()) {
+        Ok(f) => f,
+        Err(e) => return refuse(file, &motion, &opts, &e, args.json),
+    };
+    features.mapping = Some(mapping);
     let ex = &features.extraction;
     let layout = &features.layout;
     let rep = features.representative_features();
@@ -119,8 +190,11 @@ pub fn run(args: &[String]) -> Result<(), String> {
             start_s: c.start * ex.frame_time,
             duration_s: c.duration,
             right_strike_phase: c.right_strike,
+            read_from: c.read_from,
+            span_frames: c.span,
             travel_cm: c.travel,
             closure_cm: c.closure,
+            closure_bound_cm: MAX_CLOSURE * ex.leg_length,
             wrapped: c.wrapped,
             representative: i == ex.representative,
             mpjpe_to_representative_cm: layout.mpjpe(rep, &features.cycles[i]),
@@ -137,12 +211,14 @@ pub fn run(args: &[String]) -> Result<(), String> {
         fps: 1.0 / ex.frame_time,
         duration_s: ex.frames as f64 * ex.frame_time,
         leg_length_cm: ex.leg_length,
+        ground: GroundRow::from(&ex.ground_fit),
+        kind: &ex.kind,
         samples_per_cycle: layout.frames,
         feature_length: layout.len(),
         representative: ex.representative,
         representative_rule: "medoid: least summed MPJPE to the clip's other cycles",
         cycles,
-        strikes: &ex.strikes,
+        strikes: FootStrikes::new(&ex.strikes),
         skipped: &ex.skipped,
         export,
     };
@@ -153,6 +229,43 @@ pub fn run(args: &[String]) -> Result<(), String> {
         print_text(&report);
     }
     Ok(())
+}
+
+/// Reports a clip without cycles: text on failure, or with `--json` the reason and what the feet
+/// did, printed, and a failing exit all the same.
+fn refuse(
+    file: &str,
+    motion: &Motion,
+    opts: &CycleOptions,
+    error: &MotionError,
+    json: bool,
+) -> Result<(), String> {
+    let message = format!("{file}: {error}");
+    if !json {
+        return Err(message);
+    }
+    let detail = match error {
+        MotionError::Cycle(e) => Some(e),
+        _ => None,
+    };
+    let footing = Footing::of(motion, opts).ok();
+    let report = Refusal {
+        file,
+        frames: motion.frames,
+        fps: 1.0 / motion.frame_time,
+        duration_s: motion.frames as f64 * motion.frame_time,
+        refused: true,
+        not_locomotion: detail.is_some_and(CycleError::is_not_locomotion),
+        reason: error.to_string(),
+        detail,
+        leg_length_cm: footing.as_ref().map(|f| f.leg_length),
+        ground: footing.as_ref().map(|f| GroundRow::from(&f.ground_fit)),
+        strikes: footing.as_ref().map(|f| FootStrikes::new(&f.strikes)),
+        contacts: footing.map(|f| f.contacts),
+    };
+    let text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+    println!("{text}");
+    Err(message)
 }
 
 fn export(features: &ClipFeatures, out: &str) -> Result<ExportReport, String> {
@@ -176,13 +289,21 @@ fn export(features: &ClipFeatures, out: &str) -> Result<ExportReport, String> {
 
 fn print_text(r: &Report) {
     println!(
-        "{}: {} frames at {:.0} fps ({:.2} s), leg {:.1} cm, {} strike(s)",
+        "{}: {} frames at {:.0} fps ({:.2} s), leg {:.1} cm, {} left and {} right strike(s)",
         r.file,
         r.frames,
         r.fps,
         r.duration_s,
         r.leg_length_cm,
-        r.strikes.len()
+        r.strikes.left.len(),
+        r.strikes.right.len()
+    );
+    println!(
+        "floor tilted {:.2}°, height drift {:.1} cm; kind {} (confidence {:.2})",
+        r.ground.tilt_degrees,
+        r.ground.height_drift_cm,
+        r.kind.kind.name(),
+        r.kind.confidence
     );
     println!(
         "{} cycle(s), resampled to {} samples ({} features); representative #{} ({})",
@@ -218,7 +339,13 @@ fn print_text(r: &Report) {
             c.closure_cm,
             c.mpjpe_to_representative_cm,
             contacts.join(" "),
-            if c.wrapped { "  (read circularly)" } else { "" }
+            if c.wrapped {
+                "  (read circularly)"
+            } else if c.read_from == Foot::Right {
+                "  (from a right-to-right span)"
+            } else {
+                ""
+            }
         );
     }
     for s in r.skipped {
