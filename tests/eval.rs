@@ -274,16 +274,21 @@ fn a_table_merged_from_parts_equals_one_table() {
 #[test]
 fn evaluation_data_errors_are_clear() {
     let mut rng = Rng(2);
-    let c = corpus(2, 3, 6, |_, _, _| 1.0, &mut rng);
+    let c = corpus(1, 3, 6, |_, _, _| 1.0, &mut rng);
     let e = EvalData::from_corpus(&c, &[], "001")
         .unwrap_err()
         .to_string();
-    assert!(e.contains("at least 3 people"), "{e}");
+    assert!(e.contains("at least 2 people"), "{e}");
+    // Two people and two actions are enough.
+    let c = corpus(2, 2, 6, |_, _, _| 1.0, &mut rng);
+    assert!(EvalData::from_corpus(&c, &[], "001").is_ok());
+    // Every missing cell is named at once.
     let c = corpus(4, 3, 6, |_, _, _| 1.0, &mut rng);
     let e = EvalData::from_corpus(&c, &["a0", "jump"], "001")
         .unwrap_err()
         .to_string();
-    assert!(e.contains("no clip for person 'p0', action 'jump'"), "{e}");
+    assert!(e.contains("4 of 8 cells have no clip"), "{e}");
+    assert!(e.contains("p0/jump, p1/jump, p2/jump, p3/jump"), "{e}");
 }
 
 #[test]

@@ -1,4 +1,4 @@
-//! The data of an evaluation: a full person × action grid of clips, plus second takes.
+//! The data of an evaluation: a full person × action grid of clips, plus their other takes.
 
 use crate::model::{Corpus, Sample};
 
@@ -13,6 +13,8 @@ pub struct Clip {
     pub cycles: Vec<Vec<f64>>,
     /// Index of the representative cycle in `cycles`.
     pub representative: usize,
+    /// The take label (empty when the files carry none).
+    pub take: String,
 }
 
 impl Clip {
@@ -42,6 +44,7 @@ impl Clip {
             name: s.name.clone(),
             cycles: s.cycles.clone(),
             representative: s.representative,
+            take: s.labels.get("take").cloned().unwrap_or_default(),
         }
     }
 }
@@ -86,9 +89,9 @@ impl EvalData {
                 }
             }
         }
-        if people.len() < 3 || actions.len() < 2 {
+        if people.len() < 2 || actions.len() < 2 {
             return Err(EvalError::Data(format!(
-                "leave-one-out needs at least 3 people and 2 actions, found {} people ({}) and {} actions ({})",
+                "leave-one-out needs at least 2 people and 2 actions, found {} people ({}) and {} actions ({})",
                 people.len(),
                 people.join(", "),
                 actions.len(),
@@ -97,6 +100,7 @@ impl EvalData {
         }
         let mut clips = Vec::with_capacity(people.len() * actions.len());
         let mut second_takes = Vec::new();
+        let mut missing = Vec::new();
         for (p, person) in people.iter().enumerate() {
             for (e, action) in actions.iter().enumerate() {
                 let mut cell: Vec<&Sample> = corpus
@@ -107,22 +111,29 @@ impl EvalData {
                             && s.labels.get("action") == Some(action)
                     })
                     .collect();
-                if cell.is_empty() {
-                    return Err(EvalError::Data(format!(
-                        "no clip for person '{person}', action '{action}' (every person needs every action)"
-                    )));
-                }
                 fn take(s: &Sample) -> &str {
                     s.labels.get("take").map_or("", String::as_str)
                 }
                 cell.sort_by(|a, b| {
                     (take(a) != main_take, take(a)).cmp(&(take(b) != main_take, take(b)))
                 });
-                clips.push(Clip::from_sample(cell[0]));
-                for s in &cell[1..] {
+                let Some((first, others)) = cell.split_first() else {
+                    missing.push(format!("{person}/{action}"));
+                    continue;
+                };
+                clips.push(Clip::from_sample(first));
+                for s in others {
                     second_takes.push((p, e, Clip::from_sample(s)));
                 }
             }
+        }
+        if !missing.is_empty() {
+            return Err(EvalError::Data(format!(
+                "every person needs every action; {} of {} cells have no clip: {}",
+                missing.len(),
+                people.len() * actions.len(),
+                missing.join(", ")
+            )));
         }
         Ok(EvalData {
             people,
@@ -131,6 +142,32 @@ impl EvalData {
             second_takes,
             feature_len: corpus.dim,
         })
+    }
+
+    /// Returns the mean cycle of grid cell `index` (person-major) over every take: the cycles
+    /// of its clip and of its other takes pooled, so that methods trained on mean cycles use
+    /// every take as a repeat.
+    pub fn cell_mean(&self, index: usize) -> Vec<f64> {
+        let Some(clip) = self.clips.get(index) else {
+            return Vec::new();
+        };
+        let e = self.actions.len().max(1);
+        let g = clip.features().len();
+        let takes = self
+            .second_takes
+            .iter()
+            .filter(|(p, a, _)| p * e + a == index)
+            .map(|t| &t.2);
+        let mut m = vec![0.0; g];
+        let mut n = 0usize;
+        for c in std::iter::once(clip).chain(takes) {
+            for v in c.cycles.iter().filter(|v| v.len() == g) {
+                m.iter_mut().zip(v).for_each(|(a, x)| *a += x);
+                n += 1;
+            }
+        }
+        m.iter_mut().for_each(|a| *a /= n.max(1) as f64);
+        m
     }
 
     /// Returns the clip of person `p`, action `e`.

@@ -17,12 +17,16 @@ use crate::model::{Method, ModelOptions, Repeats, Ridge, Transfer};
 use crate::tensor::kernels::{matmul, Strided};
 
 use super::kernel::KernelRows;
+use super::kernel::KernelSelection;
 use super::mirror::{mirror_estimates, mirror_partners};
 use super::parts::TablePart;
 use super::sums::{Acc, Roles, RowSums};
 use super::table::{Row, Table, SECTIONS};
-use super::variants::{Estimator, Variant};
-use super::{EvalData, EvalError, Metrics};
+use super::variants::{
+    Estimator, Tuning, Variant, DEFAULT_KERNEL_RIDGE, DEFAULT_KERNEL_SCALE, DEFAULT_RIDGE,
+    DEFAULT_TRANSFER,
+};
+use super::{Clip, EvalData, EvalError, Metrics};
 
 /// Which cells are observed in a case.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -220,20 +224,40 @@ impl PairFolds {
     }
 }
 
-/// Returns the fixed hyper-parameters of options that select nothing by inner leave-one-out.
+/// Returns the hyper-parameters of options without inner leave-one-out: fixed values as given,
+/// and for `Auto` the documented defaults ([`DEFAULT_RIDGE`], [`DEFAULT_TRANSFER`]) used when
+/// there are too few training rows to choose them.
 fn fixed_selection(options: &ModelOptions, cells: usize) -> Selection {
     Selection {
         rho: match options.ridge {
             Ridge::Fixed(v) => v,
-            _ => 0.0,
+            Ridge::Auto => DEFAULT_RIDGE,
+            Ridge::None => 0.0,
         },
         lambda: vec![
             match options.transfer {
                 Transfer::Fixed(l) => l,
-                _ => 0.0,
+                Transfer::Auto => DEFAULT_TRANSFER,
+                Transfer::None => 0.0,
             };
             cells
         ],
+    }
+}
+
+/// A real repeat of a recording for the noise floors: its grid cell, its vector, the recording
+/// it is compared with, and its row's name (`None` for another cycle of the same clip).
+type Repeat<'a> = (usize, &'a [f64], &'a [f64], Option<String>);
+
+/// Returns how a noise-floor row names a take: its label without leading zeros (`002` → `2`),
+/// or its position in the cell (from 1) when the files carry no take label.
+fn take_name(label: &str, position: usize) -> String {
+    let trimmed = label.trim_start_matches('0');
+    match (label.is_empty(), label.bytes().all(|b| b.is_ascii_digit())) {
+        (true, _) => (position + 1).to_string(),
+        (false, true) if trimmed.is_empty() => "0".into(),
+        (false, true) => trimmed.into(),
+        (false, false) => label.into(),
     }
 }
 
@@ -287,16 +311,20 @@ impl<'a> LeaveOneOut<'a> {
     /// Prepares the evaluation: stacks the vectors and computes their Gram matrix once.
     pub fn new(data: &'a EvalData, metrics: &'a dyn Metrics) -> Result<LeaveOneOut<'a>, EvalError> {
         let n = data.clips.len();
-        if n != data.people.len() * data.actions.len() || data.people.len() < 3 {
+        if n != data.people.len() * data.actions.len()
+            || data.people.len() < 2
+            || data.actions.len() < 2
+        {
             return Err(EvalError::Data(format!(
-                "need a full grid of at least 3 people: {} clips for {} people × {} actions",
+                "need a full grid of at least 2 people × 2 actions: {} clips for {} people × {} actions",
                 n,
                 data.people.len(),
                 data.actions.len()
             )));
         }
         let g = data.feature_len;
-        let means: Vec<Vec<f64>> = data.clips.iter().map(|c| c.mean()).collect();
+        // Mean cycles pool every take of a cell: other takes are training repeats.
+        let means: Vec<Vec<f64>> = (0..n).map(|i| data.cell_mean(i)).collect();
         let columns: Vec<&[f64]> = data
             .clips
             .iter()
@@ -636,6 +664,9 @@ impl<'a> LeaveOneOut<'a> {
             // (estimate, scheme, observed cells, case) of every case of every estimate.
             let mut cases = Vec::new();
             for (e, &(estimator, repeats)) in estimates.iter().enumerate() {
+                if matches!(Tuning::of(estimator, rows - 1), Tuning::Unavailable(_)) {
+                    continue;
+                }
                 for (scheme, observe) in [Observe::One, Observe::AllButOne].into_iter().enumerate()
                 {
                     for (obs, targets) in observe.sets(cells) {
@@ -748,7 +779,8 @@ impl<'a> LeaveOneOut<'a> {
             Estimator::Model(options) => {
                 let fopts = FoldOptions::from_model(options, roles == Roles::People);
                 let held = folds.get(self, roles, r, repeats, fopts)?;
-                let selection = if needs_selection(options) {
+                let training = self.shape(roles).0 - 1;
+                let selection = if needs_selection(options) && training >= 2 {
                     let inner = match held.inner.take() {
                         Some(inner) => inner,
                         None => pairs.inner(self, roles, r, repeats, fopts)?,
@@ -776,7 +808,22 @@ impl<'a> LeaveOneOut<'a> {
             }
             Estimator::KernelTransfer => {
                 let rows = KernelRows::new(self.train_ids(roles, r, repeats), self.k.nrows())?;
-                let s = rows.select(&self.k, obs)?;
+                let s = match Tuning::of(estimator, self.shape(roles).0 - 1) {
+                    Tuning::Inner => rows.select(&self.k, obs)?,
+                    _ => KernelSelection {
+                        scale: DEFAULT_KERNEL_SCALE,
+                        ridge: DEFAULT_KERNEL_RIDGE,
+                        lambda: (0..cells)
+                            .map(|e| {
+                                if obs.contains(&e) {
+                                    0.0
+                                } else {
+                                    DEFAULT_TRANSFER
+                                }
+                            })
+                            .collect(),
+                    },
+                };
                 let fit = rows.fit(&self.k, &case.observed, s.scale, s.ridge)?;
                 case.targets = targets.iter().map(|&e| (e, s.lambda[e])).collect();
                 case.weights = Some(fit.weights);
@@ -836,42 +883,62 @@ impl<'a> LeaveOneOut<'a> {
         coef
     }
 
-    /// Computes the noise-floor rows: second takes, other cycles of the same clip, and the
-    /// distance between different people doing the same action (context).
+    /// Computes the noise-floor rows: every pair of takes of a cell (per action and take pair),
+    /// other cycles of the same clip, and the distance between different people doing the same
+    /// action (context).
     pub fn noise_rows(&self) -> Vec<Row> {
         let section = SECTIONS[4];
         let e = self.actions();
         let g = self.data.feature_len;
-        // Every real repeat: (target clip, vector, second take's action or None for a cycle).
-        let mut repeats: Vec<(usize, &[f64], Option<usize>)> = Vec::new();
+        // Every take of every cell: the grid's clip first, then the other takes.
+        let mut takes: Vec<Vec<&Clip>> = self.data.clips.iter().map(|c| vec![c]).collect();
         for (p, a, clip) in &self.data.second_takes {
             if *p < self.people() && *a < e && clip.features().len() == g {
-                repeats.push((p * e + a, clip.features(), Some(*a)));
+                takes[p * e + a].push(clip);
+            }
+        }
+        let mut repeats: Vec<Repeat> = Vec::new();
+        for (target, cell) in takes.iter().enumerate() {
+            for (j, later) in cell.iter().enumerate() {
+                for (i, earlier) in cell.iter().enumerate().take(j) {
+                    let name = format!(
+                        "{} take {} vs take {}",
+                        self.data.actions[target % e],
+                        take_name(&later.take, j),
+                        take_name(&earlier.take, i)
+                    );
+                    repeats.push((target, later.features(), earlier.features(), Some(name)));
+                }
             }
         }
         for (target, clip) in self.data.clips.iter().enumerate() {
             for (k, v) in clip.cycles.iter().enumerate() {
                 if k != clip.representative && v.len() == g {
-                    repeats.push((target, v, None));
+                    repeats.push((target, v, clip.features(), None));
                 }
             }
         }
         let vs: Vec<&[f64]> = repeats.iter().map(|r| r.1).collect();
-        let mut by_action: Vec<Acc> = vec![Acc::default(); e];
+        // Take-pair rows in order of first appearance (action-major as the grid is person-major
+        // and sorted below).
+        let mut pairs: Vec<(usize, String, Acc)> = Vec::new();
         let mut cycles = Acc::default();
-        for ((target, vec, take), dist) in repeats.iter().zip(self.distances(&vs)) {
-            let truth = &self.vectors.as_slice()[target * g..(target + 1) * g];
+        for ((target, vec, truth, pair), dist) in repeats.iter().zip(self.distances(&vs)) {
             let one = self.scores(self.metrics.errors(vec, truth), |q| dist[q], *target);
-            match take {
-                Some(a) => by_action[*a].add(&one),
+            match pair {
+                Some(name) => match pairs.iter_mut().find(|(_, n, _)| n == name) {
+                    Some((_, _, acc)) => acc.add(&one),
+                    None => pairs.push((target % e, name.clone(), one)),
+                },
                 None => cycles.add(&one),
             }
         }
+        pairs.sort_by_key(|(a, _, _)| *a);
         let mut rows = Vec::new();
-        for (a, acc) in by_action.iter().enumerate().filter(|(_, a)| a.cases > 0) {
+        for (_, name, acc) in &pairs {
             rows.push(acc.row(
                 section,
-                &format!("{} take 2 vs take 1", self.data.actions[a]),
+                name,
                 "another real take of the same person and action",
             ));
         }
@@ -937,7 +1004,7 @@ impl<'a> LeaveOneOut<'a> {
     /// Computes the model and baseline rows of the four leave-one-out sections for `variants`.
     pub fn rows(&self, variants: &[Variant]) -> Result<Vec<Row>, EvalError> {
         let part = self.part_without_noise(variants, 0, 1)?;
-        TablePart::merge_rows(&[part], variants)
+        Ok(TablePart::merge_rows(&[part], variants)?.0)
     }
 
     /// Computes part `index` of `count` of the table of `variants` ([`LeaveOneOut::table`]): the

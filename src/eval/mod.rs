@@ -10,7 +10,15 @@
 //!
 //! Hyper-parameters are never tuned on the held-out data: `Auto` options are chosen by an inner
 //! leave-one-out inside the training rows ([`crate::model::gram::InnerFolds`], and
-//! [`kernel`] for kernel transfer).
+//! [`kernel`] for kernel transfer). Any grid of at least 2 people × 2 actions gives a table: where
+//! the training rows are too few for that (a model's inner leave-one-out needs 2, kernel
+//! transfer's 3), the row uses documented defaults ([`DEFAULT_RIDGE`], [`DEFAULT_TRANSFER`],
+//! [`DEFAULT_KERNEL_SCALE`], [`DEFAULT_KERNEL_RIDGE`]) and says so ([`Row::hyper_parameters`]);
+//! kernel transfer on a single training row is skipped with the reason ([`Table::skipped`]).
+//!
+//! Several takes of a cell are training repeats for the methods on mean cycles (their mean pools
+//! every take's cycles, [`EvalData::cell_mean`]); the truth is always the grid's own take, and
+//! every pair of takes gives a take-to-take noise floor.
 //!
 //! [`load_clips`] phase-aligns every cycle to its action's template before anything is compared
 //! ([`crate::model::align`]), so every row, the noise floors included, is measured in the same
@@ -39,8 +47,11 @@ pub use mirror::{mirror_estimates, mirror_partners};
 pub use paper::{paper_experiment, PaperCase, PaperExperiment, PaperSetup};
 pub use parts::TablePart;
 pub use snapshot::{read_snapshot, write_snapshot};
-pub use table::{Row, Table};
-pub use variants::{Estimator, Variant};
+pub use table::{Row, SkippedRow, Table};
+pub use variants::{
+    Estimator, Tuning, Variant, DEFAULT_KERNEL_RIDGE, DEFAULT_KERNEL_SCALE, DEFAULT_RIDGE,
+    DEFAULT_TRANSFER,
+};
 
 use std::fmt;
 

@@ -33,6 +33,93 @@ impl Default for PaperSetup {
     }
 }
 
+impl PaperSetup {
+    /// Reads `TRAIN_PEOPLE:NEW_PERSON:OBSERVED[:TARGETS]`: comma-separated training people, the
+    /// new person, the observed action and optionally comma-separated target actions (without
+    /// them, every other action of the grid), e.g. `childish,normal:old:walk:run,dash`.
+    pub fn parse(spec: &str) -> Result<PaperSetup, EvalError> {
+        let list = |s: &str| -> Vec<String> {
+            s.split(',')
+                .map(str::trim)
+                .filter(|s| !s.is_empty())
+                .map(String::from)
+                .collect()
+        };
+        let parts: Vec<&str> = spec.split(':').map(str::trim).collect();
+        let bad = |why: &str| {
+            EvalError::Data(format!(
+                "--paper '{spec}': {why} (expected TRAIN_PEOPLE:NEW_PERSON:OBSERVED[:TARGETS], e.g. childish,normal:old:walk)"
+            ))
+        };
+        if !(3..=4).contains(&parts.len()) {
+            return Err(bad(&format!("{} ':'-separated parts", parts.len())));
+        }
+        let setup = PaperSetup {
+            train: list(parts[0]),
+            new_person: parts[1].to_string(),
+            observed: parts[2].to_string(),
+            targets: parts.get(3).map_or_else(Vec::new, |t| list(t)),
+        };
+        if setup.train.is_empty() {
+            return Err(bad("no training person"));
+        }
+        if setup.new_person.is_empty() || setup.observed.is_empty() {
+            return Err(bad("an empty new person or observed action"));
+        }
+        if parts.len() == 4 && setup.targets.is_empty() {
+            return Err(bad("an empty target list"));
+        }
+        Ok(setup)
+    }
+
+    /// Returns the set-up as it runs on `data` (targets filled in: every action but the observed
+    /// one when none are given), or why it cannot run there (a name the grid lacks, the new
+    /// person also trained on, the observed action among the targets).
+    pub fn on(&self, data: &EvalData) -> Result<PaperSetup, EvalError> {
+        let mut missing: Vec<String> = Vec::new();
+        for p in self.train.iter().chain([&self.new_person]) {
+            if data.person(p).is_err() {
+                missing.push(format!("person '{p}'"));
+            }
+        }
+        for a in self.targets.iter().chain([&self.observed]) {
+            if data.action(a).is_err() {
+                missing.push(format!("action '{a}'"));
+            }
+        }
+        if !missing.is_empty() {
+            return Err(EvalError::Data(format!(
+                "no {} in the grid (people: {}; actions: {})",
+                missing.join(", no "),
+                data.people.join(", "),
+                data.actions.join(", ")
+            )));
+        }
+        if self.train.contains(&self.new_person) {
+            return Err(EvalError::Data(format!(
+                "'{}' is both trained on and new",
+                self.new_person
+            )));
+        }
+        if self.targets.contains(&self.observed) {
+            return Err(EvalError::Data(format!(
+                "the observed action '{}' is also a target",
+                self.observed
+            )));
+        }
+        let mut setup = self.clone();
+        if setup.targets.is_empty() {
+            setup.targets = data
+                .actions
+                .iter()
+                .filter(|a| **a != self.observed)
+                .cloned()
+                .collect();
+        }
+        Ok(setup)
+    }
+}
+
 /// One synthesized motion of the experiment and how it compares with the real one.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PaperCase {

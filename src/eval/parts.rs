@@ -9,11 +9,11 @@
 
 use super::bytes::{Reader, Writer};
 use super::sums::{Acc, Roles, RowSums};
-use super::table::{Row, Table, SECTIONS};
-use super::variants::Variant;
+use super::table::{Row, SkippedRow, Table, SECTIONS};
+use super::variants::{Tuning, Variant};
 use super::EvalError;
 
-const MAGIC: &[u8; 8] = b"MOSIGTP1";
+const MAGIC: &[u8; 8] = b"MOSIGTP2";
 
 /// One part of a leave-one-out table: the sums of the held-out rows it owns.
 #[derive(Clone, Debug, PartialEq)]
@@ -43,7 +43,7 @@ impl TablePart {
     }
 
     /// Returns the part as bytes that [`TablePart::from_bytes`] reads back exactly
-    /// (little-endian: the magic `MOSIGTP1`, then the fields in order; counts as u32, sums as
+    /// (little-endian: the magic `MOSIGTP2`, then the fields in order; counts as u32, sums as
     /// f64, text as a u32 length and UTF-8).
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut w = Writer(MAGIC.to_vec());
@@ -74,6 +74,7 @@ impl TablePart {
                 w.str(&row.section);
                 w.str(&row.method);
                 w.str(&row.description);
+                w.str(&row.hyper_parameters);
                 w.u32(row.cases);
                 w.f64(row.mpjpe_cm);
                 w.f64(row.root_velocity_error);
@@ -97,7 +98,7 @@ impl TablePart {
         let actions = r.strings("an action's name")?;
         let feature_len = r.u32("the feature length")?;
         let variants = r.strings("a variant's name")?;
-        // A held-out row takes at least 9 bytes, a variant's sums 72, a noise-floor row 58.
+        // A held-out row takes at least 9 bytes, a variant's sums 72, a noise-floor row 62.
         let n = r.count("the held-out rows", 9)?;
         let mut rows = Vec::with_capacity(n);
         for _ in 0..n {
@@ -116,7 +117,7 @@ impl TablePart {
         let noise = match r.u8("the noise-floor flag")? {
             0 => None,
             1 => {
-                let n = r.count("the noise-floor rows", 58)?;
+                let n = r.count("the noise-floor rows", 62)?;
                 Some((0..n).map(|_| read_row(&mut r)).collect::<Result<_, _>>()?)
             }
             other => return Err(r.error(&format!("noise-floor flag {other} (0 or 1)"))),
@@ -139,7 +140,7 @@ impl TablePart {
     /// Fails, naming the problem, when the parts do not belong together: another data grid or
     /// variant list, a part missing or repeated, or a held-out row missing or computed twice.
     pub fn merge(parts: &[TablePart], variants: &[Variant]) -> Result<Table, EvalError> {
-        let mut rows = TablePart::merge_rows(parts, variants)?;
+        let (mut rows, skipped) = TablePart::merge_rows(parts, variants)?;
         let mut noise = parts.iter().filter_map(|p| p.noise.as_ref());
         match (noise.next(), noise.next()) {
             (Some(n), None) => rows.extend(n.iter().cloned()),
@@ -152,15 +153,17 @@ impl TablePart {
             actions: first.actions.clone(),
             feature_len: first.feature_len,
             rows,
+            skipped,
             elapsed_ms: None,
         })
     }
 
-    /// Merges the parts' sums into the rows of the four leave-one-out sections (no noise floors).
+    /// Merges the parts' sums into the rows of the four leave-one-out sections (no noise floors),
+    /// and lists the rows the grid is too small for.
     pub(super) fn merge_rows(
         parts: &[TablePart],
         variants: &[Variant],
-    ) -> Result<Vec<Row>, EvalError> {
+    ) -> Result<(Vec<Row>, Vec<SkippedRow>), EvalError> {
         let first = parts.first().ok_or_else(|| bad("no parts to merge"))?;
         let count = first.count;
         let names: Vec<&str> = variants.iter().map(|v| v.name.as_str()).collect();
@@ -201,6 +204,7 @@ impl TablePart {
             return Err(bad(&format!("part {missing} of {count} is missing")));
         }
         let mut sections: Vec<Vec<Row>> = vec![Vec::new(); 4];
+        let mut skipped = Vec::new();
         let grid = [first.people.len(), first.actions.len()];
         for (k, roles) in [Roles::People, Roles::Actions].into_iter().enumerate() {
             let mut totals = vec![[Acc::default(), Acc::default()]; variants.len()];
@@ -234,12 +238,25 @@ impl TablePart {
                     total[1].add(&row[1]);
                 }
             }
+            let training = grid[k].saturating_sub(1);
             for (v, [one, rest]) in variants.iter().zip(&totals) {
-                sections[2 * k].push(one.row(SECTIONS[2 * k], &v.name, &v.description));
-                sections[2 * k + 1].push(rest.row(SECTIONS[2 * k + 1], &v.name, &v.description));
+                let tuning = Tuning::of(&v.estimator, training);
+                for (s, acc) in [(2 * k, one), (2 * k + 1, rest)] {
+                    if let Tuning::Unavailable(reason) = &tuning {
+                        skipped.push(SkippedRow {
+                            section: SECTIONS[s].to_string(),
+                            method: v.name.clone(),
+                            reason: reason.clone(),
+                        });
+                        continue;
+                    }
+                    let mut row = acc.row(SECTIONS[s], &v.name, &v.description);
+                    row.hyper_parameters = tuning.note();
+                    sections[s].push(row);
+                }
             }
         }
-        Ok(sections.into_iter().flatten().collect())
+        Ok((sections.into_iter().flatten().collect(), skipped))
     }
 }
 
@@ -260,6 +277,7 @@ fn read_row(r: &mut Reader<'_>) -> Result<Row, EvalError> {
     let section = r.string("a row's section")?;
     let method = r.string("a row's method")?;
     let description = r.string("a row's description")?;
+    let hyper_parameters = r.string("a row's hyper-parameters")?;
     let cases = r.u32("a row's cases")?;
     let mpjpe_cm = r.f64("a row's MPJPE")?;
     let root_velocity_error = r.f64("a row's velocity error")?;
@@ -280,6 +298,7 @@ fn read_row(r: &mut Reader<'_>) -> Result<Row, EvalError> {
         duration_error_s,
         nn_all_pct,
         nn_action_pct,
+        hyper_parameters,
     })
 }
 

@@ -1,11 +1,12 @@
 //! An evaluation's data and feature layout as bytes, to hand to another thread or web worker
 //! that computes a part of the leave-one-out table ([`super::TablePart`]).
 //!
-//! The format is little-endian: the magic `MOSIGEV1`; the layout's frames (u32) and its four
+//! The format is little-endian: the magic `MOSIGEV2`; the layout's frames (u32) and its four
 //! block scales (f64); the feature length (u32); the people and the actions (a u32 count, then
 //! each name as a u32 byte length and UTF-8); the grid's clips, person-major; the second takes
-//! (a u32 count, then each take's person and action as u32 and its clip). A clip is its name, its
-//! representative cycle's index (u32), its cycle count (u32) and every cycle's features (f64).
+//! (a u32 count, then each take's person and action as u32 and its clip). A clip is its name,
+//! its take label, its representative cycle's index (u32), its cycle count (u32) and every
+//! cycle's features (f64).
 //! Every value keeps its bits, so a table computed from a snapshot equals the original's.
 
 use crate::motion::{FeatureScales, Layout};
@@ -13,7 +14,7 @@ use crate::motion::{FeatureScales, Layout};
 use super::bytes::{Reader, Writer};
 use super::{Clip, EvalData, EvalError};
 
-const MAGIC: &[u8; 8] = b"MOSIGEV1";
+const MAGIC: &[u8; 8] = b"MOSIGEV2";
 
 /// Returns `data` and its feature `layout` as snapshot bytes ([`read_snapshot`] reads them).
 pub fn write_snapshot(data: &EvalData, layout: &Layout) -> Vec<u8> {
@@ -71,15 +72,15 @@ pub fn read_snapshot(bytes: &[u8]) -> Result<(EvalData, Layout), EvalError> {
     }
     let people = r.strings("a person's name")?;
     let actions = r.strings("an action's name")?;
-    // Each clip takes at least 12 bytes.
+    // Each clip takes at least 16 bytes.
     let grid = people.len().saturating_mul(actions.len());
-    if grid.saturating_mul(12) > r.left() {
+    if grid.saturating_mul(16) > r.left() {
         return Err(r.error(&format!("a grid of {grid} clips cannot fit the bytes left")));
     }
     let clips = (0..grid)
         .map(|_| read_clip(&mut r, feature_len))
         .collect::<Result<Vec<_>, _>>()?;
-    let takes = r.count("the second takes", 20)?;
+    let takes = r.count("the second takes", 24)?;
     let second_takes = (0..takes)
         .map(|_| {
             let p = r.u32("a second take's person")?;
@@ -103,6 +104,7 @@ pub fn read_snapshot(bytes: &[u8]) -> Result<(EvalData, Layout), EvalError> {
 
 fn put_clip(w: &mut Writer, c: &Clip) {
     w.str(&c.name);
+    w.str(&c.take);
     w.u32(c.representative);
     w.u32(c.cycles.len());
     c.cycles.iter().flatten().for_each(|&v| w.f64(v));
@@ -110,6 +112,7 @@ fn put_clip(w: &mut Writer, c: &Clip) {
 
 fn read_clip(r: &mut Reader<'_>, feature_len: usize) -> Result<Clip, EvalError> {
     let name = r.string("a clip's name")?;
+    let take = r.string("a clip's take")?;
     let representative = r.u32("a clip's representative cycle")?;
     let cycles = r.count("a clip's cycles", 8 * feature_len)?;
     if representative >= cycles {
@@ -130,6 +133,7 @@ fn read_clip(r: &mut Reader<'_>, feature_len: usize) -> Result<Clip, EvalError> 
         name,
         cycles,
         representative,
+        take,
     })
 }
 
@@ -149,6 +153,7 @@ mod tests {
                         .collect()
                 })
                 .collect(),
+            take: name.replace(".bvh", ""),
             representative: n - 1,
         };
         let data = EvalData {

@@ -54,6 +54,7 @@ impl Acc {
             duration_error_s: self.duration / n,
             nn_all_pct: Some(100.0 * self.nn_all as f64 / n),
             nn_action_pct: Some(100.0 * self.nn_action as f64 / n),
+            hyper_parameters: "none".into(),
         }
     }
 }

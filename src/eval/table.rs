@@ -34,6 +34,20 @@ pub struct Row {
     pub nn_all_pct: Option<f64>,
     /// % whose nearest real motion of the target action is the right person.
     pub nn_action_pct: Option<f64>,
+    /// How the row's hyper-parameters were set: `none`, `inner leave-one-out`, or the defaults
+    /// used when there are too few training rows (see [`super::Tuning`]).
+    pub hyper_parameters: String,
+}
+
+/// A row the table could not compute on this grid, with the reason.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SkippedRow {
+    /// Section title.
+    pub section: String,
+    /// Method name.
+    pub method: String,
+    /// Why it is missing (too few training rows, ...).
+    pub reason: String,
 }
 
 /// The whole leave-one-out table.
@@ -47,6 +61,8 @@ pub struct Table {
     pub feature_len: usize,
     /// Rows, grouped by section in order.
     pub rows: Vec<Row>,
+    /// Rows that need more data than the grid holds, with the reason.
+    pub skipped: Vec<SkippedRow>,
     /// Time taken, when the caller measured it (ms).
     pub elapsed_ms: Option<f64>,
 }
@@ -76,6 +92,14 @@ impl fmt::Display for Table {
             100.0 / (self.people.len() * self.actions.len()).max(1) as f64,
             100.0 / self.people.len().max(1) as f64
         )?;
+        // The method column fits the longest name (noise-floor rows name actions and takes).
+        let w = self
+            .rows
+            .iter()
+            .map(|r| r.method.chars().count())
+            .max()
+            .unwrap_or(0)
+            .max(24);
         let mut section = "";
         for r in &self.rows {
             if r.section != section {
@@ -83,26 +107,41 @@ impl fmt::Display for Table {
                 writeln!(f, "\n## {section}")?;
                 writeln!(
                     f,
-                    "| {:<24} | {:>5} | {:>8} | {:>9} | {:>8} | {:>6} | {:>9} |",
+                    "| {:<w$} | {:>5} | {:>8} | {:>9} | {:>8} | {:>6} | {:>9} | hyper-parameters",
                     "method", "cases", "MPJPE cm", "root vel.", "dur. s", "NN-all", "NN-action"
                 )?;
                 writeln!(
                     f,
-                    "|{:-<26}|{:->7}|{:->10}|{:->11}|{:->10}|{:->8}|{:->11}|",
-                    "", "", "", "", "", "", ""
+                    "|{:-<w2$}|{:->7}|{:->10}|{:->11}|{:->10}|{:->8}|{:->11}|{:-<18}",
+                    "",
+                    "",
+                    "",
+                    "",
+                    "",
+                    "",
+                    "",
+                    "",
+                    w2 = w + 2
                 )?;
             }
             writeln!(
                 f,
-                "| {:<24} | {:>5} | {:>8.2} | {:>9.2} | {:>8.3} | {:>6} | {:>9} |",
+                "| {:<w$} | {:>5} | {:>8.2} | {:>9.2} | {:>8.3} | {:>6} | {:>9} | {}",
                 r.method,
                 r.cases,
                 r.mpjpe_cm,
                 r.root_velocity_error,
                 r.duration_error_s,
                 pct(r.nn_all_pct),
-                pct(r.nn_action_pct)
+                pct(r.nn_action_pct),
+                r.hyper_parameters
             )?;
+        }
+        if !self.skipped.is_empty() {
+            writeln!(f)?;
+        }
+        for s in &self.skipped {
+            writeln!(f, "skipped {} in '{}': {}", s.method, s.section, s.reason)?;
         }
         if let Some(ms) = self.elapsed_ms {
             writeln!(f, "\ncomputed in {ms:.0} ms")?;

@@ -1,6 +1,7 @@
 //! The rows of the leave-one-out table: how each synthesizes a motion ([`Estimator`]) and on
 //! which data ([`Variant`]).
 
+use crate::model::gram::needs_selection;
 use crate::model::{Method, ModelOptions, Repeats};
 
 /// How a row of the table synthesizes a motion.
@@ -129,5 +130,73 @@ impl Variant {
             Variant::method(Method::BEST),
             Variant::mirrored(Variant::method(Method::BEST)),
         ]
+    }
+}
+
+/// The ridge `ρ` a model uses instead of inner leave-one-out when there are fewer than two
+/// training rows to leave out in turn (a middle value of the ridge grid).
+pub const DEFAULT_RIDGE: f64 = 0.1;
+
+/// The residual-transfer weight `λ` used instead of inner leave-one-out when there are too few
+/// training rows: the observed residual added in full, the additive baseline's rule.
+pub const DEFAULT_TRANSFER: f64 = 1.0;
+
+/// Kernel transfer's bandwidth factor `s` when there are too few training rows (two) to choose
+/// it by inner leave-one-out: the median squared distance itself.
+pub const DEFAULT_KERNEL_SCALE: f64 = 1.0;
+
+/// Kernel transfer's ridge `μ` when there are too few training rows to choose it.
+pub const DEFAULT_KERNEL_RIDGE: f64 = 0.1;
+
+/// How a row's hyper-parameters are set for a given number of training rows.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Tuning {
+    /// The row has no hyper-parameters to choose (baselines, fixed options).
+    Fixed,
+    /// Chosen by inner leave-one-out inside the training rows.
+    Inner,
+    /// Too few training rows for inner leave-one-out: the documented defaults, named.
+    Defaults(String),
+    /// Too few training rows for the estimator at all: the row is skipped, with the reason.
+    Unavailable(String),
+}
+
+impl Tuning {
+    /// Returns the tuning of `estimator` with `training` rows (people or actions other than the
+    /// held-out one).
+    pub fn of(estimator: &Estimator, training: usize) -> Tuning {
+        let rows = |n: usize| if n == 1 { "row" } else { "rows" };
+        match estimator {
+            Estimator::Mirrored(inner) => Tuning::of(inner, training),
+            Estimator::Model(options) if needs_selection(options) => {
+                if training >= 2 {
+                    Tuning::Inner
+                } else {
+                    Tuning::Defaults(format!(
+                        "defaults ρ = {DEFAULT_RIDGE}, λ = {DEFAULT_TRANSFER}: {training} training {}, inner leave-one-out needs 2",
+                        rows(training)
+                    ))
+                }
+            }
+            Estimator::KernelTransfer if training >= 3 => Tuning::Inner,
+            Estimator::KernelTransfer if training == 2 => Tuning::Defaults(format!(
+                "defaults s = {DEFAULT_KERNEL_SCALE}, μ = {DEFAULT_KERNEL_RIDGE}, λ = {DEFAULT_TRANSFER}: 2 training rows, inner leave-one-out needs 3"
+            )),
+            Estimator::KernelTransfer => Tuning::Unavailable(format!(
+                "kernel transfer needs at least 2 training rows, there {} {training}",
+                if training == 1 { "is" } else { "are" }
+            )),
+            _ => Tuning::Fixed,
+        }
+    }
+
+    /// Returns how the row's hyper-parameters were set, as the table names it.
+    pub fn note(&self) -> String {
+        match self {
+            Tuning::Fixed => "none".into(),
+            Tuning::Inner => "inner leave-one-out".into(),
+            Tuning::Defaults(d) => d.clone(),
+            Tuning::Unavailable(why) => format!("skipped: {why}"),
+        }
     }
 }

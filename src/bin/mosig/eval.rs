@@ -1,29 +1,47 @@
-//! `mosig eval --data DIR [--labels PATTERN] [--actions a,b,...] [--method M] [--json]
-//! [--export-dir DIR]`: the leave-one-out table of the signature model against real recordings,
-//! with baselines and noise floors, and the paper's own experiment with real ground truth.
+//! `mosig eval --data DIR [--labels PATTERN] [--actions a,b,...] [--method M] [--paper SPEC]
+//! [--json] [--export-dir DIR]`: the leave-one-out table of the signature model against real
+//! recordings, with baselines and noise floors, and the paper's own experiment with real ground
+//! truth where its people and actions exist.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use motion_signatures::cycle::CycleOptions;
 use motion_signatures::eval::{
-    load_clips, paper_experiment, EvalData, LeaveOneOut, Loaded, PaperExperiment, PaperSetup,
-    Table, Variant, LOCOMOTION,
+    load_clips, paper_experiment, EvalData, LeaveOneOut, Loaded, PaperCase, PaperExperiment,
+    PaperSetup, Table, Variant, LOCOMOTION,
 };
 use motion_signatures::model::{LabelPattern, Method};
 use motion_signatures::motion::{to_bvh, FeatureScales, Playback};
 use serde::Serialize;
 
-const USAGE: &str = "usage: mosig eval --data DIR [--labels PATTERN] [--actions a,b,...] \
-[--method best|plain|...] [--json] [--export-dir DIR]
-  DIR holds dataset-1 BVH files (or bandai-namco/dataset-1, or dataset-1, inside it)
-  default labels: '{*}_{action}_{person}_{take}'; default actions: walk,walk-back,walk-left,walk-right,run,dash";
+pub const USAGE: &str = "usage: mosig eval --data DIR [--labels PATTERN] [--actions a,b,...] \
+[--method best|plain|...] [--paper SPEC|none] [--json] [--export-dir DIR]
+  DIR holds labelled BVH files (or bandai-namco/dataset-1, or dataset-1, inside it)
+  --labels: a file-name pattern, default '{*}_{action}_{person}_{take}'
+  --actions: the grid's actions in order (no repeats), default walk,walk-back,walk-left,walk-right,run,dash
+  --paper TRAIN_PEOPLE:NEW_PERSON:OBSERVED[:TARGETS]: the paper's experiment, e.g.
+    childish,normal:old:walk:run,dash (the default, where dataset-1's names exist; otherwise
+    skipped with a note); TARGETS defaults to every other action; 'none' skips it
+  any grid of at least 2 people x 2 actions gives a table; rows say how their hyper-parameters
+  were set (inner leave-one-out, or documented defaults when there are too few training rows)";
 
 /// The six locomotion contents of Bandai dataset-1 (other subcommands share this list).
 pub use motion_signatures::eval::LOCOMOTION as DEFAULT_ACTIONS;
 
+/// Which paper experiment to run.
+enum Paper {
+    /// Dataset-1's set-up, where its names exist.
+    Default,
+    /// None (`--paper none`).
+    Off,
+    /// The given set-up.
+    Setup(PaperSetup),
+}
+
 struct Args {
     data: PathBuf,
+    paper: Paper,
     labels: LabelPattern,
     actions: Vec<String>,
     method: Method,
@@ -43,6 +61,7 @@ fn parse_args(args: &[String]) -> Result<Args, String> {
     let mut method = Method::BEST;
     let mut json = false;
     let mut export_dir = None;
+    let mut paper = Paper::Default;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -51,12 +70,24 @@ fn parse_args(args: &[String]) -> Result<Args, String> {
                 labels = LabelPattern::parse(value(&mut it, a)?).map_err(|e| e.to_string())?
             }
             "--actions" => {
-                actions = value(&mut it, a)?
-                    .split(',')
-                    .map(str::trim)
-                    .filter(|s| !s.is_empty())
-                    .map(String::from)
-                    .collect();
+                actions = Vec::new();
+                for name in value(&mut it, a)?.split(',').map(str::trim) {
+                    if name.is_empty() {
+                        continue;
+                    }
+                    if actions.iter().any(|a| a == name) {
+                        return Err(format!(
+                            "--actions names '{name}' twice (each action is one column of the grid)"
+                        ));
+                    }
+                    actions.push(name.to_string());
+                }
+            }
+            "--paper" => {
+                paper = match value(&mut it, a)?.as_str() {
+                    "none" => Paper::Off,
+                    spec => Paper::Setup(PaperSetup::parse(spec).map_err(|e| e.to_string())?),
+                }
             }
             "--method" => method = Method::parse(value(&mut it, a)?).map_err(|e| e.to_string())?,
             "--json" => json = true,
@@ -73,6 +104,7 @@ fn parse_args(args: &[String]) -> Result<Args, String> {
     }
     Ok(Args {
         data,
+        paper,
         labels,
         actions,
         method,
@@ -140,15 +172,47 @@ pub fn load(
     Ok((loaded, data))
 }
 
+/// What ran of the paper experiment, or why it did not.
+#[derive(Serialize)]
+struct PaperReport<'a> {
+    /// Whether it ran.
+    ran: bool,
+    /// Its set-up, when it ran.
+    setup: Option<&'a PaperSetup>,
+    /// Its cases (empty when it did not run).
+    cases: &'a [PaperCase],
+    /// Why it did not run.
+    note: Option<&'a str>,
+}
+
 #[derive(Serialize)]
 struct Report<'a> {
     data: String,
     method: &'static str,
     table: &'a Table,
-    paper: &'a PaperExperiment,
+    paper: PaperReport<'a>,
     skipped: &'a [(String, String)],
     load_ms: f64,
     exported: Vec<String>,
+}
+
+/// Returns the set-up to run on `data`, or the note saying why the experiment is skipped; an
+/// explicit `--paper` that does not fit the grid is an error (before anything is computed).
+fn paper_setup(paper: &Paper, data: &EvalData) -> Result<Result<PaperSetup, String>, String> {
+    match paper {
+        Paper::Off => Ok(Err("skipped: --paper none".into())),
+        Paper::Setup(s) => s.on(data).map(Ok).map_err(|e| format!("--paper: {e}")),
+        Paper::Default => {
+            let d = PaperSetup::default();
+            Ok(d.on(data).map_err(|e| {
+                format!(
+                    "skipped: dataset-1's set-up ({} + {}, new person {}, observed {}) does not fit this grid: {e}; \
+choose one with --paper TRAIN_PEOPLE:NEW_PERSON:OBSERVED",
+                    d.train[0], d.train[1], d.new_person, d.observed
+                )
+            }))
+        }
+    }
 }
 
 /// Runs `mosig eval`.
@@ -157,35 +221,61 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let start = Instant::now();
     let (loaded, data) = load(&args.data, &args.labels, &args.actions)?;
     let load_ms = start.elapsed().as_secs_f64() * 1e3;
+    let setup = paper_setup(&args.paper, &data)?;
     let layout = &loaded.layout;
     let start = Instant::now();
     let loo = LeaveOneOut::new(&data, layout).map_err(|e| e.to_string())?;
     let mut table = loo.table(&Variant::standard()).map_err(|e| e.to_string())?;
     table.elapsed_ms = Some(start.elapsed().as_secs_f64() * 1e3);
-    let setup = PaperSetup::default();
+    // From here on nothing fails: what cannot run is reported.
     let mut methods = vec![Method::Plain];
     if args.method != Method::Plain {
         methods.push(args.method);
     }
-    let paper = paper_experiment(&data, layout, &setup, &methods).map_err(|e| e.to_string())?;
-    let exported = match &args.export_dir {
-        Some(dir) => export(dir, &loaded, &data, &paper)?,
-        None => Vec::new(),
+    let paper = setup.and_then(|s| {
+        paper_experiment(&data, layout, &s, &methods)
+            .map_err(|e| format!("skipped: the experiment failed: {e}"))
+    });
+    let mut notes = Vec::new();
+    let exported = match (&args.export_dir, &paper) {
+        (Some(dir), Ok(paper)) => export(dir, &loaded, &data, paper).unwrap_or_else(|e| {
+            notes.push(format!("nothing exported: {e}"));
+            Vec::new()
+        }),
+        (Some(_), Err(_)) => {
+            notes.push("nothing exported: the paper experiment did not run".to_string());
+            Vec::new()
+        }
+        (None, _) => Vec::new(),
     };
     if args.json {
         let report = Report {
             data: resolve(&args.data).display().to_string(),
             method: args.method.name(),
             table: &table,
-            paper: &paper,
+            paper: match &paper {
+                Ok(p) => PaperReport {
+                    ran: true,
+                    setup: Some(&p.setup),
+                    cases: &p.cases,
+                    note: None,
+                },
+                Err(note) => PaperReport {
+                    ran: false,
+                    setup: None,
+                    cases: &[],
+                    note: Some(note),
+                },
+            },
             skipped: &loaded.skipped,
             load_ms,
             exported,
         };
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?
-        );
+        let text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+        println!("{text}");
+        for n in &notes {
+            eprintln!("mosig eval: {n}");
+        }
         return Ok(());
     }
     println!(
@@ -199,6 +289,22 @@ pub fn run(args: &[String]) -> Result<(), String> {
         println!("skipped {f}: {why}");
     }
     println!("\n{table}");
+    match &paper {
+        Ok(paper) => print_paper(paper),
+        Err(note) => println!("\npaper's experiment {note}"),
+    }
+    for f in &exported {
+        println!("wrote {f}");
+    }
+    for n in &notes {
+        println!("{n}");
+    }
+    Ok(())
+}
+
+/// Prints the paper experiment's set-up and cases.
+fn print_paper(paper: &PaperExperiment) {
+    let setup = &paper.setup;
     println!(
         "\npaper's experiment: train on {}, new person {}, observe {}, synthesize {}",
         setup.train.join(" + "),
@@ -207,12 +313,12 @@ pub fn run(args: &[String]) -> Result<(), String> {
         setup.targets.join(", ")
     );
     println!(
-        "| {:<20} | {:<6} | {:>8} | {:>9} | {:>6} | {:<24} | {:<14} |",
+        "| {:<20} | {:<16} | {:>8} | {:>9} | {:>6} | {:<24} | {:<14} |",
         "method", "target", "MPJPE cm", "root vel.", "dur. s", "nearest of all", "nearest person"
     );
     for c in &paper.cases {
         println!(
-            "| {:<20} | {:<6} | {:>8.2} | {:>9.2} | {:>6.3} | {:<24} | {:<14} |",
+            "| {:<20} | {:<16} | {:>8.2} | {:>9.2} | {:>6.3} | {:<24} | {:<14} |",
             c.method,
             c.target,
             c.mpjpe_cm,
@@ -222,10 +328,6 @@ pub fn run(args: &[String]) -> Result<(), String> {
             c.nearest_in_action
         );
     }
-    for f in &exported {
-        println!("wrote {f}");
-    }
-    Ok(())
 }
 
 /// Writes the paper experiment's motions as BVH: the observed and real target clips of the new
