@@ -259,3 +259,86 @@ fn repeated_actions_are_refused() {
     assert_ne!(code, 0);
     assert!(err.contains("'walk' twice"), "{err}");
 }
+
+/// Links a 3 × 2 subset of dataset-1 as `<actor>_<gait>_<action>.bvh`: people of two parts.
+fn two_part_people(tag: &str) -> Option<LinkDir> {
+    let d1 = common::require("bandai-namco/dataset-1")?;
+    let mut links = Vec::new();
+    for (person, style) in [
+        ("ann_slow", "old"),
+        ("ann_fast", "active"),
+        ("bo_slow", "tired"),
+    ] {
+        for action in ["walk", "run"] {
+            let target = d1.join(format!("dataset-1_{action}_{style}_001.bvh"));
+            links.push((format!("{person}_{action}.bvh"), target));
+        }
+    }
+    Some(LinkDir::new(tag, &links))
+}
+
+#[test]
+fn a_person_can_span_two_parts_of_the_name() {
+    let Some(dir) = two_part_people("two-part") else {
+        return;
+    };
+    let report = eval_json(&[
+        "--data",
+        path(&dir),
+        "--labels",
+        "{person:2}_{action}",
+        "--actions",
+        "walk,run",
+    ]);
+    let people: Vec<&str> = report["table"]["people"]
+        .as_array()
+        .expect("people")
+        .iter()
+        .filter_map(Value::as_str)
+        .collect();
+    assert_eq!(people, ["ann_fast", "ann_slow", "bo_slow"]);
+    assert_finite(&report);
+}
+
+#[test]
+fn a_labels_file_gives_the_table_its_pattern_gives() {
+    let Some(dir) = two_part_people("labels-file") else {
+        return;
+    };
+    let pattern = ["--labels", "{person:2}_{action}", "--actions", "walk,run"];
+    let by_pattern = eval_json(&[&["--data", path(&dir)][..], &pattern].concat());
+    // The same labels written as a CSV file (one quoted value), read back by --labels-file.
+    let mut csv = String::from("file,person,action,take\n");
+    for entry in std::fs::read_dir(&dir.0).expect("the link folder") {
+        let name = entry
+            .expect("an entry")
+            .file_name()
+            .to_string_lossy()
+            .to_string();
+        let (person, action) = name
+            .trim_end_matches(".bvh")
+            .rsplit_once('_')
+            .expect("person_action");
+        csv.push_str(&format!("\"{name}\",{person},{action},001\n"));
+    }
+    let file = std::env::temp_dir().join(format!("mosig-labels-{}.csv", std::process::id()));
+    std::fs::write(&file, csv).expect("the labels file");
+    let by_file = eval_json(&[
+        "--data",
+        path(&dir),
+        "--labels-file",
+        file.to_str().expect("a UTF-8 path"),
+        "--actions",
+        "walk,run",
+    ]);
+    let _ = std::fs::remove_file(&file);
+    assert_eq!(by_file["table"]["people"], by_pattern["table"]["people"]);
+    assert_eq!(by_file["table"]["rows"], by_pattern["table"]["rows"]);
+    // A bad labels file names its line.
+    let bad = std::env::temp_dir().join(format!("mosig-labels-bad-{}.csv", std::process::id()));
+    std::fs::write(&bad, "file,person,action\na.bvh,ann\n").expect("a bad labels file");
+    let (code, _, err) = eval(&["--data", path(&dir), "--labels-file", bad.to_str().unwrap()]);
+    let _ = std::fs::remove_file(&bad);
+    assert_ne!(code, 0);
+    assert!(err.contains("line 2"), "{err}");
+}

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use crate::bvh;
 use crate::cycle::CycleOptions;
 use crate::model::align::PhaseAlignment;
-use crate::model::{Corpus, LabelPattern};
+use crate::model::{Corpus, Labeller};
 use crate::motion::{ClipFeatures, FeatureScales, Layout};
 
 use super::EvalError;
@@ -37,7 +37,8 @@ pub fn unfair_take(
         .then_some("a second take with no complete cycle (read circularly)")
 }
 
-/// Labels, parses and encodes BVH files given as `(file name, text)`.
+/// Labels (by a pattern or a labels file), parses and encodes BVH files given as
+/// `(file name, text)`.
 ///
 /// Files whose `action` label is not in `actions` (when non-empty) are ignored silently. A clip of
 /// another take than `main_take` is kept only when it holds a complete cycle (a take read
@@ -45,7 +46,7 @@ pub fn unfair_take(
 /// problem skips the file with its reason.
 pub fn load_clips(
     files: &[(String, String)],
-    pattern: &LabelPattern,
+    pattern: &dyn Labeller,
     actions: &[&str],
     main_take: &str,
     opts: &CycleOptions,
@@ -56,7 +57,7 @@ pub fn load_clips(
     let mut bone_lengths = Vec::new();
     let mut skipped = Vec::new();
     for (name, text) in files {
-        let labels = match pattern.apply(name) {
+        let labels = match pattern.labels(name) {
             Ok(l) => l,
             Err(e) => {
                 skipped.push((name.clone(), e.to_string()));

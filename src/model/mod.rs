@@ -28,7 +28,7 @@ mod signature;
 
 pub use corpus::{Corpus, DataTensor, Mode, Repeats, Sample};
 pub use error::ModelError;
-pub use labels::{LabelPattern, DEFAULT_PATTERN};
+pub use labels::{LabelPattern, LabelTable, Labeller, LabelsFileError, DEFAULT_PATTERN};
 pub use options::{
     Centring, Method, ModelOptions, Ranks, Ridge, Transfer, PINV_RCOND, RIDGE_GRID, TRANSFER_MAX,
 };

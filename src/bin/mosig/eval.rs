@@ -11,14 +11,16 @@ use motion_signatures::eval::{
     load_clips, paper_experiment, EvalData, LeaveOneOut, Loaded, PaperCase, PaperExperiment,
     PaperSetup, Table, Variant, LOCOMOTION,
 };
-use motion_signatures::model::{LabelPattern, Method};
+use motion_signatures::model::{LabelPattern, LabelTable, Labeller, Method};
 use motion_signatures::motion::{to_bvh, FeatureScales, Playback};
 use serde::Serialize;
 
-pub const USAGE: &str = "usage: mosig eval --data DIR [--labels PATTERN] [--actions a,b,...] \
+pub const USAGE: &str = "usage: mosig eval --data DIR [--labels PATTERN | --labels-file FILE] [--actions a,b,...] \
 [--method best|plain|...] [--paper SPEC|none] [--json] [--export-dir DIR]
   DIR holds labelled BVH files (or bandai-namco/dataset-1, or dataset-1, inside it)
-  --labels: a file-name pattern, default '{*}_{action}_{person}_{take}'
+  --labels PATTERN: file names to labels, default '{*}_{action}_{person}_{take}'; a width spans
+    several '_'/'-'-separated parts: '{person:2}_{action}' reads ann_slow_walk as ann_slow, walk
+  --labels-file FILE: labels per file instead, CSV or TSV with a header: file,person,action,take
   --actions: the grid's actions in order (no repeats), default walk,walk-back,walk-left,walk-right,run,dash
   --paper TRAIN_PEOPLE:NEW_PERSON:OBSERVED[:TARGETS]: the paper's experiment, e.g.
     childish,normal:old:walk:run,dash (the default, where dataset-1's names exist; otherwise
@@ -42,7 +44,7 @@ enum Paper {
 struct Args {
     data: PathBuf,
     paper: Paper,
-    labels: LabelPattern,
+    labels: Box<dyn Labeller>,
     actions: Vec<String>,
     method: Method,
     json: bool,
@@ -56,7 +58,8 @@ fn value<'a>(it: &mut std::slice::Iter<'a, String>, flag: &str) -> Result<&'a St
 
 fn parse_args(args: &[String]) -> Result<Args, String> {
     let mut data = None;
-    let mut labels = LabelPattern::default();
+    let mut labels: Box<dyn Labeller> = Box::new(LabelPattern::default());
+    let mut labels_given = false;
     let mut actions: Vec<String> = LOCOMOTION.iter().map(|a| a.to_string()).collect();
     let mut method = Method::BEST;
     let mut json = false;
@@ -66,8 +69,19 @@ fn parse_args(args: &[String]) -> Result<Args, String> {
     while let Some(a) = it.next() {
         match a.as_str() {
             "--data" => data = Some(PathBuf::from(value(&mut it, a)?)),
+            "--labels" | "--labels-file" if labels_given => {
+                return Err(format!("give one of --labels and --labels-file\n{USAGE}"))
+            }
             "--labels" => {
-                labels = LabelPattern::parse(value(&mut it, a)?).map_err(|e| e.to_string())?
+                labels_given = true;
+                labels =
+                    Box::new(LabelPattern::parse(value(&mut it, a)?).map_err(|e| e.to_string())?)
+            }
+            "--labels-file" => {
+                labels_given = true;
+                let path = value(&mut it, a)?;
+                let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
+                labels = Box::new(LabelTable::parse(&text).map_err(|e| format!("{path}: {e}"))?)
             }
             "--actions" => {
                 actions = Vec::new();
@@ -96,10 +110,11 @@ fn parse_args(args: &[String]) -> Result<Args, String> {
         }
     }
     let data = data.ok_or_else(|| format!("--data is required\n{USAGE}"))?;
-    if !labels.fields().contains(&"person") || !labels.fields().contains(&"action") {
+    let names = labels.label_names();
+    if !names.contains(&"person") || !names.contains(&"action") {
         return Err(format!(
-            "the label pattern '{}' needs fields {{person}} and {{action}}",
-            labels.source
+            "the labels ({}) need a person and an action",
+            labels.describe()
         ));
     }
     Ok(Args {
@@ -127,7 +142,7 @@ pub fn resolve(dir: &Path) -> PathBuf {
 /// Reads every `.bvh` of the data folder, labels and encodes them, and builds the evaluation grid.
 pub fn load(
     dir: &Path,
-    labels: &LabelPattern,
+    labels: &dyn Labeller,
     actions: &[String],
 ) -> Result<(Loaded, EvalData), String> {
     let folder = resolve(dir);
@@ -146,7 +161,7 @@ pub fn load(
             .unwrap_or_default();
         // Only read what the labels select (dataset-1 also holds non-locomotion clips).
         let wanted = labels
-            .apply(&name)
+            .labels(&name)
             .map(|l| {
                 l.get("action")
                     .is_some_and(|a| actions.is_empty() || actions.contains(&a.as_str()))
@@ -161,7 +176,7 @@ pub fn load(
         return Err(format!(
             "no .bvh file in {} matches '{}' with actions {}",
             folder.display(),
-            labels.source,
+            labels.describe(),
             actions.join(",")
         ));
     }
@@ -219,7 +234,7 @@ choose one with --paper TRAIN_PEOPLE:NEW_PERSON:OBSERVED",
 pub fn run(args: &[String]) -> Result<(), String> {
     let args = parse_args(args)?;
     let start = Instant::now();
-    let (loaded, data) = load(&args.data, &args.labels, &args.actions)?;
+    let (loaded, data) = load(&args.data, args.labels.as_ref(), &args.actions)?;
     let load_ms = start.elapsed().as_secs_f64() * 1e3;
     let setup = paper_setup(&args.paper, &data)?;
     let layout = &loaded.layout;
