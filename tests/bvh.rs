@@ -238,7 +238,7 @@ fn extreme_numbers_are_written_short_and_exact() {
     let row: Vec<String> = values.iter().map(|v| format!("{v:e}")).collect();
     let text = format!(
         "HIERARCHY\nROOT a\n{{\nOFFSET 1e300 -1e-300 5e-324\nCHANNELS {} {names}\n}}\nMOTION\n\
-         Frames: 1\nFrame Time: 1e-20\n{}\n",
+         Frames: 1\nFrame Time: 1e-5\n{}\n",
         values.len(),
         row.join(" ")
     );
@@ -246,7 +246,7 @@ fn extreme_numbers_are_written_short_and_exact() {
     let written = bvh::write(&b);
     assert!(written.len() < 400, "{written}");
     let again = parse(&written);
-    assert_eq!(again.frame_time.to_bits(), 1e-20f64.to_bits());
+    assert_eq!(again.frame_time.to_bits(), 1e-5f64.to_bits());
     assert_eq!(again.joints[0].offset, [1e300, -1e-300, 5e-324]);
     let bits = |m: &[f64]| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&again.motion), bits(&values));
@@ -511,10 +511,24 @@ fn motion_header() {
         error(&edit("Frames: 3", "Frames: three")),
         "line 46, column 9: not a number: 'three'"
     );
-    assert_eq!(
-        error(&edit("Frames: 3", "Frames: -1")),
-        "line 46, column 9: not a number: '-1'"
-    );
+    for count in ["-1", "2.5", "1e3"] {
+        assert_eq!(
+            error(&edit("Frames: 3", &format!("Frames: {count}"))),
+            format!("line 46, column 9: Frames: '{count}' is not a frame count (expected a whole number ≥ 0)")
+        );
+    }
+    // Frame times no recording has: refused, naming the line and the range accepted.
+    for time in ["1e-310", "1e-6", "1e300", "11"] {
+        let e = error(&edit("Frame Time: 0.5", &format!("Frame Time: {time}")));
+        assert!(
+            e.starts_with("line 47, column 13: Frame Time ")
+                && e.contains("is implausible: expected 0.00001 to 10 s"),
+            "{e}"
+        );
+    }
+    for time in ["0.00001", "10", "0.008333"] {
+        parse(&edit("Frame Time: 0.5", &format!("Frame Time: {time}")));
+    }
     assert_eq!(
         error(&edit("Frames: 3", "Framez: 3")),
         "line 46, column 1: expected Frames:, found 'Framez:'"
@@ -586,5 +600,52 @@ fn file_ends_early() {
     assert_eq!(
         error("HIERARCHY\nMOTION\n"),
         "line 2, column 1: expected ROOT, found 'MOTION'"
+    );
+}
+
+#[test]
+fn the_encoding_of_text_that_is_not_utf8_is_named() {
+    assert_eq!(bvh::text_of(RIG.as_bytes()).unwrap(), RIG);
+    let le: Vec<u8> = RIG.encode_utf16().flat_map(u16::to_le_bytes).collect();
+    let be: Vec<u8> = RIG.encode_utf16().flat_map(u16::to_be_bytes).collect();
+    for (bytes, name) in [
+        ([&[0xFF, 0xFE][..], &le].concat(), "UTF-16LE"),
+        ([&[0xFE, 0xFF][..], &be].concat(), "UTF-16BE"),
+        (le.clone(), "UTF-16LE"),
+        (be.clone(), "UTF-16BE"),
+    ] {
+        let e = bvh::text_of(&bytes).unwrap_err();
+        assert!(matches!(e.kind, BvhErrorKind::Encoding { .. }), "{e}");
+        assert_eq!(
+            e.in_file("a.bvh").to_string(),
+            format!("a.bvh: line 1: the file is {name} text, not UTF-8 text (save it as UTF-8)")
+        );
+    }
+    let latin1 = [RIG.as_bytes(), b"\n\xe9\n"].concat();
+    let e = bvh::text_of(&latin1).unwrap_err().to_string();
+    assert!(
+        e.contains("not valid UTF-8")
+            && e.starts_with(&format!("line {}", RIG.lines().count() + 2)),
+        "{e}"
+    );
+}
+
+#[test]
+fn duplicate_joint_names_are_warned_about() {
+    assert!(parse(RIG).warnings().is_empty());
+    let names: Vec<String> = parse(RIG).joints.iter().map(|j| j.name.clone()).collect();
+    let twice = RIG.replacen(
+        &format!("JOINT {}", names[2]),
+        &format!("JOINT {}", names[1]),
+        1,
+    );
+    let warnings = parse(&twice).warnings();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(
+        warnings[0].contains(&format!(
+            "'{}' is used by 2 joints (indices 1, 2)",
+            names[1]
+        )),
+        "{warnings:?}"
     );
 }

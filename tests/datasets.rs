@@ -342,3 +342,47 @@ fn a_labels_file_gives_the_table_its_pattern_gives() {
     assert_ne!(code, 0);
     assert!(err.contains("line 2"), "{err}");
 }
+
+#[test]
+fn every_subcommand_prints_its_usage_on_help() {
+    for command in ["inspect", "cycles", "eval", "manifest", "bench"] {
+        for flag in ["--help", "-h"] {
+            let out = Command::new(env!("CARGO_BIN_EXE_mosig"))
+                .args([command, flag])
+                .output()
+                .expect("mosig runs");
+            let text = String::from_utf8_lossy(&out.stdout);
+            assert!(out.status.success(), "{command} {flag}: {out:?}");
+            assert!(
+                text.starts_with(&format!("usage: mosig {command} ")),
+                "{command} {flag}: {text}"
+            );
+        }
+    }
+}
+
+#[test]
+fn output_into_a_closed_pipe_ends_quietly() {
+    let Some(file) = common::require("bandai-namco/dataset-1/dataset-1_walk_normal_001.bvh") else {
+        return;
+    };
+    let file = file.to_str().expect("a UTF-8 path");
+    for args in [
+        vec!["inspect", file],
+        vec!["inspect", file, "--json"],
+        vec!["cycles", file, "--json"],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_mosig"))
+            .args(&args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("mosig runs");
+        // Closing the reading end at once: every write of the output meets a broken pipe.
+        drop(child.stdout.take());
+        let out = child.wait_with_output().expect("mosig ends");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+    }
+}

@@ -65,7 +65,8 @@ pub enum BvhErrorKind {
     },
     /// A joint without a name.
     MissingName,
-    /// `Frame Time` is zero or negative.
+    /// `Frame Time` is zero, negative or implausible (outside [`MIN_FRAME_TIME`](super::MIN_FRAME_TIME)
+    /// to [`MAX_FRAME_TIME`](super::MAX_FRAME_TIME) seconds).
     BadFrameTime {
         /// The value read.
         value: f64,
@@ -88,6 +89,16 @@ pub enum BvhErrorKind {
     },
     /// The hierarchy declares no channels at all.
     NoChannels,
+    /// `Frames:` is not a whole number ≥ 0 (a negative count, a fraction, ...).
+    BadFrameCount {
+        /// The text of the value.
+        text: String,
+    },
+    /// The bytes are text in another encoding than UTF-8 (or not text at all).
+    Encoding {
+        /// The encoding recognised (`UTF-16LE`, `UTF-16BE`), or what is wrong with the UTF-8.
+        found: String,
+    },
     /// Joints × frames exceeds what the file's size can honestly hold (see [`parse`](super::parse)).
     TooLarge {
         /// Joints in the hierarchy.
@@ -193,12 +204,28 @@ impl fmt::Display for BvhErrorKind {
                 "CHANNELS declares {declared} but lists {listed} channel names"
             ),
             BvhErrorKind::MissingName => write!(f, "joint has no name"),
+            BvhErrorKind::BadFrameTime { value } if *value > 0.0 => write!(
+                f,
+                "Frame Time {value:e} s is implausible: expected {} to {} s ({} to {} frames per second)",
+                super::MIN_FRAME_TIME,
+                super::MAX_FRAME_TIME,
+                1.0 / super::MIN_FRAME_TIME,
+                1.0 / super::MAX_FRAME_TIME
+            ),
             BvhErrorKind::BadFrameTime { value } => {
                 write!(
                     f,
                     "Frame Time must be a positive number of seconds, found {value}"
                 )
             }
+            BvhErrorKind::BadFrameCount { text } => write!(
+                f,
+                "Frames: '{text}' is not a frame count (expected a whole number ≥ 0)"
+            ),
+            BvhErrorKind::Encoding { found } => write!(
+                f,
+                "the file is {found}, not UTF-8 text (save it as UTF-8)"
+            ),
             BvhErrorKind::RowLength {
                 frame,
                 found,

@@ -400,6 +400,81 @@ impl Block {
     }
 }
 
+impl Bvh {
+    /// Returns what in the parsed document is legal but likely wrong, one sentence each: joint
+    /// names used by more than one joint (whoever looks joints up by name sees only the first).
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for (i, j) in self.joints.iter().enumerate() {
+            if self.joints[..i].iter().any(|k| k.name == j.name) {
+                continue;
+            }
+            let same: Vec<String> = self
+                .joints
+                .iter()
+                .enumerate()
+                .filter(|(_, k)| k.name == j.name)
+                .map(|(k, _)| k.to_string())
+                .collect();
+            if same.len() > 1 {
+                out.push(format!(
+                    "joint name '{}' is used by {} joints (indices {}): a lookup by name finds only the first",
+                    j.name,
+                    same.len(),
+                    same.join(", ")
+                ));
+            }
+        }
+        out
+    }
+}
+
+/// The shortest `Frame Time` accepted, in seconds (100 000 frames per second).
+pub const MIN_FRAME_TIME: f64 = 1e-5;
+
+/// The longest `Frame Time` accepted, in seconds (one frame every 10 s).
+pub const MAX_FRAME_TIME: f64 = 10.0;
+
+/// Returns the text of a file's bytes: UTF-8 (a byte-order mark allowed). UTF-16 (by its
+/// byte-order mark, or by NUL bytes in every other place of its start) is named as such, other
+/// bytes that are not UTF-8 with the line of the first bad byte.
+pub fn text_of(bytes: &[u8]) -> Result<&str, BvhError> {
+    let head = &bytes[..bytes.len().min(64)];
+    let nul_at = |parity: usize| {
+        head.len() >= 8
+            && head
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| i % 2 == parity)
+                .all(|(_, b)| *b == 0)
+    };
+    let utf16 = match bytes {
+        [0xFF, 0xFE, ..] => Some("UTF-16LE"),
+        [0xFE, 0xFF, ..] => Some("UTF-16BE"),
+        _ if nul_at(1) => Some("UTF-16LE"),
+        _ if nul_at(0) => Some("UTF-16BE"),
+        _ => None,
+    };
+    if let Some(found) = utf16 {
+        return Err(BvhError::new(
+            1,
+            BvhErrorKind::Encoding {
+                found: format!("{found} text"),
+            },
+        ));
+    }
+    std::str::from_utf8(bytes).map_err(|e| {
+        let at = e.valid_up_to();
+        let line = 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
+        BvhError::new(
+            line,
+            BvhErrorKind::Encoding {
+                found: format!("not valid UTF-8 (byte {at})"),
+            },
+        )
+    })
+}
+
 /// Parses BVH text.
 ///
 /// Accepts a byte-order mark, any whitespace (tabs, CRLF, lone CR, trailing spaces), keywords in
@@ -411,7 +486,8 @@ impl Block {
 ///
 /// Rejects, with the line (and column, joint) where it is found: a missing HIERARCHY, misplaced
 /// or unbalanced braces, unknown channels, CHANNELS counts that disagree with the names, text that
-/// is not a number, NaN and infinite values, `Frame Time` ≤ 0, a `Frames` count other than the
+/// is not a number, NaN and infinite values, a `Frame Time` outside [`MIN_FRAME_TIME`] to
+/// [`MAX_FRAME_TIME`] seconds, a `Frames` value that is not a count or other than the
 /// number of frame rows, rows with the wrong number of values, and a hierarchy with no channels.
 ///
 /// Memory stays proportional to the text, whatever a header claims: rows are counted as they are
@@ -442,16 +518,18 @@ pub fn parse(text: &str) -> Result<Bvh, BvhError> {
 
     let frames_token = header_value(&mut cur, &["Frames"], "Frames:")?;
     let declared_frames = frames_token.text.parse::<usize>().map_err(|_| {
-        frames_token.error(
-            text,
-            BvhErrorKind::BadNumber {
-                text: snippet(frames_token.text),
-            },
-        )
+        let t = frames_token.text;
+        // A number of another kind (-1, 2.5, 1e3) is a bad count, anything else not a number.
+        let kind = if t.parse::<f64>().is_ok() {
+            BvhErrorKind::BadFrameCount { text: snippet(t) }
+        } else {
+            BvhErrorKind::BadNumber { text: snippet(t) }
+        };
+        frames_token.error(text, kind)
     })?;
     let time_token = header_value(&mut cur, &["Frame", "Time"], "Frame Time:")?;
     let frame_time = number(&time_token, text)?;
-    if frame_time <= 0.0 {
+    if !(MIN_FRAME_TIME..=MAX_FRAME_TIME).contains(&frame_time) {
         return Err(time_token.error(text, BvhErrorKind::BadFrameTime { value: frame_time }));
     }
 

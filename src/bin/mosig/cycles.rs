@@ -97,8 +97,9 @@ fn parse_args(args: &[String]) -> Result<Args, String> {
 pub fn run(args: &[String]) -> Result<(), String> {
     let args = parse_args(args)?;
     let file = &args.file;
-    let text = std::fs::read_to_string(file).map_err(|e| format!("{file}: {e}"))?;
-    let bvh = bvh::parse(&text).map_err(|e| e.in_file(file).to_string())?;
+    let bytes = std::fs::read(file).map_err(|e| format!("{file}: {e}"))?;
+    let text = bvh::text_of(&bytes).map_err(|e| e.in_file(file).to_string())?;
+    let bvh = bvh::parse(text).map_err(|e| e.in_file(file).to_string())?;
     let opts = CycleOptions {
         frames: args.frames,
         ..CycleOptions::default()

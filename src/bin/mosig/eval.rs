@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use motion_signatures::bvh;
 use motion_signatures::cycle::CycleOptions;
 use motion_signatures::eval::{
     load_clips, paper_experiment, EvalData, LeaveOneOut, Loaded, PaperCase, PaperExperiment,
@@ -168,8 +169,10 @@ pub fn load(
             })
             .unwrap_or(false);
         if wanted {
-            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-            files.push((name, text));
+            let bytes = std::fs::read(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            let text = bvh::text_of(&bytes)
+                .map_err(|e| e.in_file(&p.display().to_string()).to_string())?;
+            files.push((name, text.to_string()));
         }
     }
     if files.is_empty() {

@@ -33,6 +33,8 @@ struct Report<'a> {
     found: Vec<&'static str>,
     derived: Vec<&'static str>,
     missing: Vec<&'static str>,
+    /// What is legal but likely wrong (duplicate joint names).
+    warnings: Vec<String>,
 }
 
 pub fn run(args: &[String]) -> Result<(), String> {
@@ -47,8 +49,9 @@ pub fn run(args: &[String]) -> Result<(), String> {
         }
     }
     let file = file.ok_or_else(|| USAGE.to_owned())?;
-    let text = std::fs::read_to_string(&file).map_err(|e| format!("{file}: {e}"))?;
-    let bvh = bvh::parse(&text).map_err(|e| e.in_file(&file).to_string())?;
+    let bytes = std::fs::read(&file).map_err(|e| format!("{file}: {e}"))?;
+    let text = bvh::text_of(&bytes).map_err(|e| e.in_file(&file).to_string())?;
+    let bvh = bvh::parse(text).map_err(|e| e.in_file(&file).to_string())?;
     let mapping = skeleton::map(&bvh).map_err(|e| format!("{file}: {e}"))?;
     let depth = depths(&bvh);
     let joints = bvh
@@ -88,6 +91,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
             .collect(),
         // A successful mapping fills every joint; what cannot be found or derived is an error.
         missing: Vec::new(),
+        warnings: bvh.warnings(),
     };
     if json {
         let s = serde_json::to_string_pretty(&report).map_err(|e| format!("{file}: {e}"))?;
@@ -110,6 +114,9 @@ fn depths(bvh: &Bvh) -> Vec<usize> {
 
 fn print_text(r: &Report<'_>) {
     println!("file: {}", r.file);
+    for w in &r.warnings {
+        println!("warning: {w}");
+    }
     println!(
         "frames: {}  frame time: {} s  fps: {:.3}  duration: {:.3} s  channels per frame: {}",
         r.frames, r.frame_time, r.fps, r.duration_s, r.channel_count

@@ -1,7 +1,8 @@
 //! `mosig`: the command-line face of motion-signatures.
 //!
 //! Each subcommand lives in its own file and returns `Result<(), String>`; errors print to stderr
-//! and exit with status 1, usage errors with status 2.
+//! and exit with status 1, usage errors with status 2. `--help` after any subcommand prints its
+//! usage; output into a closed pipe ends the program quietly with status 0.
 
 mod bench_cycles;
 mod bench_eval;
@@ -15,16 +16,51 @@ mod manifest;
 const USAGE: &str = "usage:
   mosig inspect FILE.bvh [--json]
   mosig cycles FILE.bvh [--frames N] [--json] [--export OUT.bvh]
-  mosig eval --data DIR [--labels PATTERN] [--actions a,b,...] [--json]
+  mosig eval --data DIR [--labels PATTERN | --labels-file FILE] [--actions a,b,...] [--paper SPEC] [--json]
   mosig manifest DIR --out WWW_DATA_DIR
   mosig bench <parse|cycles|tensor|eval|all> DIR";
 
+/// Makes output into a closed pipe (`mosig eval … | head`) end the program quietly with status 0,
+/// as command-line tools do, instead of a panic message from `println!`.
+fn quiet_on_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if message.contains("Broken pipe") {
+            std::process::exit(0);
+        }
+        default(info);
+    }));
+}
+
+/// Returns the usage of a subcommand: its own lines for `eval`, else its line of [`USAGE`].
+fn usage_of(command: &str) -> String {
+    if command == "eval" {
+        return eval::USAGE.to_string();
+    }
+    let line = USAGE
+        .lines()
+        .find(|l| l.trim_start().starts_with(&format!("mosig {command} ")));
+    line.map_or_else(|| USAGE.to_string(), |l| format!("usage: {}", l.trim()))
+}
+
 fn main() {
+    quiet_on_broken_pipe();
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some((command, rest)) = args.split_first() else {
         eprintln!("{USAGE}");
         std::process::exit(2);
     };
+    let known = ["inspect", "cycles", "eval", "manifest", "bench"];
+    if known.contains(&command.as_str()) && rest.iter().any(|a| a == "--help" || a == "-h") {
+        println!("{}", usage_of(command));
+        return;
+    }
     let result = match command.as_str() {
         "inspect" => inspect::run(rest),
         "cycles" => cycles::run(rest),
