@@ -25,6 +25,7 @@ pub mod kernel;
 mod load;
 mod loo;
 mod mirror;
+pub mod newpeople;
 mod paper;
 mod parts;
 mod snapshot;

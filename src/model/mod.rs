@@ -21,6 +21,7 @@ pub mod align;
 mod corpus;
 mod error;
 pub mod gram;
+pub mod identity;
 mod labels;
 pub mod mirror;
 mod options;

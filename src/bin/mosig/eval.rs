@@ -15,8 +15,9 @@ use motion_signatures::motion::{to_bvh, FeatureScales, Playback};
 use serde::Serialize;
 
 const USAGE: &str = "usage: mosig eval --data DIR [--labels PATTERN] [--actions a,b,...] \
-[--method best|plain|...] [--json] [--export-dir DIR]
+[--method best|plain|...] [--json] [--export-dir DIR] [--new-people DIR2]
   DIR holds dataset-1 BVH files (or bandai-namco/dataset-1, or dataset-1, inside it)
+  --new-people DIR2: the model on DIR, every person of DIR2 new to it (its shared actions)
   default labels: '{*}_{action}_{person}_{take}'; default actions: walk,walk-back,walk-left,walk-right,run,dash";
 
 /// The six locomotion contents of Bandai dataset-1 (other subcommands share this list).
@@ -29,6 +30,7 @@ struct Args {
     method: Method,
     json: bool,
     export_dir: Option<PathBuf>,
+    new_people: Option<PathBuf>,
 }
 
 fn value<'a>(it: &mut std::slice::Iter<'a, String>, flag: &str) -> Result<&'a String, String> {
@@ -43,6 +45,7 @@ fn parse_args(args: &[String]) -> Result<Args, String> {
     let mut method = Method::BEST;
     let mut json = false;
     let mut export_dir = None;
+    let mut new_people = None;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -61,6 +64,7 @@ fn parse_args(args: &[String]) -> Result<Args, String> {
             "--method" => method = Method::parse(value(&mut it, a)?).map_err(|e| e.to_string())?,
             "--json" => json = true,
             "--export-dir" => export_dir = Some(PathBuf::from(value(&mut it, a)?)),
+            "--new-people" => new_people = Some(PathBuf::from(value(&mut it, a)?)),
             other => return Err(format!("unknown argument '{other}'\n{USAGE}")),
         }
     }
@@ -78,6 +82,7 @@ fn parse_args(args: &[String]) -> Result<Args, String> {
         method,
         json,
         export_dir,
+        new_people,
     })
 }
 
@@ -157,6 +162,9 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let start = Instant::now();
     let (loaded, data) = load(&args.data, &args.labels, &args.actions)?;
     let load_ms = start.elapsed().as_secs_f64() * 1e3;
+    if let Some(dir) = &args.new_people {
+        return crate::new_people::run(&loaded, &data, dir, &args.labels, args.json);
+    }
     let layout = &loaded.layout;
     let start = Instant::now();
     let loo = LeaveOneOut::new(&data, layout).map_err(|e| e.to_string())?;

@@ -11,6 +11,7 @@ mod cycles;
 mod eval;
 mod inspect;
 mod manifest;
+mod new_people;
 
 const USAGE: &str = "usage:
   mosig inspect FILE.bvh [--json]

@@ -1,0 +1,156 @@
+//! How much of a new person the synthesis keeps: the identity control and the cross-data-set
+//! benchmark (model on Bandai dataset-1, dataset-2's styles new to it).
+
+mod common;
+
+use motion_signatures::cycle::CycleOptions;
+use motion_signatures::eval::newpeople::{
+    align_to_model, bones_by_name, choose_identity, identity_curve, new_people_table, CurvePoint,
+    CURVE_POINTS,
+};
+use motion_signatures::eval::{load_clips, EvalData};
+use motion_signatures::model::identity::{additive_offset, synthesize_with_identity};
+use motion_signatures::model::{LabelPattern, Method, SignatureModel};
+use motion_signatures::motion::FeatureScales;
+
+fn point(identity: f64, mpjpe_cm: f64, nn_pct: f64) -> CurvePoint {
+    CurvePoint {
+        identity,
+        mpjpe_cm,
+        nn_pct,
+    }
+}
+
+#[test]
+fn the_chosen_identity_keeps_most_within_the_slack() {
+    let curve = [
+        point(0.0, 6.4, 24.0),
+        point(0.5, 6.8, 35.0),
+        point(0.7, 6.95, 33.0),
+        point(1.0, 7.9, 41.0),
+    ];
+    assert_eq!(choose_identity(&curve), 0.5);
+    // A tie in NN keeps the lower identity (less error).
+    let tie = [point(0.0, 6.0, 30.0), point(0.5, 6.2, 30.0)];
+    assert_eq!(choose_identity(&tie), 0.0);
+    assert_eq!(choose_identity(&[]), 0.0);
+}
+
+#[test]
+fn identity_runs_from_the_model_to_the_additive_offset() {
+    let Some((_, data)) = common::locomotion() else {
+        return;
+    };
+    let mut corpus = motion_signatures::model::Corpus::new();
+    for (p, person) in data.people.iter().enumerate().skip(1) {
+        for (e, action) in data.actions.iter().enumerate() {
+            let c = data.clip(p, e).unwrap();
+            let labels = [("person", person), ("action", action)]
+                .map(|(k, v)| (k.to_string(), v.clone()))
+                .into();
+            corpus
+                .push(&c.name, labels, c.cycles.clone(), c.representative)
+                .unwrap();
+        }
+    }
+    let model = SignatureModel::from_corpus(&corpus, &Method::BEST.options()).unwrap();
+    let observed = data.clip(0, 0).unwrap().mean();
+    let obs = [(0, observed.as_slice())];
+    let sig = model.signature(&obs).unwrap();
+    let at = |t| synthesize_with_identity(&model, &sig, &obs, t).unwrap();
+    let additive = additive_offset(&model, &obs).unwrap();
+    let worst = |a: &[Vec<f64>], b: &[Vec<f64>]| {
+        a.iter()
+            .flatten()
+            .zip(b.iter().flatten())
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    assert!(worst(&at(0.0), &model.synthesize(&sig).unwrap()) < 1e-12);
+    assert!(worst(&at(1.0), &additive) < 1e-9);
+    // The additive end reproduces the observed motion itself.
+    assert!(worst(&additive[..1], &[observed.clone()]) < 1e-9);
+    let half = at(0.5);
+    let mid: Vec<Vec<f64>> = at(0.0)
+        .iter()
+        .zip(&additive)
+        .map(|(a, b)| a.iter().zip(b).map(|(x, y)| 0.5 * (x + y)).collect())
+        .collect();
+    assert!(worst(&half, &mid) < 1e-9);
+    assert!(synthesize_with_identity(&model, &sig, &obs, f64::NAN).is_err());
+}
+
+#[test]
+fn the_identity_curve_starts_at_the_default_methods_table_row() {
+    let Some((loaded, data)) = common::locomotion() else {
+        return;
+    };
+    let curve = identity_curve(&data, &loaded.layout, &[0.0, 1.0]).unwrap();
+    // Identity 0 is the default method: the leave-one-out table's transfer row in its
+    // "1 observed action -> each other" section (450 cases), computed independently there.
+    let mut table = motion_signatures::eval::LeaveOneOut::new(&data, &loaded.layout)
+        .unwrap()
+        .table(&[motion_signatures::eval::Variant::method(Method::BEST)])
+        .unwrap();
+    let row = table
+        .rows
+        .drain(..)
+        .find(|r| r.section.starts_with("1 observed") && r.method == Method::BEST.name())
+        .expect("the transfer row");
+    assert!(
+        (curve[0].mpjpe_cm - row.mpjpe_cm).abs() < 1e-6,
+        "{curve:?} against {row:?}"
+    );
+    assert!((Some(curve[0].nn_pct) == row.nn_action_pct));
+    // Keeping the whole deviation costs error and keeps more identity.
+    assert!(curve[1].mpjpe_cm > curve[0].mpjpe_cm);
+    assert!(curve[1].nn_pct > curve[0].nn_pct);
+}
+
+#[test]
+fn dataset_2_people_new_to_a_dataset_1_model() {
+    let Some((model, model_data)) = common::locomotion() else {
+        return;
+    };
+    let Some(paths) = common::bvh_files(&["bandai-namco/dataset-2"]) else {
+        return;
+    };
+    let files: Vec<(String, String)> = paths
+        .iter()
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().to_string(),
+                common::read(p),
+            )
+        })
+        .collect();
+    let mut new = load_clips(
+        &files,
+        &LabelPattern::default(),
+        &["walk", "run"],
+        "001",
+        &CycleOptions::default(),
+        FeatureScales::default(),
+    )
+    .unwrap();
+    align_to_model(&mut new, &model.alignment);
+    let data = EvalData::from_corpus(&new.corpus, &["walk", "run"], "001").unwrap();
+    assert_eq!(data.people.len(), 7);
+    let table = new_people_table(&model_data, &data, &model.layout, &bones_by_name(&new)).unwrap();
+    println!("{table}");
+    assert_eq!(table.actions, ["walk", "run"]);
+    // 7 people × 2 observed actions × 1 target; takes 002 and 003 against 001.
+    assert!(table.rows.iter().all(|r| r.cases == 14));
+    assert_eq!(table.noise_floor.cases, 28);
+    assert_eq!(table.rows.len(), 5 + CURVE_POINTS.len());
+    let row = |m: &str| table.rows.iter().find(|r| r.method == m).unwrap();
+    let (mean, additive, default) = (row("mean"), row("additive offset"), row("transfer"));
+    // Every synthesis is further from the truth than a second real take.
+    for r in &table.rows {
+        assert!(r.mpjpe_cm > table.noise_floor.mpjpe_cm, "{r:?}");
+        assert!(r.mpjpe_cm.is_finite() && r.floor_penetration_cm >= 0.0);
+    }
+    assert!(default.mpjpe_cm < mean.mpjpe_cm);
+    assert_eq!(additive.observed_error_cm, Some(0.0));
+    assert!(table.chosen_identity >= 0.0 && table.chosen_identity <= 1.0);
+}
