@@ -69,7 +69,7 @@ fn identity_runs_from_the_model_to_the_additive_offset() {
     assert!(worst(&at(0.0), &model.synthesize(&sig).unwrap()) < 1e-12);
     assert!(worst(&at(1.0), &additive) < 1e-9);
     // The additive end reproduces the observed motion itself.
-    assert!(worst(&additive[..1], &[observed.clone()]) < 1e-9);
+    assert!(worst(&additive[..1], std::slice::from_ref(&observed)) < 1e-9);
     let half = at(0.5);
     let mid: Vec<Vec<f64>> = at(0.0)
         .iter()
