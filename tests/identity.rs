@@ -151,6 +151,16 @@ fn dataset_2_people_new_to_a_dataset_1_model() {
         assert!(r.mpjpe_cm.is_finite() && r.floor_penetration_cm >= 0.0);
     }
     assert!(default.mpjpe_cm < mean.mpjpe_cm);
+    // Feet on the floor: after the root correction no synthesized motion has a foot joint more
+    // than 1 cm below the floor, and the stance feet slide no more than in the real recordings.
+    for r in &table.rows {
+        assert!(r.on_floor_worst_cm <= 1.0, "{r:?}");
+        assert!(
+            r.on_floor_skate_cm_s <= table.real.foot_skate_cm_s,
+            "{r:?} against {:?}",
+            table.real
+        );
+    }
     assert_eq!(additive.observed_error_cm, Some(0.0));
     assert!(table.chosen_identity >= 0.0 && table.chosen_identity <= 1.0);
 }

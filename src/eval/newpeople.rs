@@ -6,7 +6,7 @@
 //! errors, the observed action's reconstruction error, the nearest-neighbour identity among the
 //! second data set's people for the target action (`NN`: the nearest real motion is the person's
 //! own), and on the playback of each synthesized motion on the person's own bones the foot skate
-//! (cm/s, [`Playback::foot_skating`]) and the floor penetration (how far the lowest foot joint
+//! (cm/s, [`Playback::foot_skating`]) and the floor penetration ([`Playback::floor_penetration`]: how far the lowest foot joint
 //! goes below the floor, cm). The second data set's further takes give the noise floor (a second
 //! real take against the first) and its recordings the real feet figures.
 //!
@@ -22,7 +22,6 @@ use crate::model::align::PhaseAlignment;
 use crate::model::identity::{additive_offset, mix};
 use crate::model::{Corpus, Method, SignatureModel};
 use crate::motion::{Layout, Playback};
-use crate::skeleton::Canonical;
 
 use super::{EvalData, EvalError, Loaded};
 
@@ -67,6 +66,10 @@ pub struct NewPeopleRow {
     pub worst_penetration_cm: f64,
     /// Motions with a foot joint more than [`FLOOR_TOLERANCE_CM`] below the floor.
     pub below_floor: usize,
+    /// Mean foot skate after [`Playback::on_floor`], cm/s (what the page and exports show).
+    pub on_floor_skate_cm_s: f64,
+    /// The deepest foot joint below the floor after [`Playback::on_floor`], cm.
+    pub on_floor_worst_cm: f64,
 }
 
 /// One point of the error/identity curve.
@@ -112,6 +115,8 @@ struct Sums {
     penetration: f64,
     worst: f64,
     below: usize,
+    fixed_skate: f64,
+    fixed_worst: f64,
 }
 
 impl Sums {
@@ -120,6 +125,8 @@ impl Sums {
         self.penetration += feet.penetration;
         self.worst = self.worst.max(feet.penetration);
         self.below += usize::from(feet.penetration > FLOOR_TOLERANCE_CM);
+        self.fixed_skate += feet.fixed_skate;
+        self.fixed_worst = self.fixed_worst.max(feet.fixed_penetration);
     }
 
     fn add_observed(&mut self, e: f64) {
@@ -145,6 +152,8 @@ impl Sums {
             floor_penetration_cm: self.penetration / n,
             worst_penetration_cm: self.worst,
             below_floor: self.below,
+            on_floor_skate_cm_s: self.fixed_skate / n,
+            on_floor_worst_cm: self.fixed_worst,
         }
     }
 }
@@ -154,32 +163,19 @@ impl Sums {
 struct Feet {
     skate: f64,
     penetration: f64,
-}
-
-/// Returns how deep (cm, ≥ 0) the lowest foot joint of a playback goes below the floor `y = 0`.
-pub fn floor_penetration(playback: &Playback) -> f64 {
-    let feet = [
-        Canonical::LeftAnkle,
-        Canonical::LeftToe,
-        Canonical::RightAnkle,
-        Canonical::RightToe,
-    ];
-    let lowest = (0..playback.frames)
-        .flat_map(|f| feet.map(|j| playback.at(f, j)[1]))
-        .fold(f64::INFINITY, f64::min);
-    if lowest.is_finite() {
-        (-lowest).max(0.0)
-    } else {
-        0.0
-    }
+    fixed_skate: f64,
+    fixed_penetration: f64,
 }
 
 fn feet(layout: &Layout, features: &[f64], bones: Option<&[f64]>) -> Result<Feet, EvalError> {
     let playback = Playback::from_features(layout, features, bones)
         .map_err(|e| EvalError::Data(format!("playback of a synthesized motion: {e}")))?;
+    let fixed = playback.on_floor();
     Ok(Feet {
         skate: playback.foot_skating(),
-        penetration: floor_penetration(&playback),
+        penetration: playback.floor_penetration(),
+        fixed_skate: fixed.foot_skating(),
+        fixed_penetration: fixed.floor_penetration(),
     })
 }
 
@@ -214,8 +210,8 @@ pub fn align_to_model(new: &mut Loaded, model: &PhaseAlignment) {
     }
 }
 
-/// The people of `data` as a person × action corpus (one clip per cell).
-fn corpus_of(data: &EvalData, people: &[usize]) -> Result<Corpus, EvalError> {
+/// The people of `data` as a person × action corpus (one clip per cell), to build a model on.
+pub fn corpus_of(data: &EvalData, people: &[usize]) -> Result<Corpus, EvalError> {
     let mut corpus = Corpus::new();
     for &p in people {
         for (e, action) in data.actions.iter().enumerate() {
@@ -566,13 +562,13 @@ impl std::fmt::Display for NewPeopleTable {
         )?;
         writeln!(
             f,
-            "| {:<18} | {:>5} | {:>8} | {:>9} | {:>6} | {:>8} | {:>6} | {:>8} | {:>8} | {:>8} | {:>7} |",
-            "method", "cases", "MPJPE cm", "root vel.", "dur. s", "obs. cm", "NN %", "skate", "floor cm", "worst cm", "> 1 cm"
+            "| {:<18} | {:>5} | {:>8} | {:>9} | {:>6} | {:>8} | {:>6} | {:>8} | {:>8} | {:>8} | {:>7} | {:>8} | {:>8} |",
+            "method", "cases", "MPJPE cm", "root vel.", "dur. s", "obs. cm", "NN %", "skate", "floor cm", "worst cm", "> 1 cm", "skate'", "worst'"
         )?;
         for r in self.rows.iter().chain([&self.noise_floor, &self.real]) {
             writeln!(
                 f,
-                "| {:<18} | {:>5} | {:>8.2} | {:>9.2} | {:>6.3} | {:>8} | {:>6.1} | {:>8.2} | {:>8.2} | {:>8.2} | {:>7} |",
+                "| {:<18} | {:>5} | {:>8.2} | {:>9.2} | {:>6.3} | {:>8} | {:>6.1} | {:>8.2} | {:>8.2} | {:>8.2} | {:>7} | {:>8.2} | {:>8.2} |",
                 r.method,
                 r.cases,
                 r.mpjpe_cm,
@@ -584,7 +580,9 @@ impl std::fmt::Display for NewPeopleTable {
                 r.foot_skate_cm_s,
                 r.floor_penetration_cm,
                 r.worst_penetration_cm,
-                r.below_floor
+                r.below_floor,
+                r.on_floor_skate_cm_s,
+                r.on_floor_worst_cm
             )?;
         }
         Ok(())

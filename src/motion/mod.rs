@@ -11,6 +11,7 @@
 
 mod error;
 mod export;
+mod floor;
 mod layout;
 mod playback;
 mod rig;

@@ -242,12 +242,13 @@ impl Workspace {
         }
     }
 
-    /// Returns the playback loop of synthesized motion `id` (see [`Workspace::cycle`]).
+    /// Returns the playback loop of synthesized motion `id` (see [`Workspace::cycle`]), its root
+    /// corrected so the feet stay on the floor and the stance feet still ([`Playback::on_floor`]).
     pub fn motion(&self, id: usize) -> Result<Playback, WorkspaceError> {
         let out = self.output(id)?;
         let layout = &self.built()?.layout;
         let bones = (!out.bone_lengths.is_empty()).then_some(out.bone_lengths.as_slice());
-        Ok(Playback::from_features(layout, &out.features, bones)?)
+        Ok(Playback::from_features(layout, &out.features, bones)?.on_floor())
     }
 
     /// Returns synthesized motion `id` as BVH text on the canonical skeleton.
