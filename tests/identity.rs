@@ -164,3 +164,68 @@ fn dataset_2_people_new_to_a_dataset_1_model() {
     assert_eq!(additive.observed_error_cm, Some(0.0));
     assert!(table.chosen_identity >= 0.0 && table.chosen_identity <= 1.0);
 }
+
+#[test]
+fn mosig_synth_writes_bvh_with_the_feet_on_the_floor() {
+    use motion_signatures::skeleton::{Canonical, Motion};
+    let Some(paths) = common::require_all(&[
+        "bandai-namco/dataset-1",
+        "bandai-namco/dataset-2/dataset-2_walk_elderly_001.bvh",
+    ]) else {
+        return;
+    };
+    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("synth-export");
+    let _ = std::fs::remove_dir_all(&out);
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_mosig"))
+        .args(["synth", "--data"])
+        .arg(&paths[0])
+        .arg(&paths[1])
+        .args(["--identity", "0.6", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["identity"], 0.6);
+    assert_eq!(summary["observed"][0]["action"], "walk");
+    let motions = summary["motions"].as_array().unwrap();
+    assert_eq!(motions.len(), 6, "one file per action of the model");
+    let mut files = Vec::new();
+    for m in motions {
+        let file = std::path::PathBuf::from(m["file"].as_str().unwrap());
+        let bvh = motion_signatures::bvh::parse(&std::fs::read_to_string(&file).unwrap())
+            .expect("the project's parser reads the export");
+        let (motion, _) = Motion::from_bvh(&bvh).unwrap();
+        let lowest = (0..motion.frames)
+            .flat_map(|f| {
+                [
+                    Canonical::LeftAnkle,
+                    Canonical::LeftToe,
+                    Canonical::RightAnkle,
+                    Canonical::RightToe,
+                ]
+                .map(|j| motion.at(f, j)[1])
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            lowest >= -1.0,
+            "{}: a foot {lowest:.2} cm below the floor",
+            file.display()
+        );
+        assert!(m["floor_penetration_cm"].as_f64().unwrap() <= 1.0);
+        files.push(file);
+    }
+    assert!(motions[0]["reconstruction_error_cm"].as_f64().unwrap() < 5.0);
+    // three.js's BVHLoader reads them too, when Node and three are installed.
+    let script =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/node/bvhloader_accepts.mjs");
+    match std::process::Command::new("node")
+        .arg(&script)
+        .args(&files)
+        .status()
+    {
+        Ok(s) => assert!(s.success(), "three.js's BVHLoader rejects an export"),
+        Err(e) => eprintln!("skipped: three.js BVHLoader check (node: {e})"),
+    }
+}

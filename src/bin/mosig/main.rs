@@ -12,12 +12,14 @@ mod eval;
 mod inspect;
 mod manifest;
 mod new_people;
+mod synth;
 
 const USAGE: &str = "usage:
   mosig inspect FILE.bvh [--json]
   mosig cycles FILE.bvh [--frames N] [--json] [--export OUT.bvh]
   mosig eval --data DIR [--labels PATTERN] [--actions a,b,...] [--json]
   mosig manifest DIR --out WWW_DATA_DIR
+  mosig synth --data DIR OBSERVED.bvh... [--action A...] [--identity X] --out OUT_DIR
   mosig bench <parse|cycles|tensor|eval|all> DIR";
 
 fn main() {
@@ -31,6 +33,7 @@ fn main() {
         "cycles" => cycles::run(rest),
         "eval" => eval::run(rest),
         "manifest" => manifest::run(rest),
+        "synth" => synth::run(rest),
         "bench" => bench(rest),
         "help" | "--help" | "-h" => {
             println!("{USAGE}");
