@@ -9,7 +9,7 @@ use motion_signatures::eval::newpeople::{
     CURVE_POINTS,
 };
 use motion_signatures::eval::{load_clips, EvalData};
-use motion_signatures::model::identity::{additive_offset, synthesize_with_identity};
+use motion_signatures::model::identity::{additive_offset, keep_tempo, synthesize_with_identity};
 use motion_signatures::model::{LabelPattern, Method, SignatureModel};
 use motion_signatures::motion::FeatureScales;
 
@@ -78,6 +78,19 @@ fn identity_runs_from_the_model_to_the_additive_offset() {
         .collect();
     assert!(worst(&half, &mid) < 1e-9);
     assert!(synthesize_with_identity(&model, &sig, &obs, f64::NAN).is_err());
+
+    // The observed tempo: the observed cell gets the observed duration, every cycle's stride
+    // (root velocity × duration) stays.
+    let layout = motion_signatures::motion::Layout::new(96, FeatureScales::default());
+    let before = at(0.0);
+    let mut after = before.clone();
+    keep_tempo(&layout, &mut after, &obs);
+    let d = layout.duration_index();
+    assert!((after[0][d] - observed[d]).abs() < 1e-9);
+    for (a, b) in before.iter().zip(&after) {
+        let v = layout.velocity_index(10, 0);
+        assert!((a[v] * a[d] - b[v] * b[d]).abs() < 1e-6 * (a[v] * a[d]).abs().max(1.0));
+    }
 }
 
 #[test]
@@ -142,7 +155,7 @@ fn dataset_2_people_new_to_a_dataset_1_model() {
     // 7 people × 2 observed actions × 1 target; takes 002 and 003 against 001.
     assert!(table.rows.iter().all(|r| r.cases == 14));
     assert_eq!(table.noise_floor.cases, 28);
-    assert_eq!(table.rows.len(), 5 + CURVE_POINTS.len());
+    assert_eq!(table.rows.len(), 7 + CURVE_POINTS.len());
     let row = |m: &str| table.rows.iter().find(|r| r.method == m).unwrap();
     let (mean, additive, default) = (row("mean"), row("additive offset"), row("transfer"));
     // Every synthesis is further from the truth than a second real take.
@@ -217,6 +230,9 @@ fn mosig_synth_writes_bvh_with_the_feet_on_the_floor() {
         files.push(file);
     }
     assert!(motions[0]["reconstruction_error_cm"].as_f64().unwrap() < 5.0);
+    // The observed walk keeps its recorded tempo.
+    let recorded = summary["observed"][0]["duration_s"].as_f64().unwrap();
+    assert!((motions[0]["duration_s"].as_f64().unwrap() - recorded).abs() < 1e-9);
     // three.js's BVHLoader reads them too, when Node and three are installed.
     let script =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/node/bvhloader_accepts.mjs");

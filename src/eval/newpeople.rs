@@ -19,7 +19,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use crate::model::align::PhaseAlignment;
-use crate::model::identity::{additive_offset, mix};
+use crate::model::identity::{additive_offset, keep_tempo, mix};
 use crate::model::{Corpus, Method, SignatureModel};
 use crate::motion::{Layout, Playback};
 
@@ -186,6 +186,8 @@ struct Rows {
     plain: Sums,
     transfer: Sums,
     chosen: Option<(f64, Sums)>,
+    chosen_tempo: Option<(f64, Sums)>,
+    transfer_tempo: Sums,
     curve: Vec<(f64, Sums)>,
 }
 
@@ -326,6 +328,18 @@ fn run_cases(
             if let (Some((_, sums)), Some(motions)) = (rows.chosen.as_mut(), &chosen) {
                 sums.add_observed(layout.mpjpe(&motions[oc], obs));
             }
+            let tempo = |motions: &[Vec<f64>]| {
+                let mut m = motions.to_vec();
+                keep_tempo(layout, &mut m, &observed_mean);
+                m
+            };
+            let transfer_tempo = tempo(&transfer_all);
+            rows.transfer_tempo
+                .add_observed(layout.mpjpe(&transfer_tempo[oc], obs));
+            let chosen_tempo = chosen.as_deref().map(tempo);
+            if let (Some((_, sums)), Some(motions)) = (rows.chosen_tempo.as_mut(), &chosen_tempo) {
+                sums.add_observed(layout.mpjpe(&motions[oc], obs));
+            }
             for &(e, c) in shared.iter().filter(|&&(e, _)| e != o) {
                 score(&mut rows.mean, &means[c], e)?;
                 score(&mut rows.additive, &additive_of(c), e)?;
@@ -335,6 +349,12 @@ fn run_cases(
                     score(sums, &motions[c], e)?;
                 }
                 if let (Some((_, sums)), Some(motions)) = (rows.chosen.as_mut(), &chosen) {
+                    score(sums, &motions[c], e)?;
+                }
+                score(&mut rows.transfer_tempo, &transfer_tempo[c], e)?;
+                if let (Some((_, sums)), Some(motions)) =
+                    (rows.chosen_tempo.as_mut(), &chosen_tempo)
+                {
                     score(sums, &motions[c], e)?;
                 }
             }
@@ -350,6 +370,8 @@ fn new_rows(points: &[f64], chosen: Option<f64>) -> Rows {
         plain: Sums::default(),
         transfer: Sums::default(),
         chosen: chosen.map(|t| (t, Sums::default())),
+        chosen_tempo: chosen.map(|t| (t, Sums::default())),
+        transfer_tempo: Sums::default(),
         curve: points.iter().map(|&t| (t, Sums::default())).collect(),
     }
 }
@@ -471,6 +493,18 @@ pub fn new_people_table(
         table_rows.push(s.row(
             "identity (chosen)",
             "the default mixed with the additive offset at the identity chosen on the model's data",
+            Some(*t),
+        ));
+    }
+    table_rows.push(rows.transfer_tempo.row(
+        "transfer, tempo",
+        "the default with the observed tempo (model::identity::keep_tempo)",
+        Some(0.0),
+    ));
+    if let Some((t, s)) = &rows.chosen_tempo {
+        table_rows.push(s.row(
+            "chosen, tempo",
+            "the chosen identity with the observed tempo",
             Some(*t),
         ));
     }

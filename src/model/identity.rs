@@ -10,6 +10,7 @@
 //! the nearest-neighbour identity rises and the error grows along that one curve.
 
 use super::{ModelError, Signature, SignatureModel};
+use crate::motion::Layout;
 
 /// Returns the additive offset of every cell of the people direction: the cell's mean over the
 /// training people plus the mean deviation of the observed motions from their own cells' means.
@@ -75,4 +76,38 @@ pub fn mix(a: &[Vec<f64>], b: &[Vec<f64>], t: f64) -> Vec<Vec<f64>> {
         .zip(b)
         .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u + t * (v - u)).collect())
         .collect()
+}
+
+/// Gives every synthesized cycle the observed person's tempo: each cycle's duration is scaled by
+/// how much longer the observed cycles are than the model's own synthesis of them (geometric mean
+/// over the observed cells), so the model predicts only the ratio between actions. Root velocity
+/// and yaw rate are scaled inversely, which keeps the stride and the turn per cycle (the poses'
+/// footfalls) as synthesized.
+///
+/// Durations that are not positive and finite leave the motions unchanged.
+pub fn keep_tempo(layout: &Layout, motions: &mut [Vec<f64>], observed: &[(usize, &[f64])]) {
+    let d = layout.duration_index();
+    let mut log_ratio = 0.0;
+    let mut count = 0usize;
+    for (c, obs) in observed {
+        let (Some(real), Some(model)) = (obs.get(d), motions.get(*c).and_then(|m| m.get(d))) else {
+            continue;
+        };
+        if real.is_finite() && model.is_finite() && *real > 0.0 && *model > 0.0 {
+            log_ratio += (real / model).ln();
+            count += 1;
+        }
+    }
+    if count == 0 {
+        return;
+    }
+    let ratio = (log_ratio / count as f64).exp();
+    for m in motions.iter_mut().filter(|m| m.len() == layout.len()) {
+        m[d] *= ratio;
+        for k in 0..layout.frames {
+            for c in 0..4 {
+                m[layout.velocity_index(k, c)] /= ratio;
+            }
+        }
+    }
 }

@@ -9,7 +9,7 @@ use motion_signatures::eval::newpeople::{
     choose_identity, corpus_of, identity_curve, CURVE_POINTS,
 };
 use motion_signatures::eval::LOCOMOTION;
-use motion_signatures::model::identity::synthesize_with_identity;
+use motion_signatures::model::identity::{keep_tempo, synthesize_with_identity};
 use motion_signatures::model::{LabelPattern, Method, SignatureModel};
 use motion_signatures::motion::{to_bvh, ClipFeatures, FeatureScales, Playback};
 use serde::Serialize;
@@ -194,8 +194,17 @@ pub fn run(args: &[String]) -> Result<(), String> {
     }
     let refs: Vec<(usize, &[f64])> = values.iter().map(|(c, m, _)| (*c, m.as_slice())).collect();
     let signature = model.signature(&refs).map_err(|e| e.to_string())?;
-    let motions =
+    let mut motions =
         synthesize_with_identity(&model, &signature, &refs, identity).map_err(|e| e.to_string())?;
+    // An observed action keeps its recorded tempo (the other actions keep the model's durations,
+    // which were measured closer to the truth than the observed tempo carried over).
+    for &(c, obs) in &refs {
+        if let Some(m) = motions.get_mut(c) {
+            let mut one = [std::mem::take(m)];
+            keep_tempo(layout, &mut one, &[(0, obs)]);
+            *m = std::mem::take(&mut one[0]);
+        }
+    }
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let mut written = Vec::new();
     for (cell, features) in motions.iter().enumerate() {
