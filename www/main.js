@@ -13,6 +13,10 @@ import { prepareTable } from './app/loo.js';
 import { rebuild, refreshChoices, selectTab, wirePanels } from './app/panels.js';
 import { page } from './app/state.js';
 import { errors, progress, status } from './app/status.js';
+import { followHash } from './app/hash.js';
+import { wireStory } from './app/story.js';
+import { wireShortcuts } from './app/keys.js';
+import { checkOptions } from './panels/method.js';
 import { markStart, sinceStart, timings } from './app/timings.js';
 import { startView } from './app/view.js';
 
@@ -23,6 +27,7 @@ async function main() {
 
   progress('model', 'building…');
   await nextTask();
+  checkOptions();
   const t0 = performance.now();
   rebuild();
   timings.modelMs = performance.now() - t0;
@@ -31,11 +36,17 @@ async function main() {
   $('loading').classList.add('done');
 
   refreshChoices();
-  wireDrops(wirePanels(view.frameAll));
+  const ctx = wirePanels(view.frameAll);
+  wireDrops(ctx);
+  followHash(ctx, view.playback);
+  wireStory(ctx);
+  wireShortcuts();
   showGrid();
   if (page.view !== 'grid') selectTab(page.view);
-  status(`${page.files.filter(Boolean).length} clips, ${cycles} cycles; model built in ${timings.modelMs.toFixed(0)} ms. Data: Bandai Namco Research Motion Dataset (CC BY-NC 4.0).`);
-  exposeInternals();
+  const clips = `${page.files.filter(Boolean).length} clips, ${cycles} cycles`;
+  status(page.model ? `${clips}; model built in ${timings.modelMs.toFixed(0)} ms. Data: Bandai Namco Research Motion Dataset (CC BY-NC 4.0).`
+    : `${clips}; no model (see the errors beside the drop zone)`);
+  exposeInternals(view);
   document.body.dataset.state = 'ready';
   // The table's workers start, and get the grid, while the page is idle (rAF keeps the page from
   // idling for long, hence the timeout).

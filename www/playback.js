@@ -1,5 +1,9 @@
 // Playback clock: play/pause, speed, scrub, frame step and loop, with keyboard shortcuts.
 
+/** The speed range of the page's slider (and of the +/− keys). */
+export const SPEED_MIN = 0.1;
+export const SPEED_MAX = 3;
+
 /** A clock in seconds of motion time, driven by requestAnimationFrame timestamps. */
 export class Playback {
   constructor() {
@@ -23,15 +27,26 @@ export class Playback {
   tick(now) {
     if (this.last !== null && this.playing) {
       this.time += ((now - this.last) / 1000) * this.speed;
-      if (this.time >= this.duration) this.time = this.loop ? this.time % this.duration : this.duration;
+      if (this.time >= this.duration) {
+        if (this.loop) this.time %= this.duration;
+        else {
+          // Played once through: stopped at the end, and the button says so.
+          this.time = this.duration;
+          this.playing = false;
+        }
+      }
     }
     this.last = now;
     this.refresh();
     return this.time;
   }
 
+  /** Plays or pauses; playing from the end (loop off) starts again from the beginning. */
   toggle() {
     this.playing = !this.playing;
+    if (this.playing && this.time >= this.duration) this.time = 0;
+    // The next frame starts the clock: time spent paused is not played.
+    this.last = null;
     this.refresh();
   }
 
@@ -43,7 +58,7 @@ export class Playback {
   }
 
   setSpeed(speed) {
-    this.speed = Math.min(4, Math.max(0.05, speed));
+    this.speed = Math.min(SPEED_MAX, Math.max(SPEED_MIN, speed));
     this.refresh();
   }
 
@@ -62,7 +77,13 @@ export class Playback {
     ui.loop?.addEventListener('change', () => { this.loop = ui.loop.checked; });
     window.addEventListener('keydown', (e) => {
       if (e.target instanceof HTMLInputElement && e.target.type !== 'range') return;
-      if (e.target instanceof HTMLTextAreaElement) return;
+      if (e.target instanceof HTMLTextAreaElement || e.target instanceof HTMLSelectElement) return;
+      if (e.ctrlKey || e.metaKey || e.altKey) return;
+      // A focused slider keeps its own arrow keys (the speed slider changes speed, not the frame).
+      const slider = e.target instanceof HTMLInputElement;
+      if (slider && e.key.startsWith('Arrow')) return;
+      // A focused button's own space press clicks it (toggling here too would undo that).
+      if (e.target instanceof HTMLButtonElement && e.key === ' ') return;
       if (e.key === ' ') { this.toggle(); e.preventDefault(); }
       else if (e.key === 'ArrowLeft') { this.step(-1); e.preventDefault(); }
       else if (e.key === 'ArrowRight') { this.step(1); e.preventDefault(); }

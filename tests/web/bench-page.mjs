@@ -1,6 +1,7 @@
 // Page benchmarks in headless Chromium: open → first figures walking, full default-data load +
-// model build, the leave-one-out table, frame time with the full grid, wasm size.
-// Usage: node tests/web/bench-page.mjs. Prints figures; never asserts on time.
+// model build, the leave-one-out table, frame time with the full grid, the focus view, wasm size.
+// Usage: node tests/web/bench-page.mjs [--quick] (--quick: no leave-one-out tables). Prints
+// figures; never asserts on time.
 // Headless Chromium renders with SwiftShader (CPU), so frame times are an upper bound of a GPU's.
 
 import fs from 'node:fs';
@@ -13,6 +14,7 @@ const wasm = fs.readFileSync(path.join(WWW, 'pkg/motion_signatures_bg.wasm'));
 const viewerWasm = fs.readFileSync(path.join(WWW, 'pkg-viewer/motion_signatures_bg.wasm'));
 const server = await serve();
 const { browser, close } = await launch();
+const quick = process.argv.includes('--quick');
 const runs = [];
 let where = '';
 try {
@@ -42,13 +44,36 @@ try {
       await window.mosig.runLeaveOneOut(workers === null ? {} : { workers });
       return window.mosig.timings.leaveOneOutMs;
     }, [all, workers]);
-    const loo = await table(false, null);
-    where = await page.evaluate(() => window.mosig.timings.leaveOneOutWhere);
-    const looAgain = await table(false, null);
-    const looAll = await table(true, null);
-    const looWorkers = await table(false, 2);
-    const looWorkersAll = await table(true, 2);
-    runs.push({ wall, ...timings, ...frames, loo, looAgain, looAll, looWorkers, looWorkersAll });
+    const loos = {};
+    if (!quick) {
+      loos.loo = await table(false, null);
+      where = await page.evaluate(() => window.mosig.timings.leaveOneOutWhere);
+      loos.looAgain = await table(false, null);
+      loos.looAll = await table(true, null);
+      loos.looWorkers = await table(false, 2);
+      loos.looWorkersAll = await table(true, 2);
+    }
+    // The focus view: a person selected → their pairs drawn (synthesis included), then the G key's
+    // switch to the grid and back, each until the next frame is drawn.
+    const focus = await page.evaluate(async () => {
+      if (!window.mosig.view) return null;
+      const frame = () => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));
+      const stage = document.getElementById('stage');
+      const select = document.getElementById('held-out');
+      const t0 = performance.now();
+      select.value = 'old';
+      select.dispatchEvent(new Event('change'));
+      while (!stage.classList.contains('focus')) await frame();
+      const open = performance.now() - t0;
+      const key = async () => {
+        const t = performance.now();
+        document.getElementById('focus-toggle').click();
+        await frame();
+        return performance.now() - t;
+      };
+      return { focusOpen: open, toGrid: await key(), toFocus: await key() };
+    });
+    runs.push({ wall, ...timings, ...frames, ...loos, ...(focus || {}) });
     await page.close();
   }
 } finally {
@@ -56,17 +81,20 @@ try {
   await server.close();
 }
 const median = (key) => runs.map((r) => r[key]).sort((a, b) => a - b)[runs.length >> 1];
-const ms = (v) => `${v.toFixed(0)} ms`;
+const ms = (v) => (v === undefined ? 'n/a' : `${v.toFixed(0)} ms`);
 console.log(`page benchmarks, headless Chromium (SwiftShader), median of ${runs.length} loads`);
 console.log(`open → first figures walking          ${ms(median('firstFiguresMs'))}   (target ≤ 1500 ms)`);
 console.log(`full default-data load (fetch+parse+cycles) ${ms(median('loadMs'))}`);
 console.log(`model build                           ${ms(median('modelMs'))}`);
 console.log(`open → everything ready               ${ms(median('readyMs'))}`);
-console.log(`leave-one-out table, first after load ${ms(median('loo'))}   (target ≤ 1000 ms; summary: baselines, plain, best, best + mirror, noise floors; ran ${where})`);
-console.log(`  again on the same page              ${ms(median('looAgain'))}`);
-console.log(`  with every variant (as mosig eval)  ${ms(median('looAll'))}`);
-console.log(`  on 2 web workers: summary ${ms(median('looWorkers'))}, every variant ${ms(median('looWorkersAll'))}`);
+if (!quick) console.log(`leave-one-out table, first after load ${ms(median('loo'))}   (target ≤ 1000 ms; summary: baselines, plain, best, best + mirror, noise floors; ran ${where})`);
+if (!quick) {
+  console.log(`  again on the same page              ${ms(median('looAgain'))}`);
+  console.log(`  with every variant (as mosig eval)  ${ms(median('looAll'))}`);
+  console.log(`  on 2 web workers: summary ${ms(median('looWorkers'))}, every variant ${ms(median('looWorkersAll'))}`);
+}
 console.log(`frame with ${runs[0].figures} figures: JS pack+draw ${median('cpu').toFixed(2)} ms, rAF interval ${median('interval').toFixed(1)} ms`);
+console.log(`focus view: person selected → drawn ${ms(median('focusOpen'))} (synthesis included); switch to the grid ${ms(median('toGrid'))}, back ${ms(median('toFocus'))}`);
 const size = (w) => `${(w.length / 1024).toFixed(1)} KB raw, ${(zlib.gzipSync(w, { level: 9 }).length / 1024).toFixed(1)} KB gzipped`;
 console.log(`wasm size: engine (the page)          ${size(wasm)} (target ≤ 150 KB)`);
 console.log(`  viewer (<motion-figure>, embed.html) ${size(viewerWasm)}`);

@@ -5,17 +5,19 @@
 import { inPlace } from '../motion-signatures.js';
 import { Figure, Scene } from '../figures.js';
 import { $ } from './dom.js';
+import { Labels } from './labels.js';
 import { page } from './state.js';
 
 /** Between columns (actions) and between rows (people), cm. */
 export const SPACING = 190;
-export const ROW = 150;
+export const ROW = 120;
 
-/** Figure colours: recorded, observed, synthesized, blended, and the user's own data. */
+/** Figure colours: recorded, observed, synthesized, mirrored, blended, and the user's own data. */
 export const COLORS = {
   real: [0.9, 0.75, 0.35],
   observed: [0.45, 0.85, 0.5],
   synth: [1.0, 0.45, 0.4],
+  mirrored: [1.0, 0.55, 0.85],
   blend: [0.75, 0.6, 1.0],
   own: [0.45, 0.7, 1.0],
 };
@@ -25,8 +27,8 @@ export const scene = new Scene();
 
 /** "row col" → { row, col, figure }: what each cell shows. */
 const cells = new Map();
-/** Header spans and where they stand in the scene. */
-const labelNodes = [];
+/** The row and column headers. */
+let labels = null;
 
 const cellKey = (row, col) => `${row} ${col}`;
 
@@ -63,41 +65,20 @@ const extraRow = (k) => page.people.length + 0.6 + k;
 
 /** Rebuilds the row/column header labels for the current grid. */
 export function rebuildLabels() {
-  const host = $('labels');
-  host.replaceChildren();
-  labelNodes.length = 0;
-  const add = (text, pos, cls = '') => {
-    const span = document.createElement('span');
-    span.textContent = text;
-    if (cls) span.className = cls;
-    host.append(span);
-    labelNodes.push({ span, pos });
-  };
+  labels ??= new Labels($('labels'));
+  labels.clear();
   // Column headers on the floor in front of the nearest row, where perspective spreads the columns
-  // widest (at the back the names of neighbouring columns overlap).
+  // widest; they and the extra rows' names win over the people's where labels would overlap.
   const front = (extraRow(page.extraRows.length) - 0.1) * ROW;
-  page.actions.forEach((a, c) => add(a, [c * SPACING, 0, front]));
-  if (page.extraColumn) add(page.extraColumn, [page.actions.length * SPACING, 0, front], 'synth');
-  page.people.forEach((p, r) => add(p, [-SPACING * 0.85, 10, r * ROW]));
-  page.extraRows.forEach((row, k) => add(row.label, [-SPACING * 0.85, 10, extraRow(k) * ROW], 'synth'));
+  page.actions.forEach((a, c) => labels.add(a, [c * SPACING, 0, front], '', 2));
+  if (page.extraColumn) labels.add(page.extraColumn, [page.actions.length * SPACING, 0, front], 'synth', 2);
+  page.people.forEach((p, r) => labels.add(p, [-SPACING * 0.72, 10, r * ROW], '', 1));
+  page.extraRows.forEach((row, k) => labels.add(row.label, [-SPACING * 0.72, 10, extraRow(k) * ROW], 'synth', 3));
 }
 
 /** Moves the header labels to where `viewProjection` puts them on a `width` × `height` canvas. */
 export function placeLabels(viewProjection, width, height) {
-  const m = viewProjection;
-  for (const { span, pos } of labelNodes) {
-    const [x, y, z] = pos;
-    const w = m[3] * x + m[7] * y + m[11] * z + m[15];
-    if (w <= 0) {
-      span.hidden = true;
-      continue;
-    }
-    span.hidden = false;
-    const sx = ((m[0] * x + m[4] * y + m[8] * z + m[12]) / w + 1) / 2;
-    const sy = (1 - (m[1] * x + m[5] * y + m[9] * z + m[13]) / w) / 2;
-    span.style.left = `${(sx * width).toFixed(1)}px`;
-    span.style.top = `${(sy * height).toFixed(1)}px`;
-  }
+  labels?.place(viewProjection, width, height);
 }
 
 /** Shows a file's cycle in its cell when it is a primary take of a person and action of the grid. */

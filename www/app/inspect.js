@@ -9,11 +9,11 @@ import { timings } from './timings.js';
 import { frameTimes } from './view.js';
 
 /**
- * Sets `window.mosig` to `{ page, scene, frameTimes, timings, runLeaveOneOut }`: the page state
+ * Sets `window.mosig` to `{ page, scene, frameTimes, timings, runLeaveOneOut, view }`: the page state
  * (app/state.js), the Scene of every figure drawn, the latest frames' JS times (ms), the page's
  * speed figures (app/timings.js) and the leave-one-out table's runner (`{ workers }`: how many
- * web workers, 0 for the page's thread).
+ * web workers, 0 for the page's thread) and the 3-D view (view.js: camera, playback, renderer).
  */
-export function exposeInternals() {
-  window.mosig = { page, scene, frameTimes, timings, runLeaveOneOut };
+export function exposeInternals(view) {
+  window.mosig = { page, scene, frameTimes, timings, runLeaveOneOut, view };
 }

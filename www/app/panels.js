@@ -2,7 +2,8 @@
 //   init(ctx)   wires its controls once the page is ready (ctx: below);
 //   refresh()   refills its choices after the grid's people or actions changed;
 //   show()      runs when its tab opens;
-//   run()       computes and shows its result from its controls.
+//   run()       computes and shows its result from its controls;
+//   hide()      runs when another tab opens (takes back what it drew).
 // The panels never import one another; what they do to the whole page goes through `ctx`.
 
 import * as person from '../panels/person.js';
@@ -21,6 +22,8 @@ export const panels = { person, recognize, action, blend, method, plots: evaluat
 
 /** Opens tab `name` (its panel shown, the others hidden) and remembers it in the URL. */
 export function selectTab(name) {
+  const previous = page.view;
+  if (previous !== name && panels[previous]?.hide) guarded(previous, panels[previous].hide);
   for (const b of document.querySelectorAll('#tabs button')) b.setAttribute('aria-selected', String(b.dataset.tab === name));
   for (const p of document.querySelectorAll('.panel')) p.hidden = p.id !== `panel-${name}`;
   page.view = name;

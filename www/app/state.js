@@ -69,6 +69,8 @@ export const page = {
   blend: null,
   /** The open tab (a panel's name) or `'grid'`. */
   view: 'grid',
+  /** The focus view (focus.js): shown instead of the grid, its pairs overlaid, seen from the side. */
+  focus: { on: false, overlaid: false, side: false },
   /** Playback speed. */
   speed: 1,
   /** While the default data streams in / workers compute the table: the figures draw slower. */

@@ -3,11 +3,37 @@
 // column right of the grid).
 
 import { $, fillSelect } from '../app/dom.js';
-import { COLORS, rebuildLabels, setCell } from '../app/grid.js';
+import { COLORS, rebuildLabels, setCell, showFile } from '../app/grid.js';
 import { buildModel, fileOf, replaceMotions } from '../app/model.js';
 import { addDownload, fileSafe, fillResults } from '../app/results.js';
 import { page } from '../app/state.js';
 import { guarded, status } from '../app/status.js';
+
+/** The grid column this panel drew in (its figures replace the recordings there), or null. */
+let drawn = null;
+
+/** Gives the column back to the recordings (a new column right of the grid goes). */
+function clearColumn() {
+  if (drawn === null) return;
+  const action = page.actions[drawn];
+  page.people.forEach((p, r) => {
+    const f = action ? fileOf(p, action) : null;
+    if (f) showFile(f);
+    else setCell(r, drawn, null);
+  });
+  drawn = null;
+  page.extraColumn = null;
+  rebuildLabels();
+}
+
+/** Shown: synthesizes the chosen held-out action. */
+export const show = () => run();
+
+/** Hidden: the grid shows the recordings again and the panel's status goes. */
+export function hide() {
+  clearColumn();
+  status('');
+}
 
 /** Wires the held-out action and observed person selects. */
 export function init() {
@@ -37,6 +63,8 @@ export function run() {
  */
 export function showNewAction({ label, column, files, exclude = {}, compareAction = null }) {
   buildModel(exclude);
+  clearColumn();
+  drawn = column;
   const result = page.ws.newAction(Uint32Array.from(files.map((f) => f.index)));
   replaceMotions('action', result.motions.map((m) => m.id));
   const observedPeople = files.map((f) => f.labels.person);

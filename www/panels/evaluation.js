@@ -18,9 +18,15 @@ export function show() {
   const m = page.model;
   if (!m) return;
   spectrumPlot($('plot-spectra'), m.spectra);
-  scatterPlot($('plot-people'), m.people.map((p, i) => ({ x: m.personCoords[i][0], y: m.personCoords[i][1] ?? 0, label: p })), 'People space (P, first two coordinates)');
-  scatterPlot($('plot-actions'), m.actions.map((a, i) => ({ x: m.actionCoords[i][0], y: m.actionCoords[i][1] ?? 0, label: a })), 'Action space (A, first two coordinates)');
+  // A person's row of the people factor P is their signature; an action's row of A its coordinates.
+  scatterPlot($('plot-people'), m.people.map((p, i) => ({ x: m.personCoords[i][0], y: m.personCoords[i][1] ?? 0, label: p })),
+    'People space: each person\'s signature', { xTitle: 'signature coordinate 1 (P, column 1)', yTitle: 'coordinate 2 (P, column 2)' });
+  scatterPlot($('plot-actions'), m.actions.map((a, i) => ({ x: m.actionCoords[i][0], y: m.actionCoords[i][1] ?? 0, label: a })),
+    'Action space: each action\'s coordinates', { xTitle: 'action coordinate 1 (A, column 1)', yTitle: 'coordinate 2 (A, column 2)' });
 }
+
+/** The table's columns with their units (the engine's root velocity error is in cm/s). */
+const withUnit = (column) => (column === 'root vel. err' ? 'root vel. err cm/s' : column);
 
 /** Counts runs, so that only the latest shows its table. */
 let runs = 0;
@@ -44,7 +50,7 @@ export async function runLeaveOneOut({ workers = defaultWorkers() } = {}) {
     const ms = performance.now() - t0;
     timings.leaveOneOutMs = ms;
     timings.leaveOneOutWhere = where;
-    fillTable($('loo-table'), table.columns, table.rows);
+    fillTable($('loo-table'), table.columns.map(withUnit), table.rows);
     $('loo-time').textContent = `${table.cases} cases in ${ms.toFixed(0)} ms ${where}`;
   } catch (e) {
     if (run === runs) {

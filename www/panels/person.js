@@ -95,9 +95,12 @@ export function run() {
   const model = dropped ? buildModel() : buildModel({ person: name });
   const mine = recordingsOf(selected);
   const observed = mine.filter((f) => page.observed.includes(f.labels.action));
-  const usable = observed.length ? observed : mine.slice(0, 1);
+  const usable = observed;
   if (usable.length === 0) {
-    status(`${name}: no recording to observe`);
+    page.extraRows = [];
+    showExtraRows();
+    table.replaceChildren();
+    status(`${name}: no observed action; tick one that ${name} has recorded`);
     return;
   }
   const result = page.ws.synthesizePerson(Uint32Array.from(usable.map((f) => f.index)), mirrorPrior());
@@ -110,7 +113,7 @@ export function run() {
   result.motions.forEach((m) => {
     const real = mine.find((f) => f.labels.action === m.action && f.primary);
     const isObserved = usable.some((f) => f.labels.action === m.action);
-    synthRow.motions.push({ action: m.action, id: m.id, color: isObserved ? COLORS.observed : COLORS.synth });
+    synthRow.motions.push({ action: m.action, id: m.id, color: isObserved ? COLORS.observed : m.mirrored ? COLORS.mirrored : COLORS.synth });
     if (real) realRow.motions.push({ action: m.action, file: real.index });
     const metrics = real ? page.ws.compare(m.id, real.index) : null;
     const verdicts = real || !dropped ? nearestVerdicts(m.id, m.action, mine, candidates) : ['', ''];

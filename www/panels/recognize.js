@@ -19,6 +19,9 @@ export function refresh(selected = null) {
   for (const f of page.files) if (f && f.cycles > 0) select.append(new Option(f.name, String(f.index), false, f.index === selected));
 }
 
+/** Shown: recognizes the chosen clip (the first one until another is picked). */
+export const show = () => run();
+
 /** Recognizes the chosen clip and shows the verdict and the table. */
 export function run() {
   const index = Number($('recognize-file').value);
@@ -28,7 +31,8 @@ export function run() {
   const f = page.files[index];
   $('recognize-verdict').textContent = `${f.name}: nearest person ${r.person}, action ${r.action}`
     + (f.labels ? ` (labelled ${f.labels.person} ${f.labels.action})` : '');
-  const order = r.distances.map((d, i) => [i, d]).sort((a, b) => a[1] - b[1]);
-  fillResults($('recognize-table'), ['person', 'signature distance', 'action', 'fit residual'],
-    order.map(([i, d], k) => [r.people[i], d, r.actions[k] ?? '', r.residuals[k] ?? NaN]));
+  // Two rankings, each in its own order: people by signature distance, actions by fit residual.
+  const ranked = (names, values) => names.map((n, i) => [n, values[i]]).sort((a, b) => a[1] - b[1]);
+  fillResults($('recognize-table'), ['nearest person', 'signature distance'], ranked(r.people, r.distances));
+  fillResults($('recognize-actions'), ['best-fitting action', 'fit residual'], ranked(r.actions, r.residuals));
 }
