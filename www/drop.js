@@ -36,6 +36,24 @@ export async function collectFiles(source) {
   return out;
 }
 
+/**
+ * What dropped files go through before `onFiles`: `prepare(files)` resolves to `{ files, after }`
+ * (`after()` runs once `onFiles` returned). By default nothing; see `setPrepare`.
+ */
+let prepare = async (files) => ({ files, after: () => {} });
+
+/** Sets the step dropped files go through before the page gets them (e.g. large files on a worker). */
+export function setPrepare(fn) {
+  prepare = fn;
+}
+
+/** Hands `files` to `onFiles` through the prepare step. */
+async function deliver(files, onFiles) {
+  const { files: ready, after } = await prepare(files);
+  onFiles(ready);
+  after();
+}
+
 /** Wires a drop zone element (and optional file inputs) to `onFiles(files)`. */
 export function wireDropZone(zone, inputs, onFiles) {
   const stop = (e) => { e.preventDefault(); e.stopPropagation(); };
@@ -45,13 +63,13 @@ export function wireDropZone(zone, inputs, onFiles) {
   zone.addEventListener('drop', async (e) => {
     stop(e);
     zone.classList.remove('over');
-    onFiles(await collectFiles(e.dataTransfer));
+    await deliver(await collectFiles(e.dataTransfer), onFiles);
   });
   for (const input of inputs) {
     input.addEventListener('change', async () => {
       const files = await collectFiles(input.files);
       input.value = '';
-      onFiles(files);
+      await deliver(files, onFiles);
     });
   }
   // A drop that misses the zone must not navigate away from the page (and lose the state).

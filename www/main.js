@@ -16,6 +16,8 @@ import { errors, progress, status } from './app/status.js';
 import { followHash } from './app/hash.js';
 import { wireStory } from './app/story.js';
 import { wireShortcuts } from './app/keys.js';
+import { prepareLarge, wireLarge } from './app/bigfiles.js';
+import { setPrepare } from './drop.js';
 import { checkOptions } from './panels/method.js';
 import { markStart, sinceStart, timings } from './app/timings.js';
 import { startView } from './app/view.js';
@@ -41,6 +43,8 @@ async function main() {
   followHash(ctx, view.playback);
   wireStory(ctx);
   wireShortcuts();
+  setPrepare(prepareLarge);
+  wireLarge();
   showGrid();
   if (page.view !== 'grid') selectTab(page.view);
   const clips = `${page.files.filter(Boolean).length} clips, ${cycles} cycles`;

@@ -15,6 +15,74 @@ const viewerWasm = fs.readFileSync(path.join(WWW, 'pkg-viewer/motion_signatures_
 const server = await serve();
 const { browser, close } = await launch();
 const quick = process.argv.includes('--quick');
+
+/** Resident memory (MB) of this process's descendants: the browser's processes. */
+function browserMemoryMb() {
+  const children = (pid) => {
+    try {
+      return fs.readdirSync(`/proc/${pid}/task`).flatMap((t) => fs.readFileSync(`/proc/${pid}/task/${t}/children`, 'utf8').split(' ').filter(Boolean));
+    } catch {
+      return [];
+    }
+  };
+  let total = 0;
+  const todo = children(process.pid);
+  while (todo.length) {
+    const pid = todo.pop();
+    try {
+      const rss = /VmRSS:\s+(\d+)/.exec(fs.readFileSync(`/proc/${pid}/status`, 'utf8'));
+      if (rss) total += Number(rss[1]) / 1024;
+    } catch {
+      continue;
+    }
+    todo.push(...children(pid));
+  }
+  return total;
+}
+
+/**
+ * Drops a 100 MB BVH (a real walk's frames repeated, made in the page) as a new person; returns
+ * the time to accepted, the longest gap between drawn frames while it was parsed, and the peak
+ * memory of the browser's processes above their level before the drop. Null on a page without
+ * the large-file worker.
+ */
+async function bigDrop(page) {
+  if (!(await page.$('#big-file'))) return null;
+  const before = browserMemoryMb();
+  let peak = before;
+  const sampler = setInterval(() => { peak = Math.max(peak, browserMemoryMb()); }, 100);
+  const t0 = await page.evaluate(async () => {
+    const text = await (await fetch('data/dataset-1_walk_old_001.bvh')).text();
+    const at = text.indexOf('Frame Time');
+    const bodyStart = text.indexOf('\n', at) + 1;
+    const head = text.slice(0, text.indexOf('Frames', text.indexOf('MOTION')));
+    const frames = text.slice(bodyStart).split('\n').filter((l) => l.trim());
+    const lines = [];
+    for (let i = 0, size = 0; size < 100 * 1048576; i++) {
+      lines.push(frames[i % frames.length]);
+      size += frames[i % frames.length].length + 1;
+    }
+    const file = new File([head, `Frames: ${lines.length}\n`, text.slice(at, bodyStart), lines.join('\n'), '\n'], 'long_walk.bvh');
+    lines.length = 0;
+    window.frameStamps = [];
+    const stamp = (t) => { window.frameStamps.push(t); requestAnimationFrame(stamp); };
+    requestAnimationFrame(stamp);
+    const dt = new DataTransfer();
+    dt.items.add(file);
+    document.getElementById('drop-role').value = 'person';
+    const start = performance.now();
+    document.getElementById('drop-zone').dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true }));
+    return start;
+  });
+  await page.waitForFunction(() => window.mosig.page.walks.length > 0, null, { timeout: 600000, polling: 100 });
+  clearInterval(sampler);
+  return page.evaluate(([t0, before, peak]) => {
+    const now = performance.now();
+    const s = window.frameStamps.filter((t) => t >= t0);
+    const gap = Math.max(...s.slice(1).map((t, i) => t - s[i]));
+    return { bigAccepted: now - t0, bigGap: gap, bigMemory: peak - before };
+  }, [t0, before, peak]);
+}
 const runs = [];
 let where = '';
 try {
@@ -73,7 +141,8 @@ try {
       };
       return { focusOpen: open, toGrid: await key(), toFocus: await key() };
     });
-    runs.push({ wall, ...timings, ...frames, ...loos, ...(focus || {}) });
+    const big = run === 0 ? await bigDrop(page) : null;
+    runs.push({ wall, ...timings, ...frames, ...loos, ...(focus || {}), ...(big || {}) });
     await page.close();
   }
 } finally {
@@ -95,6 +164,10 @@ if (!quick) {
 }
 console.log(`frame with ${runs[0].figures} figures: JS pack+draw ${median('cpu').toFixed(2)} ms, rAF interval ${median('interval').toFixed(1)} ms`);
 console.log(`focus view: person selected → drawn ${ms(median('focusOpen'))} (synthesis included); switch to the grid ${ms(median('toGrid'))}, back ${ms(median('toFocus'))}`);
+const big = runs[0];
+if (big.bigAccepted !== undefined) {
+  console.log(`100 MB BVH dropped: accepted after ${ms(big.bigAccepted)}, longest frame gap while parsing ${ms(big.bigGap)} (target ≤ 100 ms), peak memory +${big.bigMemory.toFixed(0)} MB over the page's own (browser processes' RSS)`);
+}
 const size = (w) => `${(w.length / 1024).toFixed(1)} KB raw, ${(zlib.gzipSync(w, { level: 9 }).length / 1024).toFixed(1)} KB gzipped`;
 console.log(`wasm size: engine (the page)          ${size(wasm)} (target ≤ 150 KB)`);
 console.log(`  viewer (<motion-figure>, embed.html) ${size(viewerWasm)}`);

@@ -114,6 +114,11 @@ function build() {
   $('focus-name').textContent = selectionName(page.selected);
 }
 
+/** Lays the focus view out again for the canvas's new shape (pairs per row follow its width). */
+export function relayoutFocus() {
+  if (focusScene.figures.length > 0) build();
+}
+
 /** Whether the focus view is drawn instead of the grid. */
 export const focusShown = () => page.focus.on && focusScene.figures.length > 0;
 

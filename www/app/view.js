@@ -6,7 +6,7 @@ import { OrbitCamera } from '../camera.js';
 import { Playback } from '../playback.js';
 import { $ } from './dom.js';
 import { scene, placeLabels, SPACING, ROW } from './grid.js';
-import { focusScene, focusShown, frameFocus, placeFocusLabels, syncFocus, wireFocus } from './focus.js';
+import { focusScene, focusShown, frameFocus, placeFocusLabels, relayoutFocus, syncFocus, wireFocus } from './focus.js';
 import { page } from './state.js';
 import { timings, sinceStart } from './timings.js';
 
@@ -70,7 +70,11 @@ export function startView() {
   });
   wireFocus(view);
   // The focus view fills the canvas: framed again when the canvas changes shape.
-  window.addEventListener('resize', () => { if (focusShown()) frameAll(); });
+  window.addEventListener('resize', () => {
+    if (!focusShown()) return;
+    relayoutFocus();
+    frameAll();
+  });
   return view;
 }
 
@@ -85,7 +89,8 @@ function frameGrid(camera, renderer, aspect) {
   const z1 = (rows - 1) * ROW;
   camera.fovy = (8 * Math.PI) / 180;
   camera.yaw = 0;
-  camera.pitch = 0.33;
+  // A tall canvas (a phone held upright) has height to spare: seen more from above, rows apart.
+  camera.pitch = aspect < 1 ? 0.75 : 0.33;
   camera.fit([-SPACING * 1.05, 0, -ROW / 2, (cols - 0.5) * SPACING, 175, z1 + ROW / 3], aspect);
   renderer.setGrid([-SPACING, -ROW, cols * SPACING, z1 + ROW], 50);
 }
