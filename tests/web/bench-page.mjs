@@ -48,10 +48,8 @@ function browserMemoryMb() {
  */
 async function bigDrop(page) {
   if (!(await page.$('#big-file'))) return null;
-  const before = browserMemoryMb();
-  let peak = before;
-  const sampler = setInterval(() => { peak = Math.max(peak, browserMemoryMb()); }, 100);
-  const t0 = await page.evaluate(async () => {
+  // The file is made first (its text is the test's, not the page's), then the memory measured.
+  await page.evaluate(async () => {
     const text = await (await fetch('data/dataset-1_walk_old_001.bvh')).text();
     const at = text.indexOf('Frame Time');
     const bodyStart = text.indexOf('\n', at) + 1;
@@ -62,13 +60,27 @@ async function bigDrop(page) {
       lines.push(frames[i % frames.length]);
       size += frames[i % frames.length].length + 1;
     }
-    const file = new File([head, `Frames: ${lines.length}\n`, text.slice(at, bodyStart), lines.join('\n'), '\n'], 'long_walk.bvh');
-    lines.length = 0;
+    window.bigFile = new File([head, `Frames: ${lines.length}\n`, text.slice(at, bodyStart), lines.join('\n'), '\n'], 'long_walk.bvh');
+  });
+  await new Promise((r) => setTimeout(r, 1000));
+  const before = browserMemoryMb();
+  let peak = before;
+  const sampler = setInterval(() => { peak = Math.max(peak, browserMemoryMb()); }, 100);
+  const t0 = await page.evaluate(() => {
     window.frameStamps = [];
     const stamp = (t) => { window.frameStamps.push(t); requestAnimationFrame(stamp); };
     requestAnimationFrame(stamp);
+    // When the worker is done (the progress bar goes): the end of the parse.
+    const bar = document.getElementById('big-file');
+    new MutationObserver((_, observer) => {
+      if (bar.hidden && window.bigShown) {
+        window.bigDone = performance.now();
+        observer.disconnect();
+      }
+      if (!bar.hidden) window.bigShown = true;
+    }).observe(bar, { attributes: true });
     const dt = new DataTransfer();
-    dt.items.add(file);
+    dt.items.add(window.bigFile);
     document.getElementById('drop-role').value = 'person';
     const start = performance.now();
     document.getElementById('drop-zone').dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true }));
@@ -78,9 +90,10 @@ async function bigDrop(page) {
   clearInterval(sampler);
   return page.evaluate(([t0, before, peak]) => {
     const now = performance.now();
-    const s = window.frameStamps.filter((t) => t >= t0);
+    const s = window.frameStamps.filter((t) => t >= t0 && t <= window.bigDone);
     const gap = Math.max(...s.slice(1).map((t, i) => t - s[i]));
-    return { bigAccepted: now - t0, bigGap: gap, bigMemory: peak - before };
+    window.bigFile = null;
+    return { bigAccepted: now - t0, bigParsed: window.bigDone - t0, bigGap: gap, bigMemory: peak - before };
   }, [t0, before, peak]);
 }
 const runs = [];
@@ -166,7 +179,7 @@ console.log(`frame with ${runs[0].figures} figures: JS pack+draw ${median('cpu')
 console.log(`focus view: person selected → drawn ${ms(median('focusOpen'))} (synthesis included); switch to the grid ${ms(median('toGrid'))}, back ${ms(median('toFocus'))}`);
 const big = runs[0];
 if (big.bigAccepted !== undefined) {
-  console.log(`100 MB BVH dropped: accepted after ${ms(big.bigAccepted)}, longest frame gap while parsing ${ms(big.bigGap)} (target ≤ 100 ms), peak memory +${big.bigMemory.toFixed(0)} MB over the page's own (browser processes' RSS)`);
+  console.log(`100 MB BVH dropped: parsed on the worker after ${ms(big.bigParsed)}, accepted (synthesized) after ${ms(big.bigAccepted)}, longest frame gap while parsing ${ms(big.bigGap)} (target ≤ 100 ms), peak memory +${big.bigMemory.toFixed(0)} MB over the page's own (browser processes' RSS)`);
 }
 const size = (w) => `${(w.length / 1024).toFixed(1)} KB raw, ${(zlib.gzipSync(w, { level: 9 }).length / 1024).toFixed(1)} KB gzipped`;
 console.log(`wasm size: engine (the page)          ${size(wasm)} (target ≤ 150 KB)`);
