@@ -212,7 +212,8 @@ pub fn align_to_model(new: &mut Loaded, model: &PhaseAlignment) {
     }
 }
 
-/// The people of `data` as a person × action corpus (one clip per cell), to build a model on.
+/// The people of `data` as a person × action corpus (one sample per cell holding the cycles of
+/// every take), to build a model on.
 pub fn corpus_of(data: &EvalData, people: &[usize]) -> Result<Corpus, EvalError> {
     let mut corpus = Corpus::new();
     for &p in people {
@@ -224,7 +225,16 @@ pub fn corpus_of(data: &EvalData, people: &[usize]) -> Result<Corpus, EvalError>
                 ("person".to_string(), data.people[p].clone()),
                 ("action".to_string(), action.clone()),
             ]);
-            corpus.push(&clip.name, labels, clip.cycles.clone(), clip.representative)?;
+            // Other takes of the cell are training repeats, as in the leave-one-out table.
+            let mut cycles = clip.cycles.clone();
+            for (_, _, take) in data
+                .second_takes
+                .iter()
+                .filter(|(tp, te, _)| (*tp, *te) == (p, e))
+            {
+                cycles.extend(take.cycles.iter().cloned());
+            }
+            corpus.push(&clip.name, labels, cycles, clip.representative)?;
         }
     }
     Ok(corpus)
@@ -275,7 +285,8 @@ fn run_cases(
                 continue;
             };
             let obs = obs_clip.features();
-            let obs_mean = obs_clip.mean();
+            // The observed action's every take, pooled as the table pools them.
+            let obs_mean = test.cell_mean(p * test.actions.len() + o);
             let own = bones.get(&obs_clip.name).map(Vec::as_slice);
             let plain_sig = plain.signature(&[(oc, obs)])?;
             let plain_all = plain.synthesize(&plain_sig)?;
