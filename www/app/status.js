@@ -14,15 +14,48 @@ export function status(text) {
   $('status').textContent = text;
 }
 
-/** The readable errors (file, line, problem) beside the drop zone. */
-export const errors = new ErrorList($('errors'));
+/**
+ * The readable errors (file, line, problem) beside the drop zone: the newest at the top, scrolled
+ * into view. Each error belongs to the state it describes (its `scope`, such as 'pattern' or
+ * 'your data'), and `clear(scope)` removes those errors once that state is gone or redone.
+ */
+class PageErrors {
+  constructor(element) {
+    this.element = element;
+    this.list = new ErrorList(element);
+  }
 
-/** Runs an action; any thrown error is listed next to the drop zone and nothing else changes. */
-export function guarded(label, fn) {
+  /** Removes the errors of `scope`, or every error without one. */
+  clear(scope) {
+    if (scope === undefined) {
+      this.list.clear();
+      return;
+    }
+    for (const item of [...this.element.children]) if (item.dataset.scope === scope) item.remove();
+  }
+
+  /** Adds one error at the top (see `ErrorList.add`), as part of `scope`. */
+  add(error, fallbackFile = '', scope = '') {
+    const item = this.list.add(error, fallbackFile);
+    item.dataset.scope = scope;
+    this.element.prepend(item);
+    item.scrollIntoView({ block: 'nearest' });
+    return item;
+  }
+}
+
+/** The errors beside the drop zone. */
+export const errors = new PageErrors($('errors'));
+
+/**
+ * Runs an action; any thrown error is listed next to the drop zone (as part of `scope`, by default
+ * the label) and nothing else changes.
+ */
+export function guarded(label, fn, scope = label) {
   try {
     return fn();
   } catch (e) {
-    errors.add(e, label);
+    errors.add(e, label, scope);
     return undefined;
   }
 }
