@@ -386,3 +386,24 @@ fn output_into_a_closed_pipe_ends_quietly() {
         assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn the_page_names_utf16_files_too() {
+    let rig = include_str!("fixtures/bvh_rig.bvh");
+    let le: Vec<u8> = [0xFF, 0xFE]
+        .into_iter()
+        .chain(rig.encode_utf16().flat_map(u16::to_le_bytes))
+        .collect();
+    let e = motion_signatures::workspace::parse_bvh(&le, Some("wide.bvh")).unwrap_err();
+    assert!(
+        e.to_string().contains("wide.bvh") && e.to_string().contains("UTF-16LE"),
+        "{e}"
+    );
+    // Other bytes that are not UTF-8 keep their offset.
+    let latin1 = [rig.as_bytes(), b"\xe9"].concat();
+    let e = motion_signatures::workspace::parse_bvh(&latin1, Some("x.bvh")).unwrap_err();
+    assert!(
+        e.to_string().contains(&format!("offset {}", rig.len())),
+        "{e}"
+    );
+}

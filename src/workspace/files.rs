@@ -46,9 +46,20 @@ pub struct FileInfo {
 /// Parses BVH bytes (UTF-8; a BOM is skipped, invalid bytes are reported, never guessed); `file`
 /// names the file in errors.
 pub fn parse_bvh(bytes: &[u8], file: Option<&str>) -> Result<Bvh, WorkspaceError> {
-    let text = std::str::from_utf8(bytes).map_err(|e| WorkspaceError::NotText {
-        file: file.map(str::to_owned),
-        offset: e.valid_up_to(),
+    // UTF-16 is named as such; other bytes that are not UTF-8 keep the offset of the first.
+    let text = bvh::text_of(bytes).map_err(|e| match &e.kind {
+        bvh::BvhErrorKind::Encoding { found } if found.starts_with("UTF-16") => {
+            WorkspaceError::Bvh(match file {
+                Some(name) => e.in_file(name),
+                None => e,
+            })
+        }
+        _ => WorkspaceError::NotText {
+            file: file.map(str::to_owned),
+            offset: std::str::from_utf8(bytes)
+                .err()
+                .map_or(0, |u| u.valid_up_to()),
+        },
     })?;
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     bvh::parse(text).map_err(|e| {
