@@ -1,6 +1,7 @@
 // Page benchmarks in headless Chromium: open → first figures walking, full default-data load +
-// model build, the leave-one-out table, frame time with the full grid, wasm size.
-// Usage: node tests/web/bench-page.mjs. Prints figures; never asserts on time.
+// model build, the leave-one-out table, frame time with the full grid, the focus view, wasm size.
+// Usage: node tests/web/bench-page.mjs [--quick] (--quick: no leave-one-out tables). Prints
+// figures; never asserts on time.
 // Headless Chromium renders with SwiftShader (CPU), so frame times are an upper bound of a GPU's.
 
 import fs from 'node:fs';
@@ -13,6 +14,88 @@ const wasm = fs.readFileSync(path.join(WWW, 'pkg/motion_signatures_bg.wasm'));
 const viewerWasm = fs.readFileSync(path.join(WWW, 'pkg-viewer/motion_signatures_bg.wasm'));
 const server = await serve();
 const { browser, close } = await launch();
+const quick = process.argv.includes('--quick');
+
+/** Resident memory (MB) of this process's descendants: the browser's processes. */
+function browserMemoryMb() {
+  const children = (pid) => {
+    try {
+      return fs.readdirSync(`/proc/${pid}/task`).flatMap((t) => fs.readFileSync(`/proc/${pid}/task/${t}/children`, 'utf8').split(' ').filter(Boolean));
+    } catch {
+      return [];
+    }
+  };
+  let total = 0;
+  const todo = children(process.pid);
+  while (todo.length) {
+    const pid = todo.pop();
+    try {
+      const rss = /VmRSS:\s+(\d+)/.exec(fs.readFileSync(`/proc/${pid}/status`, 'utf8'));
+      if (rss) total += Number(rss[1]) / 1024;
+    } catch {
+      continue;
+    }
+    todo.push(...children(pid));
+  }
+  return total;
+}
+
+/**
+ * Drops a 100 MB BVH (a real walk's frames repeated, made in the page) as a new person; returns
+ * the time to accepted, the longest gap between drawn frames while it was parsed, and the peak
+ * memory of the browser's processes above their level before the drop. Null on a page without
+ * the large-file worker.
+ */
+async function bigDrop(page) {
+  if (!(await page.$('#big-file'))) return null;
+  // The file is made first (its text is the test's, not the page's), then the memory measured.
+  await page.evaluate(async () => {
+    const text = await (await fetch('data/dataset-1_walk_old_001.bvh')).text();
+    const at = text.indexOf('Frame Time');
+    const bodyStart = text.indexOf('\n', at) + 1;
+    const head = text.slice(0, text.indexOf('Frames', text.indexOf('MOTION')));
+    const frames = text.slice(bodyStart).split('\n').filter((l) => l.trim());
+    const lines = [];
+    for (let i = 0, size = 0; size < 100 * 1048576; i++) {
+      lines.push(frames[i % frames.length]);
+      size += frames[i % frames.length].length + 1;
+    }
+    window.bigFile = new File([head, `Frames: ${lines.length}\n`, text.slice(at, bodyStart), lines.join('\n'), '\n'], 'long_walk.bvh');
+  });
+  await new Promise((r) => setTimeout(r, 1000));
+  const before = browserMemoryMb();
+  let peak = before;
+  const sampler = setInterval(() => { peak = Math.max(peak, browserMemoryMb()); }, 100);
+  const t0 = await page.evaluate(() => {
+    window.frameStamps = [];
+    const stamp = (t) => { window.frameStamps.push(t); requestAnimationFrame(stamp); };
+    requestAnimationFrame(stamp);
+    // When the worker is done (the progress bar goes): the end of the parse.
+    const bar = document.getElementById('big-file');
+    new MutationObserver((_, observer) => {
+      if (bar.hidden && window.bigShown) {
+        window.bigDone = performance.now();
+        observer.disconnect();
+      }
+      if (!bar.hidden) window.bigShown = true;
+    }).observe(bar, { attributes: true });
+    const dt = new DataTransfer();
+    dt.items.add(window.bigFile);
+    document.getElementById('drop-role').value = 'person';
+    const start = performance.now();
+    document.getElementById('drop-zone').dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true }));
+    return start;
+  });
+  await page.waitForFunction(() => window.mosig.page.walks.length > 0, null, { timeout: 600000, polling: 100 });
+  clearInterval(sampler);
+  return page.evaluate(([t0, before, peak]) => {
+    const now = performance.now();
+    const s = window.frameStamps.filter((t) => t >= t0 && t <= window.bigDone);
+    const gap = Math.max(...s.slice(1).map((t, i) => t - s[i]));
+    window.bigFile = null;
+    return { bigAccepted: now - t0, bigParsed: window.bigDone - t0, bigGap: gap, bigMemory: peak - before };
+  }, [t0, before, peak]);
+}
 const runs = [];
 let where = '';
 try {
@@ -42,13 +125,37 @@ try {
       await window.mosig.runLeaveOneOut(workers === null ? {} : { workers });
       return window.mosig.timings.leaveOneOutMs;
     }, [all, workers]);
-    const loo = await table(false, null);
-    where = await page.evaluate(() => window.mosig.timings.leaveOneOutWhere);
-    const looAgain = await table(false, null);
-    const looAll = await table(true, null);
-    const looWorkers = await table(false, 2);
-    const looWorkersAll = await table(true, 2);
-    runs.push({ wall, ...timings, ...frames, loo, looAgain, looAll, looWorkers, looWorkersAll });
+    const loos = {};
+    if (!quick) {
+      loos.loo = await table(false, null);
+      where = await page.evaluate(() => window.mosig.timings.leaveOneOutWhere);
+      loos.looAgain = await table(false, null);
+      loos.looAll = await table(true, null);
+      loos.looWorkers = await table(false, 2);
+      loos.looWorkersAll = await table(true, 2);
+    }
+    // The focus view: a person selected → their pairs drawn (synthesis included), then the G key's
+    // switch to the grid and back, each until the next frame is drawn.
+    const focus = await page.evaluate(async () => {
+      if (!window.mosig.view) return null;
+      const frame = () => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));
+      const stage = document.getElementById('stage');
+      const select = document.getElementById('held-out');
+      const t0 = performance.now();
+      select.value = 'old';
+      select.dispatchEvent(new Event('change'));
+      while (!stage.classList.contains('focus')) await frame();
+      const open = performance.now() - t0;
+      const key = async () => {
+        const t = performance.now();
+        document.getElementById('focus-toggle').click();
+        await frame();
+        return performance.now() - t;
+      };
+      return { focusOpen: open, toGrid: await key(), toFocus: await key() };
+    });
+    const big = run === 0 ? await bigDrop(page) : null;
+    runs.push({ wall, ...timings, ...frames, ...loos, ...(focus || {}), ...(big || {}) });
     await page.close();
   }
 } finally {
@@ -56,17 +163,24 @@ try {
   await server.close();
 }
 const median = (key) => runs.map((r) => r[key]).sort((a, b) => a - b)[runs.length >> 1];
-const ms = (v) => `${v.toFixed(0)} ms`;
+const ms = (v) => (v === undefined ? 'n/a' : `${v.toFixed(0)} ms`);
 console.log(`page benchmarks, headless Chromium (SwiftShader), median of ${runs.length} loads`);
 console.log(`open → first figures walking          ${ms(median('firstFiguresMs'))}   (target ≤ 1500 ms)`);
 console.log(`full default-data load (fetch+parse+cycles) ${ms(median('loadMs'))}`);
 console.log(`model build                           ${ms(median('modelMs'))}`);
 console.log(`open → everything ready               ${ms(median('readyMs'))}`);
-console.log(`leave-one-out table, first after load ${ms(median('loo'))}   (target ≤ 1000 ms; summary: baselines, plain, best, best + mirror, noise floors; ran ${where})`);
-console.log(`  again on the same page              ${ms(median('looAgain'))}`);
-console.log(`  with every variant (as mosig eval)  ${ms(median('looAll'))}`);
-console.log(`  on 2 web workers: summary ${ms(median('looWorkers'))}, every variant ${ms(median('looWorkersAll'))}`);
+if (!quick) console.log(`leave-one-out table, first after load ${ms(median('loo'))}   (target ≤ 1000 ms; summary: baselines, plain, best, best + mirror, noise floors; ran ${where})`);
+if (!quick) {
+  console.log(`  again on the same page              ${ms(median('looAgain'))}`);
+  console.log(`  with every variant (as mosig eval)  ${ms(median('looAll'))}`);
+  console.log(`  on 2 web workers: summary ${ms(median('looWorkers'))}, every variant ${ms(median('looWorkersAll'))}`);
+}
 console.log(`frame with ${runs[0].figures} figures: JS pack+draw ${median('cpu').toFixed(2)} ms, rAF interval ${median('interval').toFixed(1)} ms`);
+console.log(`focus view: person selected → drawn ${ms(median('focusOpen'))} (synthesis included); switch to the grid ${ms(median('toGrid'))}, back ${ms(median('toFocus'))}`);
+const big = runs[0];
+if (big.bigAccepted !== undefined) {
+  console.log(`100 MB BVH dropped: parsed on the worker after ${ms(big.bigParsed)}, accepted (synthesized) after ${ms(big.bigAccepted)}, longest frame gap while parsing ${ms(big.bigGap)} (target ≤ 100 ms), peak memory +${big.bigMemory.toFixed(0)} MB over the page's own (browser processes' RSS)`);
+}
 const size = (w) => `${(w.length / 1024).toFixed(1)} KB raw, ${(zlib.gzipSync(w, { level: 9 }).length / 1024).toFixed(1)} KB gzipped`;
 console.log(`wasm size: engine (the page)          ${size(wasm)} (target ≤ 150 KB)`);
 console.log(`  viewer (<motion-figure>, embed.html) ${size(viewerWasm)}`);

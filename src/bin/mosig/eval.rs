@@ -17,12 +17,13 @@ use motion_signatures::motion::{to_bvh, FeatureScales, Playback};
 use serde::Serialize;
 
 pub const USAGE: &str = "usage: mosig eval --data DIR [--labels PATTERN | --labels-file FILE] [--actions a,b,...] \
-[--method best|plain|...] [--paper SPEC|none] [--json] [--export-dir DIR]
+[--method best|plain|...] [--paper SPEC|none] [--json] [--export-dir DIR] [--new-people DIR2]
   DIR holds labelled BVH files (or bandai-namco/dataset-1, or dataset-1, inside it)
   --labels PATTERN: file names to labels, default '{*}_{action}_{person}_{take}'; a width spans
     several '_'/'-'-separated parts: '{person:2}_{action}' reads ann_slow_walk as ann_slow, walk
   --labels-file FILE: labels per file instead, CSV or TSV with a header: file,person,action,take
   --actions: the grid's actions in order (no repeats), default walk,walk-back,walk-left,walk-right,run,dash
+  --new-people DIR2: the model on DIR, every person of DIR2 new to it (its shared actions)
   --paper TRAIN_PEOPLE:NEW_PERSON:OBSERVED[:TARGETS]: the paper's experiment, e.g.
     childish,normal:old:walk:run,dash (the default, where dataset-1's names exist; otherwise
     skipped with a note); TARGETS defaults to every other action; 'none' skips it
@@ -50,6 +51,7 @@ struct Args {
     method: Method,
     json: bool,
     export_dir: Option<PathBuf>,
+    new_people: Option<PathBuf>,
 }
 
 fn value<'a>(it: &mut std::slice::Iter<'a, String>, flag: &str) -> Result<&'a String, String> {
@@ -66,6 +68,7 @@ fn parse_args(args: &[String]) -> Result<Args, String> {
     let mut json = false;
     let mut export_dir = None;
     let mut paper = Paper::Default;
+    let mut new_people = None;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -107,6 +110,7 @@ fn parse_args(args: &[String]) -> Result<Args, String> {
             "--method" => method = Method::parse(value(&mut it, a)?).map_err(|e| e.to_string())?,
             "--json" => json = true,
             "--export-dir" => export_dir = Some(PathBuf::from(value(&mut it, a)?)),
+            "--new-people" => new_people = Some(PathBuf::from(value(&mut it, a)?)),
             other => return Err(format!("unknown argument '{other}'\n{USAGE}")),
         }
     }
@@ -126,6 +130,7 @@ fn parse_args(args: &[String]) -> Result<Args, String> {
         method,
         json,
         export_dir,
+        new_people,
     })
 }
 
@@ -239,6 +244,9 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let start = Instant::now();
     let (loaded, data) = load(&args.data, args.labels.as_ref(), &args.actions)?;
     let load_ms = start.elapsed().as_secs_f64() * 1e3;
+    if let Some(dir) = &args.new_people {
+        return crate::new_people::run(&loaded, &data, dir, args.labels.as_ref(), args.json);
+    }
     let setup = paper_setup(&args.paper, &data)?;
     let layout = &loaded.layout;
     let start = Instant::now();
