@@ -60,8 +60,9 @@ fn track(motion: &Motion, joint: Canonical) -> Track {
 /// 0.07 s inside a contact are closed and contacts shorter than 0.05 s dropped, except one that
 /// reaches the clip's last frame (a foot landing as the clip ends). Two contacts with no swing between (the foot neither rose above the contact band
 /// nor moved a quarter leg length: a slide or a hesitation) are one contact. A strike is the start of
-/// a contact that follows a swing (a contact at the clip's first frame has no swing seen before it):
-/// the moment the foot comes to rest on the ground, interpolated between frames (see [`onset`]).
+/// a contact that follows a swing, of a foot's first contact when it begins within 0.1 s of the
+/// clip's start (the foot was seen moving or raised just before), or of a contact at the clip's
+/// first frame whose foot is still settling there (see [`lands_at_first_frame`]): the moment the foot comes to rest on the ground, interpolated between frames (see [`onset`]).
 /// This is later than the first touch of a heel, but it is one well-defined event for heel, flat and
 /// toe landings, walking, running or shuffling, where first-touch heights are not (a heel bounces, a
 /// running foot skims the floor before it lands).
@@ -100,7 +101,10 @@ pub(crate) fn detect(motion: &Motion, leg: f64, opts: &CycleOptions) -> FootCont
         let mut previous_end = 0;
         for (start, end) in merged {
             contacts.push(Contact { foot, start, end });
-            if start > 0 && swung(previous_end, start) {
+            // A foot's first contact that begins within 0.1 s of the clip's start, after frames
+            // where it was off the ground (moving or raised), lands there.
+            let early_landing = previous_end == 0 && start > 0 && start as f64 * ft <= 0.1;
+            if start > 0 && (early_landing || swung(previous_end, start)) {
                 strikes.push(Strike {
                     foot,
                     frame: onset(&tracks, start, h, v),

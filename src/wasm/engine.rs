@@ -38,8 +38,9 @@ impl Workspace {
 
     /// Parses a BVH file, maps it onto the canonical skeleton and extracts its cycles; returns its
     /// summary `{ index, name, labels, frames, frameTime, cycles, representative, cycleSeconds,
-    /// cycleError, units, derived }`. A file that does not parse or map throws (and is not kept);
-    /// one without a complete cycle is kept with `cycles: 0` and `cycleError` saying why.
+    /// cycleError, notLocomotion, kind, kindConfidence, floorTiltDegrees, units, derived }`. A file
+    /// that does not parse or map throws (and is not kept); one without a complete cycle is kept
+    /// with `cycles: 0` and `cycleError` saying why (`notLocomotion` when it is not a walk or run).
     #[wasm_bindgen(js_name = addFile)]
     pub fn add_file(&mut self, name: String, bytes: &[u8]) -> Result<JsValue, JsValue> {
         to_js(&self.inner.add_file(&name, bytes)?)

@@ -37,6 +37,16 @@ pub struct FileInfo {
     pub cycle_seconds: Vec<f64>,
     /// Why no cycle was found, when none was.
     pub cycle_error: Option<String>,
+    /// The file was refused for not being locomotion (in place, a gesture, a dance): `cycle_error`
+    /// says what showed it.
+    pub not_locomotion: bool,
+    /// The kind of locomotion found (`walk`, `walk-back`, `walk-left`, `walk-right`, `turn`, `run`,
+    /// `dash`), when cycles were.
+    pub kind: Option<&'static str>,
+    /// How sure that kind is, 0.5 (on a decision boundary) to 1.
+    pub kind_confidence: Option<f64>,
+    /// Tilt of the fitted floor, degrees, when cycles were found.
+    pub floor_tilt_degrees: Option<f64>,
     /// The units the rig was found in (`cm`, `m`, `inch`, ...).
     pub units: &'static str,
     /// Canonical joints derived from others rather than read from a joint.
@@ -132,6 +142,25 @@ impl Workspace {
             representative,
             cycle_seconds,
             cycle_error: e.features.as_ref().err().map(ToString::to_string),
+            not_locomotion: matches!(
+                &e.features,
+                Err(crate::motion::MotionError::Cycle(c)) if c.is_not_locomotion()
+            ),
+            kind: e
+                .features
+                .as_ref()
+                .ok()
+                .map(|f| f.extraction.kind.kind.name()),
+            kind_confidence: e
+                .features
+                .as_ref()
+                .ok()
+                .map(|f| f.extraction.kind.confidence),
+            floor_tilt_degrees: e
+                .features
+                .as_ref()
+                .ok()
+                .map(|f| f.extraction.ground_fit.tilt_degrees),
             units: e.mapping.units.kind.name(),
             derived: e
                 .mapping

@@ -11,6 +11,13 @@ import { primaryTakes } from './takes.js';
 
 const withoutBvh = (name) => name.replace(/\.bvh$/i, '');
 
+/** One accepted file as the drop reports it: its kind (how sure) and its cycles. */
+const describe = (f) => {
+  const kind = f.kind ? `${f.kind} (${Math.round(100 * f.kindConfidence)} % sure)` : 'locomotion';
+  const tilt = f.floorTiltDegrees >= 1 ? `, floor tilted ${f.floorTiltDegrees.toFixed(1)}°` : '';
+  return `${f.name}: ${kind}, ${f.cycles} cycle${f.cycles === 1 ? '' : 's'}${tilt}`;
+};
+
 /** Wires the drop zone and the file pickers; `ctx` is the panels' (app/panels.js). */
 export function wireDrops(ctx) {
   wireDropZone($('drop-zone'), [$('pick-files'), $('pick-folder')], (files) => guarded('drop', () => onDrop(ctx, files)));
@@ -46,9 +53,11 @@ function addFiles(files, role) {
  */
 function addWalks(files, count) {
   const nameOf = (f) => withoutBvh(count > 1 ? f.name.split('/')[0] : f.name);
-  // Every action first: a recognition that fails leaves no walk behind.
+  // Every action first: a recognition that fails leaves no walk behind. A name that says the
+  // action wins (the visitor's word), then the kind the engine saw in the motion, then recognition.
   const actions = files.map((f) => {
     if (f.labels && page.actions.includes(f.labels.action)) return f.labels.action;
+    if (f.kind && page.actions.includes(f.kind)) return f.kind;
     buildModel();
     return page.ws.recognize(f.index).action;
   });
@@ -81,9 +90,14 @@ function onDrop(ctx, files) {
     status(files.length ? 'Nothing was added; the earlier state is unchanged.' : '');
     return;
   }
-  for (const f of added) if (f.cycles === 0) errors.add({ file: f.name, problem: f.cycleError || 'no complete motion cycle found' });
+  for (const f of added) {
+    if (f.cycles > 0) continue;
+    const why = f.cycleError || 'no complete motion cycle found';
+    errors.add({ file: f.name, problem: f.notLocomotion ? `refused, not a walk or run: ${why}` : why });
+  }
   const good = added.filter((f) => f.cycles > 0);
   if (good.length === 0) return;
+  status(good.map(describe).join('; '));
   const { panels } = ctx;
   if (role === 'person') {
     const [walk] = addWalks(good, files.length);

@@ -2,7 +2,9 @@
 //! dataset-1 (6 contents × 15 styles, take 001), after parsing and mapping, natively.
 //!
 //! DIR is the dataset-1 folder or a folder holding it (`bandai-namco/`). Prints the median and best
-//! of several rounds in ms, split into mapping (canonical positions) and cycles + features.
+//! of several rounds in ms, split into mapping (canonical positions) and cycles + features; then
+//! the time and peak memory of one long clip: the frames of `walk_normal_001` repeated to about
+//! 100 MB of BVH text, written to the system's temporary folder and removed afterwards.
 
 use crate::eval::DEFAULT_ACTIONS as ACTIONS;
 use motion_signatures::bvh;
@@ -98,5 +100,87 @@ pub fn run(args: &[String]) -> Result<(), String> {
         median(cycle_ms.clone()),
         cycle_ms.iter().copied().fold(f64::INFINITY, f64::min)
     );
+    long_clip(&files)
+}
+
+/// Size of the generated long clip, bytes of BVH text.
+const LONG_CLIP_BYTES: usize = 100_000_000;
+
+/// Times read + parse + map + cycles + features of a ~100 MB clip built by repeating the frames of
+/// a real walk, and reports the peak resident memory over that run (Linux: `VmHWM` of
+/// /proc/self/status after resetting it through /proc/self/clear_refs; elsewhere not measured).
+fn long_clip(files: &[PathBuf]) -> Result<(), String> {
+    let Some(walk) = files
+        .iter()
+        .find(|f| f.ends_with("dataset-1_walk_normal_001.bvh"))
+    else {
+        println!("  long clip: skipped (no dataset-1_walk_normal_001.bvh)");
+        return Ok(());
+    };
+    let text = std::fs::read_to_string(walk).map_err(|e| format!("{}: {e}", walk.display()))?;
+    let (head, motion) = text
+        .split_once("MOTION")
+        .ok_or_else(|| format!("{}: no MOTION section", walk.display()))?;
+    let mut lines = motion.lines().filter(|l| !l.trim().is_empty());
+    lines.next(); // Frames: N
+    let frame_time = lines.next().unwrap_or("Frame Time: 0.0333333");
+    let frames: Vec<&str> = lines.collect();
+    let per_repeat = frames.iter().map(|l| l.len() + 1).sum::<usize>().max(1);
+    let repeats = LONG_CLIP_BYTES.div_ceil(per_repeat);
+    let path = std::env::temp_dir().join("mosig-bench-long-walk.bvh");
+    {
+        use std::io::Write;
+        let file = std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut out = std::io::BufWriter::new(file);
+        let write = |out: &mut std::io::BufWriter<std::fs::File>| -> std::io::Result<()> {
+            write!(
+                out,
+                "{head}MOTION\nFrames: {}\n{frame_time}\n",
+                repeats * frames.len()
+            )?;
+            for _ in 0..repeats {
+                for l in &frames {
+                    writeln!(out, "{l}")?;
+                }
+            }
+            out.flush()
+        };
+        write(&mut out).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+    let reset = std::fs::write("/proc/self/clear_refs", "5").is_ok();
+    let t = Instant::now();
+    let result = (|| -> Result<usize, String> {
+        let text = std::fs::read_to_string(&path).map_err(|e| e.to_string())?;
+        let bvh = bvh::parse(&text).map_err(|e| e.to_string())?;
+        drop(text);
+        let (motion, _) = Motion::from_bvh(&bvh).map_err(|e| e.to_string())?;
+        drop(bvh);
+        let features =
+            ClipFeatures::from_motion(&motion, &CycleOptions::default(), FeatureScales::default())
+                .map_err(|e| e.to_string())?;
+        Ok(features.cycles.len())
+    })();
+    let seconds = t.elapsed().as_secs_f64();
+    let _ = std::fs::remove_file(&path);
+    let cycles = result?;
+    let peak = peak_memory_mb().filter(|_| reset);
+    println!(
+        "  long clip ({:.0} MB, {} frames): read + parse + map + cycles + features {seconds:.2} s, {cycles} cycles, peak memory {}",
+        bytes as f64 / 1e6,
+        repeats * frames.len(),
+        match peak {
+            Some(mb) => format!("{mb:.0} MB ({:.1}× the file)", mb * 1e6 / bytes.max(1) as f64),
+            None => "not measured here".to_string(),
+        }
+    );
     Ok(())
+}
+
+/// Peak resident memory of this process since the last reset, MB (Linux only).
+fn peak_memory_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1e3)
 }

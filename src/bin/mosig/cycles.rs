@@ -171,6 +171,10 @@ pub fn run(args: &[String]) -> Result<(), String> {
         ..CycleOptions::default()
     };
     let (motion, mapping) = Motion::from_bvh(&bvh).map_err(|e| format!("{file}: {e}"))?;
+    // The text and channels are not needed any more: a long clip's peak memory stays near the
+    // canonical positions and the analysis.
+    drop(bvh);
+    drop(text);
     let mut features = match ClipFeatures::from_motion(&motion, &opts, FeatureScales::default()) {
         Ok(f) => f,
         Err(e) => return refuse(file, &motion, &opts, &e, args.json),
