@@ -14,8 +14,8 @@
 //! tilt across it (the feet are 20 cm apart, and standing clips showed 2–3 cm of left/right height
 //! difference from the pose alone, which would read as 8–10° of sideways tilt).
 //!
-//! The clip is then rotated about the floor point under its first stance point so that the floor's
-//! normal is up ([`level`]): a floor tilted by a few degrees, or a capture whose up axis is off, gives
+//! The clip is then rotated about the lowest foot joint of its first frame so that the floor's
+//! normal is up: a floor tilted by a few degrees, or a capture whose up axis is off, gives
 //! the same contacts, heading frames and features as a level one. Reported: the tilt in degrees and
 //! the height drift, how much the floor's height varies over the stance points before levelling (a
 //! 3 m walk over a 3° slope drifts by 16 cm).
