@@ -1,0 +1,52 @@
+// Walks from other floors and cuts, and clips that are not walks: what a drop shows for each.
+
+import assert from 'node:assert/strict';
+import { drop, open, test, waitPersonTable, waitReady } from '../harness.mjs';
+
+/** Rewrites the frames of BVH `text` with `edit(values, k)` (values of frame k as strings). */
+function editFrames(text, edit, keep = (k) => true) {
+  const [head, motion] = text.split('MOTION');
+  const lines = motion.trim().split('\n');
+  const frames = lines.slice(2).map((l) => l.trim().split(/\s+/)).filter((_, k) => keep(k));
+  const rows = frames.map((v, k) => edit(v, k).join(' '));
+  return `${head}MOTION\nFrames: ${rows.length}\n${lines[1].trim()}\n${rows.join('\n')}\n`;
+}
+
+test('a tilted walk and a 1.3-cycle walk are accepted with their kind; a clip that is not a walk is refused with why', async (ctx) => {
+  const { page, problems } = await open(ctx, ctx.url);
+  await waitReady(page);
+  const walk = await page.evaluate(async () => (await fetch('data/dataset-1_walk_old_001.bvh')).text());
+  // The Bandai files' dummy root (joint_Root: X/Y/Z position, Z/X/Y rotation) stands still at
+  // zero: a 3° X rotation on it tilts the whole capture, floor included.
+  const tilted = editFrames(walk, (v) => { v[4] = '3'; return v; });
+  // walk_old_001's right foot lands at frame 61.1 and a cycle lasts about 35.5 frames.
+  const short = editFrames(walk, (v) => v, (k) => k >= 61 && k < 61 + 47);
+  // One pose held for two seconds: the feet never leave the ground.
+  const first = editFrames(walk, (v) => v, (k) => k === 0).trim().split('\n').pop();
+  const standing = editFrames(walk, (v, k) => first.split(/\s+/), (k) => k < 60);
+
+  const shown = async () => page.evaluate(() => window.mosig.page.files
+    .filter((f) => f && /^(tilted|short|standing)/.test(f.name))
+    .map((f) => ({ name: f.name, kind: f.kind, cycles: f.cycles, tilt: f.floorTiltDegrees, refused: f.notLocomotion, why: f.cycleError })));
+
+  await drop(page, [{ name: 'tilted walk.bvh', text: tilted }], 'person');
+  await waitPersonTable(page);
+  await drop(page, [{ name: 'short walk.bvh', text: short }], 'person');
+  await waitPersonTable(page);
+  await drop(page, [{ name: 'standing.bvh', text: standing }], 'person');
+  await page.waitForFunction(() => [...document.querySelectorAll('#errors li')].some((l) => /standing\.bvh/.test(l.textContent)));
+
+  const files = await shown();
+  const by = Object.fromEntries(files.map((f) => [f.name.split(' ')[0].replace('.bvh', ''), f]));
+  assert.equal(by.tilted.kind, 'walk', JSON.stringify(by.tilted));
+  assert.ok(by.tilted.cycles >= 3, JSON.stringify(by.tilted));
+  assert.ok(Math.abs(by.tilted.tilt - 3) < 1, `floor tilt ${by.tilted.tilt}°`);
+  assert.equal(by.short.kind, 'walk', JSON.stringify(by.short));
+  assert.equal(by.short.cycles, 1, JSON.stringify(by.short));
+  assert.equal(by.standing.cycles, 0);
+  assert.equal(by.standing.refused, true, JSON.stringify(by.standing));
+  const errors = await page.$$eval('#errors li', (li) => li.map((l) => l.textContent));
+  assert.ok(errors.some((e) => /standing\.bvh.*refused, not a walk or run: .*foot/.test(e)), errors.join('\n'));
+  assert.deepEqual(problems, []);
+  await page.close();
+});
