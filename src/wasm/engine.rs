@@ -102,16 +102,20 @@ impl Workspace {
     /// Solves a new person's signature from observed files (their `action` labels name the
     /// model's actions; several = eq. 8) and synthesizes every action: `{ motions: [{ action, id,
     /// mirrored }] }`. With `mirror`, an action whose left/right partner is observed is that
-    /// observation mirrored instead (`mirrored` says which).
+    /// observation mirrored instead (`mirrored` says which). `identity` (default 0) is how much
+    /// of the person's own deviation is kept: 0 the error-optimal synthesis, 1 the additive offset.
     #[wasm_bindgen(js_name = synthesizePerson)]
     pub fn synthesize_person(
         &mut self,
         observed: &[u32],
         mirror: Option<bool>,
+        identity: Option<f64>,
     ) -> Result<JsValue, JsValue> {
-        let motions = self
-            .inner
-            .synthesize_person(&indices(observed), mirror == Some(true))?;
+        let motions = self.inner.synthesize_person_with(
+            &indices(observed),
+            mirror == Some(true),
+            identity.unwrap_or(0.0),
+        )?;
         to_js(&motions)
     }
 
@@ -207,6 +211,13 @@ impl Evaluation {
     /// as bytes for [`merge_leave_one_out`].
     pub fn part(&self, all: bool, index: usize, count: usize) -> Result<Vec<u8>, JsValue> {
         Ok(self.inner.part(all, index, count)?)
+    }
+
+    /// Measures the error/identity curve on the grid's people and the identity chosen on it:
+    /// `{ curve: [{ identity, mpjpe_cm, nn_pct }], chosen, slackCm }`.
+    #[wasm_bindgen(js_name = identityChoice)]
+    pub fn identity_choice(&self) -> Result<JsValue, JsValue> {
+        to_js(&self.inner.identity_choice()?)
     }
 }
 

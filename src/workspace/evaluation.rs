@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use super::{Labels, Workspace, WorkspaceError};
+use super::{IdentityChoice, Labels, Workspace, WorkspaceError};
 use crate::eval::{
     read_snapshot, unfair_take, write_snapshot, EvalData, LeaveOneOut, Table, TablePart, Variant,
 };
@@ -147,6 +147,12 @@ impl Evaluation {
     pub fn from_snapshot(snapshot: &[u8]) -> Result<Evaluation, WorkspaceError> {
         let (data, layout) = read_snapshot(snapshot)?;
         Ok(Evaluation { data, layout })
+    }
+
+    /// Measures the error/identity curve on the grid's people and the identity chosen on it
+    /// (takes two model builds per person: the page runs it on a worker).
+    pub fn identity_choice(&self) -> Result<IdentityChoice, WorkspaceError> {
+        Ok(IdentityChoice::measure(&self.data, &self.layout)?)
     }
 
     /// Computes part `index` of `count` of the table (summary rows, or with `all` every variant)

@@ -18,7 +18,9 @@ pub mod outputs;
 pub use error::WorkspaceError;
 pub use evaluation::{merge_leave_one_out, Evaluation, LooTable};
 pub use files::{clip_cycle, parse_bvh, FileInfo, Labels};
-pub use model::{methods, BuildOptions, MethodInfo, ModelSummary, Recognized, Spectrum};
+pub use model::{
+    methods, BuildOptions, IdentityChoice, MethodInfo, ModelSummary, Recognized, Spectrum,
+};
 pub use outputs::{ActionMotion, Comparison, Nearest, PersonMotion, Synthesized};
 
 use crate::cycle::CycleOptions;

@@ -5,6 +5,10 @@ use serde::de::Error as _;
 use serde::{Deserialize, Deserializer, Serialize};
 
 use super::{Workspace, WorkspaceError};
+use crate::eval::newpeople::{
+    choose_identity, identity_curve, CurvePoint, CURVE_POINTS, IDENTITY_SLACK_CM,
+};
+use crate::eval::{EvalData, EvalError};
 use crate::model::align::PhaseAlignment;
 use crate::model::{Corpus, Method, Repeats, Ridge, Sample, SignatureModel};
 use crate::motion::Layout;
@@ -127,6 +131,34 @@ pub struct Recognized {
     pub distances: Vec<f64>,
     /// Relative fit residual as each action.
     pub residuals: Vec<f64>,
+}
+
+/// How much of a new person's own deviation the synthesis keeps, measured on a grid's people:
+/// each in turn new to a model of the others (the default method, whatever the page built),
+/// observing one action, the others synthesized at every identity of [`CURVE_POINTS`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct IdentityChoice {
+    /// MPJPE (cm) and nearest-neighbour identity (%) at each identity, 0 (the error optimum)
+    /// to 1 (the additive offset).
+    pub curve: Vec<CurvePoint>,
+    /// The identity a dropped file gets by default: the highest NN within `slack_cm` of the
+    /// curve's lowest error ([`choose_identity`]).
+    pub chosen: f64,
+    /// The error the chosen identity may cost over the lowest, cm.
+    pub slack_cm: f64,
+}
+
+impl IdentityChoice {
+    /// Measures the curve on the people of `data` and chooses on it.
+    pub fn measure(data: &EvalData, layout: &Layout) -> Result<IdentityChoice, EvalError> {
+        let curve = identity_curve(data, layout, &CURVE_POINTS)?;
+        Ok(IdentityChoice {
+            chosen: choose_identity(&curve),
+            curve,
+            slack_cm: IDENTITY_SLACK_CM,
+        })
+    }
 }
 
 /// The current model and where its rows came from.

@@ -4,6 +4,7 @@
 use serde::Serialize;
 
 use super::{Workspace, WorkspaceError};
+use crate::model::identity::synthesize_with_identity;
 use crate::model::mirror::mirror_prior;
 use crate::model::{Repeats, Signature};
 use crate::motion::{to_bvh, Playback};
@@ -91,12 +92,24 @@ impl Workspace {
         observed: &[usize],
         mirror: bool,
     ) -> Result<Synthesized<ActionMotion>, WorkspaceError> {
+        self.synthesize_person_with(observed, mirror, 0.0)
+    }
+
+    /// [`Workspace::synthesize_person`] keeping `identity` of the person's own deviation
+    /// ([`synthesize_with_identity`]: 0 the model's error-optimal synthesis, 1 the additive
+    /// offset, in between a mix); the mirror prior applies after the mix.
+    pub fn synthesize_person_with(
+        &mut self,
+        observed: &[usize],
+        mirror: bool,
+        identity: f64,
+    ) -> Result<Synthesized<ActionMotion>, WorkspaceError> {
         let built = self.built()?;
         let repeats = built.model.options.repeats;
         let pairs = self.observed_values(observed, "action", &built.actions, repeats)?;
         let refs: Vec<(usize, &[f64])> = pairs.iter().map(|(a, v)| (*a, v.as_slice())).collect();
         let signature = built.model.signature(&refs)?;
-        let mut motions = built.model.synthesize(&signature)?;
+        let mut motions = synthesize_with_identity(&built.model, &signature, &refs, identity)?;
         let actions = built.actions.clone();
         let mirrored = if mirror && motions.len() == actions.len() {
             mirror_prior(

@@ -60,6 +60,7 @@ function addWalks(files, count) {
       page.walks.push(walks.get(name));
     }
     const walk = walks.get(name);
+    f.recordedAs = f.labels?.person ?? null;
     f.labels = { ...(f.labels || {}), action: actions[k], person: walk.name };
     page.ws.setLabels(f.index, f.labels);
     f.walk = walk.id;

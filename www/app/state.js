@@ -20,6 +20,7 @@ import { readState, writeState, list } from '../state.js';
  * - `primary`: drawn in its cell and part of its grid's model: the lowest take of its person ×
  *   action (a dropped walk's: of its action); every file of a data set of the user's own;
  * - `walk`: the dropped walk it belongs to (index in `page.walks`), else null.
+ * - `recordedAs`: a dropped walk's file: the `person` its name gave before the walk's name replaced it.
  * @typedef {object} PageFile
  */
 

@@ -29,8 +29,9 @@ export function run() {
   buildModel();
   const r = page.ws.recognize(index);
   const f = page.files[index];
+  const labelled = [f.labels?.person, f.labels?.action].filter(Boolean).join(' ');
   $('recognize-verdict').textContent = `${f.name}: nearest person ${r.person}, action ${r.action}`
-    + (f.labels ? ` (labelled ${f.labels.person} ${f.labels.action})` : '');
+    + (labelled ? ` (labelled ${labelled})` : '');
   // Two rankings, each in its own order: people by signature distance, actions by fit residual.
   const ranked = (names, values) => names.map((n, i) => [n, values[i]]).sort((a, b) => a[1] - b[1]);
   fillResults($('recognize-table'), ['nearest person', 'signature distance'], ranked(r.people, r.distances));
