@@ -175,7 +175,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     // The text and channels are not needed any more: a long clip's peak memory stays near the
     // canonical positions and the analysis.
     drop(bvh);
-    drop(text);
+    drop(bytes);
     let mut features = match ClipFeatures::from_motion(&motion, &opts, FeatureScales::default()) {
         Ok(f) => f,
         Err(e) => return refuse(file, &motion, &opts, &e, args.json),
