@@ -146,10 +146,17 @@ fn dataset_2_people_new_to_a_dataset_1_model() {
         FeatureScales::default(),
     )
     .unwrap();
-    align_to_model(&mut new, &model.alignment);
+    align_to_model(&mut new, &model).unwrap();
     let data = EvalData::from_corpus(&new.corpus, &["walk", "run"], "001").unwrap();
     assert_eq!(data.people.len(), 7);
-    let table = new_people_table(&model_data, &data, &model.layout, &bones_by_name(&new)).unwrap();
+    let table = new_people_table(
+        &model_data,
+        &data,
+        &model.layout,
+        &new.body,
+        &bones_by_name(&new),
+    )
+    .unwrap();
     println!("{table}");
     assert_eq!(table.actions, ["walk", "run"]);
     // 7 people × 2 observed actions × 1 target; takes 002 and 003 against 001.

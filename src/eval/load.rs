@@ -6,7 +6,8 @@ use crate::bvh;
 use crate::cycle::CycleOptions;
 use crate::model::align::PhaseAlignment;
 use crate::model::{Corpus, Labeller};
-use crate::motion::{ClipFeatures, FeatureScales, Layout};
+use crate::motion::body::{leg_length, retarget};
+use crate::motion::{mean_bone_lengths, ClipFeatures, FeatureScales, Layout};
 
 use super::EvalError;
 
@@ -17,8 +18,13 @@ pub struct Loaded {
     pub corpus: Corpus,
     /// The feature layout shared by every clip.
     pub layout: Layout,
-    /// Per corpus sample (same order), the clip's bone lengths (cm, `motion::bones` order).
+    /// Per corpus sample (same order), the clip's own bone lengths (cm, `motion::bones` order).
     pub bone_lengths: Vec<Vec<f64>>,
+    /// The body every cycle of `corpus` is on (bone lengths, cm, `motion::bones` order; see
+    /// [`crate::motion::body`]): the mean of the clips' own bones, or the model's body after
+    /// [`Loaded::retarget_body`]. A synthesized motion goes back onto a person's own bones by
+    /// [`retarget`] from this body to theirs.
+    pub body: Vec<f64>,
     /// Files left out, with the reason.
     pub skipped: Vec<(String, String)>,
     /// How every cycle was phase-aligned to its action's template (see [`PhaseAlignment`]).
@@ -81,6 +87,13 @@ pub fn load_clips(
                 continue;
             }
         };
+        if !has_body(&features.bone_lengths) {
+            skipped.push((
+                name.clone(),
+                "a bone of zero or unmeasurable length (no body to normalise)".into(),
+            ));
+            continue;
+        }
         if let Some(why) = unfair_take(&labels, &features, main_take) {
             skipped.push((name.clone(), why.into()));
             continue;
@@ -106,12 +119,48 @@ pub fn load_clips(
             ))
         ))
     })?;
+    let body = mean_bone_lengths(bone_lengths.iter().map(Vec::as_slice))
+        .ok_or_else(|| EvalError::Data("clips without bone lengths".into()))?;
+    for (sample, own) in corpus.samples.iter_mut().zip(&bone_lengths) {
+        retarget_cycles(&layout, sample, own, &body)?;
+    }
     let alignment = PhaseAlignment::fit(&mut corpus, &layout, "action");
     Ok(Loaded {
         corpus,
         layout,
         bone_lengths,
+        body,
         skipped,
         alignment,
     })
+}
+
+impl Loaded {
+    /// Moves every cycle from [`Loaded::body`] onto `body` (the model's, for people new to it).
+    pub fn retarget_body(&mut self, body: &[f64]) -> Result<(), EvalError> {
+        for sample in &mut self.corpus.samples {
+            retarget_cycles(&self.layout, sample, &self.body, body)?;
+        }
+        self.body = body.to_vec();
+        Ok(())
+    }
+}
+
+/// Returns whether every bone length is positive and finite and the legs have a length.
+fn has_body(lengths: &[f64]) -> bool {
+    lengths.iter().all(|l| l.is_finite() && *l > 0.0) && leg_length(lengths) > 0.0
+}
+
+/// Moves every cycle of `sample` from body `from` onto body `to`.
+fn retarget_cycles(
+    layout: &Layout,
+    sample: &mut crate::model::Sample,
+    from: &[f64],
+    to: &[f64],
+) -> Result<(), EvalError> {
+    for cycle in &mut sample.cycles {
+        *cycle = retarget(layout, cycle, from, to)
+            .map_err(|e| EvalError::Data(format!("{}: body normalisation: {e}", sample.name)))?;
+    }
+    Ok(())
 }

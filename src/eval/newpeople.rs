@@ -21,6 +21,7 @@ use serde::Serialize;
 use crate::model::align::PhaseAlignment;
 use crate::model::identity::{additive_offset, keep_tempo, mix};
 use crate::model::{Corpus, Method, SignatureModel};
+use crate::motion::body::retarget;
 use crate::motion::{Layout, Playback};
 
 use super::{EvalData, EvalError, Loaded};
@@ -167,9 +168,21 @@ struct Feet {
     fixed_penetration: f64,
 }
 
-fn feet(layout: &Layout, features: &[f64], bones: Option<&[f64]>) -> Result<Feet, EvalError> {
-    let playback = Playback::from_features(layout, features, bones)
-        .map_err(|e| EvalError::Data(format!("playback of a synthesized motion: {e}")))?;
+/// The feet of a motion (on body `body`) played on the person's own bones `own`.
+fn feet(
+    layout: &Layout,
+    features: &[f64],
+    body: &[f64],
+    own: Option<&[f64]>,
+) -> Result<Feet, EvalError> {
+    let bad = |e: crate::motion::MotionError| {
+        EvalError::Data(format!("playback of a synthesized motion: {e}"))
+    };
+    let features = match own {
+        Some(own) => retarget(layout, features, body, own).map_err(bad)?,
+        None => features.to_vec(),
+    };
+    let playback = Playback::from_features(layout, &features, own).map_err(bad)?;
     let fixed = playback.on_floor();
     Ok(Feet {
         skate: playback.foot_skating(),
@@ -202,14 +215,18 @@ pub fn bones_by_name(loaded: &Loaded) -> BTreeMap<String, Vec<f64>> {
         .collect()
 }
 
-/// Aligns every cycle of a second data set to the model data's action templates (instead of the
-/// templates of its own people), so both are in one phase.
-pub fn align_to_model(new: &mut Loaded, model: &PhaseAlignment) {
+/// Puts every cycle of a second data set on the model's body ([`Loaded::retarget_body`]) and
+/// aligns it to the model data's action templates (instead of the templates of its own people), so
+/// both are on one body and in one phase.
+pub fn align_to_model(new: &mut Loaded, model: &Loaded) -> Result<(), EvalError> {
+    new.retarget_body(&model.body)?;
     let layout = new.layout.clone();
+    let alignment: &PhaseAlignment = &model.alignment;
     for s in &mut new.corpus.samples {
-        let level = s.labels.get(&model.field).cloned();
-        s.cycles = model.align_all(&layout, level.as_deref(), &s.cycles);
+        let level = s.labels.get(&alignment.field).cloned();
+        s.cycles = alignment.align_all(&layout, level.as_deref(), &s.cycles);
     }
+    Ok(())
 }
 
 /// The people of `data` as a person × action corpus (one clip per cell), to build a model on.
@@ -256,7 +273,7 @@ fn run_cases(
     test_people: &[usize],
     layout: &Layout,
     bones: &BTreeMap<String, Vec<f64>>,
-    with_feet: bool,
+    feet_on: Option<&[f64]>,
     rows: &mut Rows,
 ) -> Result<(), EvalError> {
     let corpus = corpus_of(train, train_people)?;
@@ -296,8 +313,8 @@ fn run_cases(
                     *s += v;
                 }
                 sums.hits += usize::from(nearest_is(test, e, p, motion));
-                if with_feet {
-                    sums.add_feet(feet(layout, motion, own)?);
+                if let Some(body) = feet_on {
+                    sums.add_feet(feet(layout, motion, body, own)?);
                 }
                 Ok(())
             };
@@ -409,7 +426,7 @@ pub fn identity_curve(
             &[h],
             layout,
             &BTreeMap::new(),
-            false,
+            None,
             &mut rows,
         )?;
     }
@@ -434,12 +451,14 @@ pub fn choose_identity(curve: &[CurvePoint]) -> f64 {
 }
 
 /// Runs the benchmark: the model on every person of `train`, every person of `test` new to it
-/// (their cycles already aligned to `train`'s templates, see [`align_to_model`]), `bones` their
-/// clips' bone lengths by clip name.
+/// (their cycles already on the model's body `body` and aligned to `train`'s templates, see
+/// [`align_to_model`]), `bones` their clips' own bone lengths by clip name (the feet are measured
+/// on them).
 pub fn new_people_table(
     train: &EvalData,
     test: &EvalData,
     layout: &Layout,
+    body: &[f64],
     bones: &BTreeMap<String, Vec<f64>>,
 ) -> Result<NewPeopleTable, EvalError> {
     let training_curve = identity_curve(train, layout, &CURVE_POINTS)?;
@@ -454,7 +473,7 @@ pub fn new_people_table(
         &test_people,
         layout,
         bones,
-        true,
+        Some(body),
         &mut rows,
     )?;
     let actions: Vec<String> = test
@@ -533,6 +552,7 @@ pub fn new_people_table(
         floor.add_feet(feet(
             layout,
             motion,
+            body,
             bones.get(&clip.name).map(Vec::as_slice),
         )?);
     }
@@ -545,6 +565,7 @@ pub fn new_people_table(
                 real.add_feet(feet(
                     layout,
                     c.features(),
+                    body,
                     bones.get(&c.name).map(Vec::as_slice),
                 )?);
             }

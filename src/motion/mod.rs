@@ -9,6 +9,7 @@
 //! Bones are the 20 `(parent, child)` pairs of the canonical skeleton, indexed by child: bone `i`
 //! ends at `Canonical::ALL[i + 1]` (see [`bones`]).
 
+pub mod body;
 mod error;
 mod export;
 mod floor;

@@ -185,7 +185,7 @@ impl Playback {
     }
 }
 
-fn check_lengths(lengths: &[f64]) -> Result<Vec<f64>, MotionError> {
+pub(crate) fn check_lengths(lengths: &[f64]) -> Result<Vec<f64>, MotionError> {
     if lengths.len() != BONE_COUNT {
         return Err(MotionError::Shape {
             what: "bone lengths",

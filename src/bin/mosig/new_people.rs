@@ -56,7 +56,7 @@ pub fn load_new_people(
             dir.display()
         ));
     }
-    align_to_model(&mut new, &model.alignment);
+    align_to_model(&mut new, model).map_err(|e| format!("{}: {e}", dir.display()))?;
     let people = new.corpus.levels("person");
     let shared: Vec<&str> = actions
         .iter()
@@ -83,8 +83,14 @@ pub fn run(
     json: bool,
 ) -> Result<(), String> {
     let (new, data) = load_new_people(dir, labels, model, model_data)?;
-    let table = new_people_table(model_data, &data, &model.layout, &bones_by_name(&new))
-        .map_err(|e| e.to_string())?;
+    let table = new_people_table(
+        model_data,
+        &data,
+        &model.layout,
+        &new.body,
+        &bones_by_name(&new),
+    )
+    .map_err(|e| e.to_string())?;
     if json {
         println!(
             "{}",
