@@ -13,6 +13,7 @@ use motion_signatures::eval::{
     PaperSetup, Table, Variant, LOCOMOTION,
 };
 use motion_signatures::model::{LabelPattern, LabelTable, Labeller, Method};
+use motion_signatures::motion::body::retarget;
 use motion_signatures::motion::{to_bvh, FeatureScales, Playback};
 use serde::Serialize;
 
@@ -381,8 +382,15 @@ fn export(
         .map(Vec::as_slice);
     let mut written = Vec::new();
     let mut write = |name: String, features: &[f64]| -> Result<(), String> {
+        // From the model's body back onto the person's own bones.
+        let features = match bones {
+            Some(own) => {
+                retarget(&loaded.layout, features, &loaded.body, own).map_err(|e| e.to_string())?
+            }
+            None => features.to_vec(),
+        };
         let playback =
-            Playback::from_features(&loaded.layout, features, bones).map_err(|e| e.to_string())?;
+            Playback::from_features(&loaded.layout, &features, bones).map_err(|e| e.to_string())?;
         let path = dir.join(name);
         std::fs::write(&path, to_bvh(&playback)).map_err(|e| format!("{}: {e}", path.display()))?;
         written.push(path.display().to_string());

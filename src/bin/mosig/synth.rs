@@ -11,6 +11,7 @@ use motion_signatures::eval::newpeople::{
 use motion_signatures::eval::LOCOMOTION;
 use motion_signatures::model::identity::{keep_tempo, synthesize_with_identity};
 use motion_signatures::model::{LabelPattern, Method, SignatureModel};
+use motion_signatures::motion::body::retarget;
 use motion_signatures::motion::{to_bvh, ClipFeatures, FeatureScales, Playback};
 use serde::Serialize;
 
@@ -170,9 +171,14 @@ pub fn run(args: &[String]) -> Result<(), String> {
                     .map_err(|e| e.to_string())
             })
             .map_err(|e| format!("{name}: {e}"))?;
-        let cycles = loaded
-            .alignment
-            .align_all(layout, Some(&action), &clip.cycles);
+        // On the model's body (motion::body), then in the model's phase.
+        let on_body = clip
+            .cycles
+            .iter()
+            .map(|c| retarget(layout, c, &clip.bone_lengths, &loaded.body))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| format!("{name}: {e}"))?;
+        let cycles = loaded.alignment.align_all(layout, Some(&action), &on_body);
         let mut mean = vec![0.0; layout.len()];
         for c in &cycles {
             for (m, v) in mean.iter_mut().zip(c) {
@@ -209,7 +215,13 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let mut written = Vec::new();
     for (cell, features) in motions.iter().enumerate() {
         let action = &data.actions[cell];
-        let playback = Playback::from_features(layout, features, bones.as_deref())
+        // Back from the model's body onto the observed person's own bones.
+        let on_own = match bones.as_deref() {
+            Some(own) => retarget(layout, features, &loaded.body, own)
+                .map_err(|e| format!("{action}: {e}"))?,
+            None => features.clone(),
+        };
+        let playback = Playback::from_features(layout, &on_own, bones.as_deref())
             .map_err(|e| format!("{action}: {e}"))?
             .on_floor();
         let path = args.out.join(format!("{action}.bvh"));
