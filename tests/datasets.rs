@@ -9,17 +9,18 @@ use std::process::Command;
 
 use serde_json::Value;
 
-/// A folder of links to real files under new names, removed when dropped (outside the repo).
+/// A folder of copies of real files under new names, removed when dropped (outside the repo).
 struct LinkDir(PathBuf);
 
 impl LinkDir {
-    /// Links every `(name, target)` into a fresh temporary folder named after `tag`.
+    /// Copies every `(name, target)` into a fresh temporary folder named after `tag` (copies, not
+    /// symbolic links, so that the tests also build for targets without them).
     fn new(tag: &str, links: &[(String, PathBuf)]) -> LinkDir {
         let dir = std::env::temp_dir().join(format!("mosig-datasets-{tag}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).expect("a temporary folder");
         for (name, target) in links {
-            std::os::unix::fs::symlink(target, dir.join(name)).expect("a link");
+            std::fs::copy(target, dir.join(name)).expect("a copy");
         }
         LinkDir(dir)
     }
