@@ -253,7 +253,7 @@ fn a_clip_without_a_cycle_or_a_rig_says_why() {
 #[wasm_bindgen_test]
 fn table_parts_reject_foreign_bytes() {
     let message = |e: JsValue| get(&e, "message").as_string().unwrap_or_default();
-    let Err(e) = Evaluation::new(b"MOSIGEV1 and then nothing") else {
+    let Err(e) = Evaluation::new(b"MOSIGEV2 and then nothing") else {
         panic!("a cut snapshot must be rejected");
     };
     assert!(message(e).contains("evaluation snapshot, byte"));
