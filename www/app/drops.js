@@ -7,7 +7,7 @@ import { $ } from './dom.js';
 import { buildModel } from './model.js';
 import { page } from './state.js';
 import { errors, guarded, status } from './status.js';
-import { primaryTakes } from './takes.js';
+import { addWalks, showDrop } from './dropwalks.js';
 
 const withoutBvh = (name) => name.replace(/\.bvh$/i, '');
 
@@ -46,41 +46,13 @@ function addFiles(files, role) {
   return added;
 }
 
-/**
- * Makes walks of files dropped as new people: one per top folder (one per file when several files
- * come without a folder; the file's name when alone), named so. Actions come from the names when
- * the pattern fits, else by recognition; each action's lowest take is the walk's recording of it.
- */
-function addWalks(files, count) {
-  const nameOf = (f) => withoutBvh(count > 1 ? f.name.split('/')[0] : f.name);
-  // Every action first: a recognition that fails leaves no walk behind. A name that says the
-  // action wins (the visitor's word), then the kind the engine saw in the motion, then recognition.
-  const actions = files.map((f) => {
-    if (f.labels && page.actions.includes(f.labels.action)) return f.labels.action;
-    if (f.kind && page.actions.includes(f.kind)) return f.kind;
-    buildModel();
-    return page.ws.recognize(f.index).action;
-  });
-  const walks = new Map();
-  files.forEach((f, k) => {
-    const name = nameOf(f);
-    if (!walks.has(name)) {
-      walks.set(name, { id: page.walks.length, name, files: [] });
-      page.walks.push(walks.get(name));
-    }
-    const walk = walks.get(name);
-    f.recordedAs = f.labels?.person ?? null;
-    f.labels = { ...(f.labels || {}), action: actions[k], person: walk.name };
-    page.ws.setLabels(f.index, f.labels);
-    f.walk = walk.id;
-    walk.files.push(f.index);
-  });
-  for (const walk of walks.values()) {
-    const own = walk.files.map((i) => page.files[i]);
-    const primary = primaryTakes(own, (f) => f.labels);
-    for (const f of own) f.primary = primary.has(f);
-  }
-  return [...walks.values()];
+/** Shows the selected new person again: the panel's choices refilled, the synthesis rerun. */
+function rerunPerson(ctx) {
+  const { person } = ctx.panels;
+  person.refresh();
+  ctx.selectTab('person');
+  guarded(page.walks[page.selected.walk].name, person.run);
+  showDrop(() => rerunPerson(ctx));
 }
 
 function onDrop(ctx, files) {
@@ -91,6 +63,9 @@ function onDrop(ctx, files) {
     status(files.length ? 'Nothing was added; the earlier state is unchanged.' : '');
     return;
   }
+  // The drop before is done with: its files stay, its line under the status goes.
+  page.drop = null;
+  showDrop();
   for (const f of added) {
     if (f.cycles > 0) continue;
     const why = f.cycleError || 'no complete motion cycle found';
@@ -101,12 +76,10 @@ function onDrop(ctx, files) {
   status(good.map(describe).join('; '));
   const { panels } = ctx;
   if (role === 'person') {
-    const [walk] = addWalks(good, files.length);
+    const [walk] = addWalks(good);
     page.selected = { kind: 'dropped', walk: walk.id };
-    page.observed = [...new Set(good.map((f) => f.labels.action))];
-    panels.person.refresh();
-    ctx.selectTab('person');
-    guarded(walk.name, panels.person.run);
+    page.observed = [...new Set(walk.files.map((i) => page.files[i].labels.action))];
+    rerunPerson(ctx);
   } else if (role === 'recognize') {
     panels.recognize.refresh(good[good.length - 1].index);
     ctx.selectTab('recognize');

@@ -58,6 +58,11 @@ export const page = {
   extraColumn: null,
   /** @type {Selection | null} the New person panel's person. */
   selected: null,
+  /**
+   * The last drop of new people, shown under the status line (app/dropwalks.js): `{ files, split }`
+   * (its files' workspace indices in drop order; whether they were split one person per file), or null.
+   */
+  drop: null,
   /** Observed actions of the new person. */
   observed: [],
   /** Model options: the engine's method name, ranks (null: the method's) and relative ridge. */

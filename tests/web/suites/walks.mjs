@@ -50,3 +50,45 @@ test('a tilted walk and a 1.3-cycle walk are accepted with their kind; a clip th
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('loose files dropped together are one new person, each labelled with its detected kind; a file\'s action can be overridden and the person split', async (ctx) => {
+  const { page, problems } = await open(ctx, ctx.url);
+  await waitReady(page);
+  // Names that say nothing: the actions come from the kinds the engine detects.
+  await drop(page, [
+    { name: 'a.bvh', url: 'data/dataset-1_walk_old_001.bvh' },
+    { name: 'b.bvh', url: 'data/dataset-1_run_old_001.bvh' },
+    { name: 'c.bvh', url: 'data/dataset-1_walk-back_old_001.bvh' },
+  ], 'person');
+  let rows = await waitPersonTable(page);
+  const dropped = () => page.$$eval('#held-out option', (o) => o.map((x) => x.textContent).filter((t) => /\(dropped\)$/.test(t)));
+  assert.deepEqual(await dropped(), ['new person 1 (dropped)'], 'three loose files are one person');
+  assert.equal(await page.$eval('#held-out', (s) => s.selectedOptions[0].textContent), 'new person 1 (dropped)');
+  const summary = () => page.textContent('#drop-walk-summary');
+  assert.equal(await summary(), '3 files → one new person: walk, run, walk-back');
+  const observed = (table) => table.filter((r) => r[1] === 'observed').map((r) => r[0]).sort();
+  assert.deepEqual(observed(rows), ['run', 'walk', 'walk-back'], JSON.stringify(rows));
+  const kinds = await page.$$eval('#drop-walk select', (s) => s.map((x) => [x.dataset.file, x.value]));
+  assert.deepEqual(kinds, [['a.bvh', 'walk'], ['b.bvh', 'run'], ['c.bvh', 'walk-back']]);
+  assert.match(await page.textContent('#drop-walk'), /b\.bvh as .*\(detected run, \d+ % sure\)/);
+
+  // The visitor says the run is a dash: the person is synthesized again from walk, dash, walk-back.
+  await page.selectOption('#drop-walk select[data-file="b.bvh"]', 'dash');
+  await page.waitForFunction(() => [...document.querySelectorAll('#person-table tbody tr')]
+    .some((r) => r.cells[0].textContent === 'dash' && r.cells[1].textContent === 'observed'), null, { timeout: 60000 });
+  rows = await waitPersonTable(page);
+  assert.deepEqual(observed(rows), ['dash', 'walk', 'walk-back'], JSON.stringify(rows));
+  assert.equal(rows.find((r) => r[0] === 'run')[1], 'synthesized');
+  assert.equal(await summary(), '3 files → one new person: walk, dash, walk-back');
+
+  // Split: one new person per file, the first selected with its walk alone observed.
+  await page.click('#split-drop');
+  await page.waitForFunction(() => /3 new people/.test(document.getElementById('drop-walk-summary').textContent));
+  assert.deepEqual(await dropped(), ['new person 1 (dropped)', 'b (dropped)', 'c (dropped)']);
+  assert.equal(await summary(), '3 files → 3 new people: new person 1: walk; b: dash; c: walk-back');
+  assert.equal(await page.$('#split-drop'), null, 'nothing left to split');
+  rows = await waitPersonTable(page);
+  assert.deepEqual(observed(rows), ['walk'], JSON.stringify(rows));
+  assert.deepEqual(problems, []);
+  await page.close();
+});
