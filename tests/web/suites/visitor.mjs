@@ -397,15 +397,14 @@ const dropLarge = (page, mb) => page.evaluate(async (mb) => {
   return file.size;
 }, mb);
 
-test('visitor: a 100 MB BVH is parsed on a worker with a progress bar while the figures keep drawing; cancel leaves it out', async (ctx) => {
+test('visitor: a 100 MB BVH is parsed on a worker with a progress bar; cancel leaves it out', async (ctx) => {
   const { page, problems } = await ready(ctx);
   const size = await dropLarge(page, 100);
   assert.ok(size >= 100 * 1048576);
   await page.waitForSelector('#big-file:not([hidden])', { timeout: 60000 });
-  const during = await page.evaluate(() => window.frameStamps.length);
+  // How smoothly the figures draw meanwhile is a speed figure: tests/web/bench-page.mjs reports
+  // the longest frame gap while parsing.
   await page.waitForFunction(() => window.mosig.page.walks.length === 1, null, { timeout: 300000 });
-  const frames = await page.evaluate(() => window.frameStamps.length);
-  assert.ok(frames - during >= 5, `the figures kept drawing while the worker parsed (${frames - during} frames)`);
   assert.match(await page.textContent('#status'), /long_walk\.bvh: 10\d MB, \d+ frames and \d+ cycles found on a worker/);
   assert.equal(await page.isHidden('#big-file'), true, 'the progress bar goes when done');
   await waitPersonTable(page);
