@@ -150,19 +150,7 @@ impl Playback {
     /// weight, with H relative to body size). Speeds are central differences across the loop seam.
     pub fn foot_skating(&self) -> f64 {
         let n = self.frames;
-        let leg = {
-            let l: Vec<f64> = (0..n)
-                .map(|f| {
-                    let a = |j| self.at(f, j);
-                    0.5 * (dist(a(Canonical::LeftHip), a(Canonical::LeftKnee))
-                        + dist(a(Canonical::LeftKnee), a(Canonical::LeftAnkle))
-                        + dist(a(Canonical::RightHip), a(Canonical::RightKnee))
-                        + dist(a(Canonical::RightKnee), a(Canonical::RightAnkle)))
-                })
-                .collect();
-            quantile(&l, 0.5).unwrap_or(0.0)
-        };
-        let big_h = (0.03 * leg).max(1e-6);
+        let leg = self.leg_length();
         let (mut sum, mut weight) = (0.0, 0.0);
         for toe in [Canonical::LeftToe, Canonical::RightToe] {
             let heights: Vec<f64> = (0..n).map(|f| self.at(f, toe)[1]).collect();
@@ -172,7 +160,7 @@ impl Playback {
                 let next = self.pose_at(f + n + 1)[toe.index()];
                 let speed = (next[0] - prev[0]).hypot(next[2] - prev[2]) / (2.0 * self.frame_time);
                 let h = height - floor;
-                let w = (2.0 - (h / big_h).exp2()).clamp(0.0, 1.0);
+                let w = super::floor::stance_weight(h, leg);
                 sum += speed * w;
                 weight += w;
             }
