@@ -93,15 +93,7 @@ fn a_longer_legged_or_smaller_body_is_the_same_style() {
     let Some(paths) = common::bvh_files(&["bandai-namco/dataset-2"]) else {
         return;
     };
-    let files: Vec<(String, String)> = paths
-        .iter()
-        .map(|p| {
-            (
-                p.file_name().unwrap().to_string_lossy().to_string(),
-                common::read(p),
-            )
-        })
-        .collect();
+    let files = common::named_texts(&paths);
     let new = load(&files, &model);
     let data = EvalData::from_corpus(&new.corpus, &["walk", "run"], "001").unwrap();
     assert_eq!(data.people.len(), 7);

@@ -497,19 +497,7 @@ fn non_locomotion_files() -> Option<Vec<std::path::PathBuf>> {
         .filter(|p| {
             let name = p.file_name().unwrap().to_string_lossy().to_string();
             let content = name.split('_').nth(1).unwrap_or("");
-            [
-                "bow",
-                "bye",
-                "byebye",
-                "guide",
-                "call",
-                "dance-short",
-                "punch",
-                "kick",
-                "respond",
-                "slash",
-            ]
-            .contains(&content)
+            common::GESTURES.contains(&content)
         })
         .collect();
     files.extend(common::require_all(&[

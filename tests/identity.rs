@@ -128,15 +128,7 @@ fn dataset_2_people_new_to_a_dataset_1_model() {
     let Some(paths) = common::bvh_files(&["bandai-namco/dataset-2"]) else {
         return;
     };
-    let files: Vec<(String, String)> = paths
-        .iter()
-        .map(|p| {
-            (
-                p.file_name().unwrap().to_string_lossy().to_string(),
-                common::read(p),
-            )
-        })
-        .collect();
+    let files = common::named_texts(&paths);
     let mut new = load_clips(
         &files,
         &LabelPattern::default(),

@@ -233,16 +233,11 @@ fn transformed_walks_keep_their_cycles() {
     else {
         return;
     };
-    let locomotion = [
-        "walk",
-        "walk-back",
-        "walk-left",
-        "walk-right",
-        "run",
-        "dash",
-        "walk-turn-left",
-        "walk-turn-right",
-    ];
+    // Dataset-1's six locomotions and dataset-2's two turns.
+    let locomotion: Vec<&str> = motion_signatures::eval::LOCOMOTION
+        .into_iter()
+        .chain(["walk-turn-left", "walk-turn-right"])
+        .collect();
     // `MOTION_METAMORPHIC_EVERY=N` checks every N-th clip (all by default).
     let every: usize = std::env::var("MOTION_METAMORPHIC_EVERY")
         .ok()
@@ -350,24 +345,12 @@ fn transformed_non_locomotion_stays_refused() {
     let Some(files) = common::bvh_files(&["bandai-namco/dataset-1"]) else {
         return;
     };
-    let gestures = [
-        "bow",
-        "bye",
-        "byebye",
-        "guide",
-        "call",
-        "dance-short",
-        "punch",
-        "kick",
-        "respond",
-        "slash",
-    ];
     let mut rng = common::Rng(0xbad_5eed);
     let mut accepted = Vec::new();
     let mut checked = 0;
     for path in files.iter().filter(|p| {
         let name = p.file_name().unwrap().to_string_lossy().to_string();
-        gestures.contains(&name.split('_').nth(1).unwrap_or(""))
+        common::GESTURES.contains(&name.split('_').nth(1).unwrap_or(""))
     }) {
         let name = path.file_name().unwrap().to_string_lossy().to_string();
         let b = bvh::parse(&common::read(path)).unwrap();

@@ -172,6 +172,31 @@ pub fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()))
 }
 
+/// Reads files of the data as `(file name, text)`, as `eval::load_clips` takes them.
+pub fn named_texts(paths: &[PathBuf]) -> Vec<(String, String)> {
+    paths
+        .iter()
+        .map(|p| {
+            let name = p.file_name().map(|n| n.to_string_lossy().to_string());
+            (name.unwrap_or_default(), read(p))
+        })
+        .collect()
+}
+
+/// The non-locomotion contents of dataset-1 (gestures, greetings, fights, a dance).
+pub const GESTURES: [&str; 10] = [
+    "bow",
+    "bye",
+    "byebye",
+    "guide",
+    "call",
+    "dance-short",
+    "punch",
+    "kick",
+    "respond",
+    "slash",
+];
+
 /// Deterministic pseudo-random numbers in [-1, 1) (xorshift64*), for planted test data.
 pub struct Rng(pub u64);
 
