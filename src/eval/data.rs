@@ -151,23 +151,30 @@ impl EvalData {
         let Some(clip) = self.clips.get(index) else {
             return Vec::new();
         };
-        let e = self.actions.len().max(1);
         let g = clip.features().len();
-        let takes = self
-            .second_takes
-            .iter()
-            .filter(|(p, a, _)| p * e + a == index)
-            .map(|t| &t.2);
         let mut m = vec![0.0; g];
         let mut n = 0usize;
-        for c in std::iter::once(clip).chain(takes) {
-            for v in c.cycles.iter().filter(|v| v.len() == g) {
-                m.iter_mut().zip(v).for_each(|(a, x)| *a += x);
-                n += 1;
-            }
+        for v in self.cell_cycles(index).filter(|v| v.len() == g) {
+            m.iter_mut().zip(v).for_each(|(a, x)| *a += x);
+            n += 1;
         }
         m.iter_mut().for_each(|a| *a /= n.max(1) as f64);
         m
+    }
+
+    /// Returns every cycle of grid cell `index` (person-major): its clip's, then its other takes'.
+    pub fn cell_cycles(&self, index: usize) -> impl Iterator<Item = &Vec<f64>> {
+        let e = self.actions.len().max(1);
+        let takes = self
+            .second_takes
+            .iter()
+            .filter(move |(p, a, _)| p * e + a == index)
+            .map(|t| &t.2);
+        self.clips
+            .get(index)
+            .into_iter()
+            .chain(takes)
+            .flat_map(|c| c.cycles.iter())
     }
 
     /// Returns the clip of person `p`, action `e`.

@@ -243,14 +243,10 @@ pub fn corpus_of(data: &EvalData, people: &[usize]) -> Result<Corpus, EvalError>
                 ("action".to_string(), action.clone()),
             ]);
             // Other takes of the cell are training repeats, as in the leave-one-out table.
-            let mut cycles = clip.cycles.clone();
-            for (_, _, take) in data
-                .second_takes
-                .iter()
-                .filter(|(tp, te, _)| (*tp, *te) == (p, e))
-            {
-                cycles.extend(take.cycles.iter().cloned());
-            }
+            let cycles = data
+                .cell_cycles(p * data.actions.len() + e)
+                .cloned()
+                .collect();
             corpus.push(&clip.name, labels, cycles, clip.representative)?;
         }
     }
