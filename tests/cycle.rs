@@ -624,3 +624,43 @@ fn a_cycle_from_the_right_foot_when_no_left_span_exists() {
     let d = cycle.pose.mpjpe(&full.cycles[0].pose).unwrap();
     assert!(d < 1.0, "{d} cm");
 }
+
+#[test]
+fn a_long_capture_keeps_an_evenly_spread_sample_of_its_cycles() {
+    use motion_signatures::cycle::MAX_CYCLES;
+    let w = Walker::default();
+    let short = extract(&w.motion((20.2 * w.period * w.fps) as usize, 0.37));
+    let long = extract(&w.motion((150.2 * w.period * w.fps) as usize, 0.37));
+    assert_eq!(
+        short.found,
+        short.cycles.len(),
+        "a short clip keeps every cycle"
+    );
+    assert!(long.found >= 148, "{} cycles found", long.found);
+    assert_eq!(long.cycles.len(), MAX_CYCLES);
+    // The sample spans the clip: its first and last cycles are the clip's first and last.
+    let period = w.period * w.fps;
+    assert!(
+        long.cycles[0].start < 1.5 * period,
+        "{}",
+        long.cycles[0].start
+    );
+    let last = long.cycles[MAX_CYCLES - 1].end;
+    assert!(last > long.frames as f64 - 1.5 * period, "{last}");
+    // Evenly spread: no gap between kept cycles is more than twice the mean gap.
+    let gaps: Vec<f64> = long
+        .cycles
+        .windows(2)
+        .map(|p| p[1].start - p[0].start)
+        .collect();
+    let mean = gaps.iter().sum::<f64>() / gaps.len() as f64;
+    assert!(gaps.iter().all(|&g| g > 0.0 && g < 2.0 * mean), "{gaps:?}");
+    // The same motion: the representative is the short clip's, and the kind the same.
+    let e = long
+        .representative_cycle()
+        .pose
+        .mpjpe(&short.representative_cycle().pose)
+        .unwrap();
+    assert!(e < 0.3, "representative MPJPE {e}");
+    assert_eq!(long.kind.kind, short.kind.kind);
+}

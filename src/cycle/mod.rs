@@ -38,6 +38,10 @@
 //!   `k / N` (`k = 0..N`, the end excluded: it is the next cycle's start) with Catmull-Rom
 //!   interpolation between frames; the residual mismatch between the cycle's end and start is spread
 //!   linearly over it (on bone directions, so no bone stretches) so the cycle loops without a jump.
+//! - **Long captures.** A clip holding more than [`MAX_CYCLES`] steady cycles keeps that many,
+//!   evenly spread from its first to its last ([`Cycles::found`] counts them all): they are repeats
+//!   of one motion, and resampling every one of a 45-minute capture's thousands would cost more
+//!   memory than the file itself.
 //! - **Representative.** The medoid of (at most [`REPRESENTATIVE_SAMPLE`] evenly spread) cycles of
 //!   a clip: the one with the least summed MPJPE to the
 //!   others (ties: the one nearest the middle of the clip, farthest from the transients).
@@ -238,8 +242,11 @@ pub struct Skipped {
 /// Built by [`Cycles::extract`]; see the module docs for the conventions.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Cycles {
-    /// The cycles in clip order (at least one).
+    /// The cycles in clip order (at least one; at most [`MAX_CYCLES`], evenly spread over the
+    /// clip, when it holds more).
     pub cycles: Vec<Cycle>,
+    /// Steady cycles the clip holds: `cycles.len()`, or more when a long capture kept a sample.
+    pub found: usize,
     /// Index of the representative cycle (the medoid) in `cycles`.
     pub representative: usize,
     /// Seconds per frame of the clip.
@@ -405,10 +412,14 @@ impl Cycles {
         let mut skipped = Vec::new();
         let strikes = alternate(&analysis.found.strikes, &mut skipped);
         let mut cycles = Vec::new();
+        let mut found = 0;
         for foot in [Foot::Left, Foot::Right] {
             let spans = candidate_spans(&analysis, &strikes, foot, opts, &mut skipped);
             let steady = steady_spans(spans, opts, &mut skipped);
-            cycles = steady.iter().map(|s| analysis.cycle(s, opts)).collect();
+            found = steady.len();
+            cycles = evenly_spread(found, MAX_CYCLES)
+                .map(|k| analysis.cycle(&steady[k], opts))
+                .collect();
             if !cycles.is_empty() {
                 break;
             }
@@ -422,6 +433,7 @@ impl Cycles {
                 strikes = clip_strikes;
                 contacts = c.contacts.clone();
                 cycles.push(c);
+                found = 1;
             }
         }
         if cycles.is_empty() {
@@ -439,6 +451,7 @@ impl Cycles {
             .map_err(|reason| CycleError::NotLocomotion { reason, seconds })?;
         Ok(Cycles {
             cycles,
+            found,
             representative,
             frame_time: ft,
             frames: motion.frames,
@@ -868,17 +881,29 @@ fn loop_period(local: &[[f64; 3]], frames: usize) -> Option<(usize, f64)> {
 /// Most cycles the representative is chosen among (and compared with).
 pub const REPRESENTATIVE_SAMPLE: usize = 24;
 
+/// Most cycles a clip keeps (see the module docs on long captures).
+pub const MAX_CYCLES: usize = 64;
+
+/// Indices of at most `m` of `n` items, evenly spread from the first to the last, in order (all
+/// of them when `n <= m`).
+fn evenly_spread(n: usize, m: usize) -> impl Iterator<Item = usize> {
+    let m = n.min(m);
+    (0..m).map(move |i| {
+        if m == n {
+            i
+        } else {
+            i * (n - 1) / (m - 1).max(1)
+        }
+    })
+}
+
 /// Returns the medoid cycle by MPJPE among at most [`REPRESENTATIVE_SAMPLE`] cycles spread evenly
 /// over the clip (all of them in a clip holding fewer); ties go to the cycle nearest `middle`
 /// (frames). The bounded sample keeps the choice linear in the clip's length.
 fn medoid(cycles: &[Cycle], middle: f64) -> usize {
     let n = cycles.len();
-    let m = n.min(REPRESENTATIVE_SAMPLE);
-    let sample: Vec<usize> = if m == n {
-        (0..n).collect()
-    } else {
-        (0..m).map(|i| i * (n - 1) / (m - 1).max(1)).collect()
-    };
+    let sample: Vec<usize> = evenly_spread(n, REPRESENTATIVE_SAMPLE).collect();
+    let m = sample.len();
     let mut cost = vec![0.0; m];
     for a in 0..m {
         for b in a + 1..m {

@@ -29,7 +29,8 @@ pub struct FileInfo {
     pub frames: usize,
     /// Seconds per frame.
     pub frame_time: f64,
-    /// Complete gait cycles found (0 when none).
+    /// Complete gait cycles found (0 when none; a long capture keeps a sample of them, see
+    /// [`crate::cycle::MAX_CYCLES`]).
     pub cycles: usize,
     /// Index of the representative cycle.
     pub representative: usize,
@@ -137,7 +138,7 @@ impl Workspace {
         let e = self.entry(index)?;
         let (cycles, representative, cycle_seconds) = match &e.features {
             Ok(f) => (
-                f.cycles.len(),
+                f.extraction.found,
                 f.representative,
                 f.extraction.cycles.iter().map(|c| c.duration).collect(),
             ),

@@ -1,10 +1,11 @@
-//! `mosig bench cycles DIR`: cycle extraction + features for the 90 locomotion clips of Bandai
-//! dataset-1 (6 contents × 15 styles, take 001), after parsing and mapping, natively.
+//! `mosig bench cycles DIR [--long-mb N]`: cycle extraction + features for the 90 locomotion clips of Bandai
+//! dataset-1 (6 contents × 15 styles, take 001), after parsing and mapping.
 //!
 //! DIR is the dataset-1 folder or a folder holding it (`bandai-namco/`). Prints the median and best
 //! of several rounds in ms, split into mapping (canonical positions) and cycles + features; then
 //! the time and peak memory of one long clip: the frames of `walk_normal_001` repeated to about
-//! 100 MB of BVH text, written to the system's temporary folder and removed afterwards.
+//! 100 MB (or N MB) of BVH text, written to the system's temporary folder and removed afterwards
+//! (in WebAssembly, which has no temporary folder, kept in memory: the time leaves out the read).
 
 use crate::eval::DEFAULT_ACTIONS as ACTIONS;
 use motion_signatures::bvh;
@@ -53,9 +54,18 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 pub fn run(args: &[String]) -> Result<(), String> {
-    let dir = args
-        .first()
-        .ok_or("usage: mosig bench cycles DIR (dataset-1 or the folder holding it)")?;
+    const USAGE: &str =
+        "usage: mosig bench cycles DIR [--long-mb N] (DIR: dataset-1 or the folder holding it)";
+    let dir = args.first().ok_or(USAGE)?;
+    let long_mb = match args.get(1..).unwrap_or_default() {
+        [] => 100,
+        [flag, n] if flag == "--long-mb" => n
+            .parse::<usize>()
+            .ok()
+            .filter(|&n| (1..=100_000).contains(&n))
+            .ok_or_else(|| format!("--long-mb takes a size in MB (1 to 100000), not '{n}'"))?,
+        _ => return Err(USAGE.to_string()),
+    };
     let files = locomotion_files(Path::new(dir))?;
     let mut parsed = Vec::with_capacity(files.len());
     let t = Instant::now();
@@ -86,7 +96,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
         cycle_ms.push(t.elapsed().as_secs_f64() * 1e3);
     }
     println!(
-        "bench cycles (native): {} clips, {cycles} cycles × {} features; parse {parse_ms:.1} ms (once)",
+        "bench cycles ({}): {} clips, {cycles} cycles × {} features; parse {parse_ms:.1} ms (once)",
+        crate::ENGINE,
         files.len(),
         Layout::new(opts.frames, scales).len()
     );
@@ -100,16 +111,13 @@ pub fn run(args: &[String]) -> Result<(), String> {
         median(cycle_ms.clone()),
         cycle_ms.iter().copied().fold(f64::INFINITY, f64::min)
     );
-    long_clip(&files)
+    long_clip(&files, long_mb * 1_000_000)
 }
 
-/// Size of the generated long clip, bytes of BVH text.
-const LONG_CLIP_BYTES: usize = 100_000_000;
-
-/// Times read + parse + map + cycles + features of a ~100 MB clip built by repeating the frames of
+/// Times read + parse + map + cycles + features of a clip of about `size` bytes built by repeating the frames of
 /// a real walk, and reports the peak resident memory over that run (Linux: `VmHWM` of
 /// /proc/self/status after resetting it through /proc/self/clear_refs; elsewhere not measured).
-fn long_clip(files: &[PathBuf]) -> Result<(), String> {
+fn long_clip(files: &[PathBuf], size: usize) -> Result<(), String> {
     let Some(walk) = files
         .iter()
         .find(|f| f.ends_with("dataset-1_walk_normal_001.bvh"))
@@ -126,32 +134,22 @@ fn long_clip(files: &[PathBuf]) -> Result<(), String> {
     let frame_time = lines.next().unwrap_or("Frame Time: 0.0333333");
     let frames: Vec<&str> = lines.collect();
     let per_repeat = frames.iter().map(|l| l.len() + 1).sum::<usize>().max(1);
-    let repeats = LONG_CLIP_BYTES.div_ceil(per_repeat);
-    let path = std::env::temp_dir().join("mosig-bench-long-walk.bvh");
-    {
-        use std::io::Write;
-        let file = std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let mut out = std::io::BufWriter::new(file);
-        let write = |out: &mut std::io::BufWriter<std::fs::File>| -> std::io::Result<()> {
-            write!(
-                out,
-                "{head}MOTION\nFrames: {}\n{frame_time}\n",
-                repeats * frames.len()
-            )?;
-            for _ in 0..repeats {
-                for l in &frames {
-                    writeln!(out, "{l}")?;
-                }
+    let repeats = size.div_ceil(per_repeat);
+    let write = |out: &mut dyn std::io::Write| -> std::io::Result<()> {
+        write!(
+            out,
+            "{head}MOTION\nFrames: {}\n{frame_time}\n",
+            repeats * frames.len()
+        )?;
+        for _ in 0..repeats {
+            for l in &frames {
+                writeln!(out, "{l}")?;
             }
-            out.flush()
-        };
-        write(&mut out).map_err(|e| format!("{}: {e}", path.display()))?;
-    }
-    let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
-    let reset = std::fs::write("/proc/self/clear_refs", "5").is_ok();
-    let t = Instant::now();
-    let result = (|| -> Result<usize, String> {
-        let text = std::fs::read_to_string(&path).map_err(|e| e.to_string())?;
+        }
+        out.flush()
+    };
+    // Reading, parsing, mapping, cycles and features, with each stage's input dropped once used.
+    let analyse = |text: String| -> Result<usize, String> {
         let bvh = bvh::parse(&text).map_err(|e| e.to_string())?;
         drop(text);
         let (motion, _) = Motion::from_bvh(&bvh).map_err(|e| e.to_string())?;
@@ -160,13 +158,46 @@ fn long_clip(files: &[PathBuf]) -> Result<(), String> {
             ClipFeatures::from_motion(&motion, &CycleOptions::default(), FeatureScales::default())
                 .map_err(|e| e.to_string())?;
         Ok(features.cycles.len())
-    })();
-    let seconds = t.elapsed().as_secs_f64();
-    let _ = std::fs::remove_file(&path);
+    };
+    let (bytes, seconds, result, stages, reset) = if cfg!(target_family = "wasm") {
+        let mut text = Vec::new();
+        write(&mut text).map_err(|e| e.to_string())?;
+        let text = String::from_utf8(text).map_err(|e| e.to_string())?;
+        let bytes = text.len() as u64;
+        let t = Instant::now();
+        let result = analyse(text);
+        (
+            bytes,
+            t.elapsed().as_secs_f64(),
+            result,
+            "parse + map + cycles + features",
+            false,
+        )
+    } else {
+        let path = std::env::temp_dir().join("mosig-bench-long-walk.bvh");
+        let file = std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        write(&mut std::io::BufWriter::new(file))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+        let reset = std::fs::write("/proc/self/clear_refs", "5").is_ok();
+        let t = Instant::now();
+        let result = std::fs::read_to_string(&path)
+            .map_err(|e| e.to_string())
+            .and_then(analyse);
+        let seconds = t.elapsed().as_secs_f64();
+        let _ = std::fs::remove_file(&path);
+        (
+            bytes,
+            seconds,
+            result,
+            "read + parse + map + cycles + features",
+            reset,
+        )
+    };
     let cycles = result?;
     let peak = peak_memory_mb().filter(|_| reset);
     println!(
-        "  long clip ({:.0} MB, {} frames): read + parse + map + cycles + features {seconds:.2} s, {cycles} cycles, peak memory {}",
+        "  long clip ({:.0} MB, {} frames): {stages} {seconds:.2} s, {cycles} cycles, peak memory {}",
         bytes as f64 / 1e6,
         repeats * frames.len(),
         match peak {

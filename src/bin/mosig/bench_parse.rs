@@ -55,7 +55,12 @@ pub fn run(args: &[String]) -> Result<(), String> {
         }
         n
     });
-    report("parse", "rust native", bytes, &parse_only);
+    report(
+        "parse",
+        &format!("rust {}", crate::ENGINE),
+        bytes,
+        &parse_only,
+    );
 
     let with_fk = sorted_seconds(runs, || {
         let mut n = 0usize;
@@ -66,7 +71,12 @@ pub fn run(args: &[String]) -> Result<(), String> {
         }
         n
     });
-    report("parse+FK", "rust native", bytes, &with_fk);
+    report(
+        "parse+FK",
+        &format!("rust {}", crate::ENGINE),
+        bytes,
+        &with_fk,
+    );
     Ok(())
 }
 

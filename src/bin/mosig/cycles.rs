@@ -4,7 +4,7 @@
 use motion_signatures::bvh;
 use motion_signatures::cycle::{
     ClipKind, Contact, CycleError, CycleOptions, Foot, Footing, GroundFit, Skipped, Strike,
-    MAX_CLOSURE,
+    MAX_CLOSURE, MAX_CYCLES,
 };
 use motion_signatures::motion::{BvhExport, ClipFeatures, FeatureScales, MotionError, Playback};
 use motion_signatures::skeleton::Motion;
@@ -54,6 +54,8 @@ struct Report<'a> {
     feature_length: usize,
     representative: usize,
     representative_rule: &'static str,
+    /// Steady cycles in the clip; `cycles` holds them all or an evenly spread sample.
+    cycles_found: usize,
     cycles: Vec<CycleRow<'a>>,
     strikes: FootStrikes,
     skipped: &'a [Skipped],
@@ -167,15 +169,15 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let bytes = std::fs::read(file).map_err(|e| format!("{file}: {e}"))?;
     let text = bvh::text_of(&bytes).map_err(|e| e.in_file(file).to_string())?;
     let bvh = bvh::parse(text).map_err(|e| e.in_file(file).to_string())?;
+    // Neither the text nor, once mapped, the channels are needed any more: a long clip's peak
+    // memory stays at the larger of text + channels and channels + positions.
+    drop(bytes);
     let opts = CycleOptions {
         frames: args.frames,
         ..CycleOptions::default()
     };
     let (motion, mapping) = Motion::from_bvh(&bvh).map_err(|e| format!("{file}: {e}"))?;
-    // The text and channels are not needed any more: a long clip's peak memory stays near the
-    // canonical positions and the analysis.
     drop(bvh);
-    drop(bytes);
     let mut features = match ClipFeatures::from_motion(&motion, &opts, FeatureScales::default()) {
         Ok(f) => f,
         Err(e) => return refuse(file, &motion, &opts, &e, args.json),
@@ -222,6 +224,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         feature_length: layout.len(),
         representative: ex.representative,
         representative_rule: "medoid: least summed MPJPE to the clip's other cycles",
+        cycles_found: ex.found,
         cycles,
         strikes: FootStrikes::new(&ex.strikes),
         skipped: &ex.skipped,
@@ -310,13 +313,18 @@ fn print_text(r: &Report) {
         r.kind.kind.name(),
         r.kind.confidence
     );
+    let kept = if r.cycles_found > r.cycles.len() {
+        format!(
+            "{} of {} cycles (evenly spread; a clip keeps at most {MAX_CYCLES})",
+            r.cycles.len(),
+            r.cycles_found
+        )
+    } else {
+        format!("{} cycle(s)", r.cycles.len())
+    };
     println!(
-        "{} cycle(s), resampled to {} samples ({} features); representative #{} ({})",
-        r.cycles.len(),
-        r.samples_per_cycle,
-        r.feature_length,
-        r.representative,
-        r.representative_rule
+        "{kept}, resampled to {} samples ({} features); representative #{} ({})",
+        r.samples_per_cycle, r.feature_length, r.representative, r.representative_rule
     );
     println!("   #   start      end  duration  R strike   travel  closure  MPJPE to rep  contacts");
     for c in &r.cycles {

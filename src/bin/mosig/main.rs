@@ -21,7 +21,15 @@ const USAGE: &str = "usage:
   mosig eval --data DIR [--labels PATTERN | --labels-file FILE] [--actions a,b,...] [--paper SPEC] [--json]
   mosig manifest DIR --out WWW_DATA_DIR
   mosig synth --data DIR OBSERVED.bvh... [--action A...] [--identity X] --out OUT_DIR
-  mosig bench <parse|cycles|tensor|eval|all> DIR";
+  mosig bench <parse|cycles|tensor|eval|all> DIR
+  mosig bench cycles DIR --long-mb N   (the long clip at N MB instead of 100)";
+
+/// What the benchmarks run on, for their reports.
+const ENGINE: &str = if cfg!(target_family = "wasm") {
+    "wasm32-wasip1"
+} else {
+    "native"
+};
 
 /// Makes output into a closed pipe (`mosig eval … | head`) end the program quietly with status 0,
 /// as command-line tools do, instead of a panic message from `println!`.
