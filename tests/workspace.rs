@@ -111,6 +111,10 @@ fn a_real_clip_is_added_with_its_cycles() {
     assert!((info.frame_time - 1.0 / 30.0).abs() < 1e-6);
     assert!(info.cycles >= 1 && info.representative < info.cycles);
     assert_eq!(info.cycle_seconds.len(), info.cycles);
+    assert_eq!(
+        info.cycles_found, info.cycles,
+        "a short clip keeps every cycle"
+    );
     assert!(
         info.cycle_seconds.iter().all(|s| (0.6..2.0).contains(s)),
         "a walking cycle lasts about a second: {:?}",

@@ -29,9 +29,11 @@ pub struct FileInfo {
     pub frames: usize,
     /// Seconds per frame.
     pub frame_time: f64,
-    /// Complete gait cycles found (0 when none; a long capture keeps a sample of them, see
-    /// [`crate::cycle::MAX_CYCLES`]).
+    /// Complete gait cycles kept (0 when none).
     pub cycles: usize,
+    /// Complete gait cycles in the clip: `cycles`, or more when a long capture kept a sample of
+    /// them ([`crate::cycle::MAX_CYCLES`]).
+    pub cycles_found: usize,
     /// Index of the representative cycle.
     pub representative: usize,
     /// Duration of each cycle, seconds.
@@ -138,7 +140,7 @@ impl Workspace {
         let e = self.entry(index)?;
         let (cycles, representative, cycle_seconds) = match &e.features {
             Ok(f) => (
-                f.extraction.found,
+                f.cycles.len(),
                 f.representative,
                 f.extraction.cycles.iter().map(|c| c.duration).collect(),
             ),
@@ -151,6 +153,7 @@ impl Workspace {
             frames: e.frames,
             frame_time: e.frame_time,
             cycles,
+            cycles_found: e.features.as_ref().map_or(0, |f| f.extraction.found),
             representative,
             cycle_seconds,
             cycle_error: e.features.as_ref().err().map(ToString::to_string),
