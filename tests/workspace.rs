@@ -3,6 +3,8 @@
 //! leave-one-out cache.
 
 mod common;
+#[path = "common/transform.rs"]
+mod transform;
 
 use std::collections::BTreeMap;
 use std::sync::OnceLock;
@@ -636,4 +638,67 @@ fn the_leave_one_out_grid_is_kept_until_files_or_labels_change() {
         merge_leave_one_out(&[b"{}".to_vec()], false),
         Err(WorkspaceError::Eval(_))
     ));
+}
+
+#[test]
+fn a_smaller_body_is_the_same_person_at_its_own_size() {
+    if !have_data() {
+        return;
+    }
+    // The same walk, and a copy of it with every length × 0.8 (a smaller body moving alike): on
+    // the model's reference body both are one style, so each synthesized action of the copy is
+    // the original's at 0.8 of its size — poses, pelvis height and stride.
+    const S: f64 = 0.8;
+    let (mut ws, files) = grid();
+    ws.build(&BuildOptions::default(), &files).unwrap();
+    let (name, bytes) = clip("walk", NEW_PERSON, "001");
+    let small =
+        motion_signatures::bvh::write(&transform::scale(&parse_bvh(bytes, None).unwrap(), S));
+    let mut synthesize = |name: &str, bytes: &[u8]| {
+        let i = ws.add_file(name, bytes).expect("loads").index;
+        ws.set_labels(i, labels(&[("person", name), ("action", "walk")]))
+            .unwrap();
+        let ids: Vec<usize> = ws
+            .synthesize_person(&[i], false)
+            .expect("synthesizes")
+            .motions
+            .iter()
+            .map(|m| m.id)
+            .collect();
+        ids.iter()
+            .map(|&id| ws.motion(id).unwrap())
+            .collect::<Vec<_>>()
+    };
+    let original = synthesize(&name, bytes);
+    let smaller = synthesize("small.bvh", small.as_bytes());
+    for (a, b) in original.iter().zip(&smaller) {
+        assert_eq!(a.frames, b.frames);
+        // Each joint relative to the pelvis's ground point, so travel does not count here.
+        let mut error = 0.0;
+        for f in 0..a.frames {
+            let (pa, pb) = (a.positions[f * 21], b.positions[f * 21]);
+            for j in 0..21 {
+                let (qa, qb) = (a.positions[f * 21 + j], b.positions[f * 21 + j]);
+                let d: f64 = (0..3)
+                    .map(|c| {
+                        let (ra, rb) = if c == 1 {
+                            (qa[c], qb[c])
+                        } else {
+                            (qa[c] - pa[c], qb[c] - pb[c])
+                        };
+                        (rb - S * ra).powi(2)
+                    })
+                    .sum();
+                error += d.sqrt() / (21 * a.frames) as f64;
+            }
+        }
+        assert!(
+            error < 0.5,
+            "{error:.2} cm from the original at 0.8 of its size"
+        );
+        let stride =
+            |p: &motion_signatures::motion::Playback| p.loop_shift[0].hypot(p.loop_shift[2]);
+        let ratio = stride(b) / stride(a);
+        assert!((ratio - S).abs() < 0.02 * S, "stride ratio {ratio:.3}");
+    }
 }

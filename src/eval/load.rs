@@ -6,7 +6,7 @@ use crate::bvh;
 use crate::cycle::CycleOptions;
 use crate::model::align::PhaseAlignment;
 use crate::model::{Corpus, Labeller};
-use crate::motion::body::{leg_length, retarget};
+use crate::motion::body::{is_measurable, retarget};
 use crate::motion::{mean_bone_lengths, ClipFeatures, FeatureScales, Layout};
 
 use super::EvalError;
@@ -87,7 +87,7 @@ pub fn load_clips(
                 continue;
             }
         };
-        if !has_body(&features.bone_lengths) {
+        if !is_measurable(&features.bone_lengths) {
             skipped.push((
                 name.clone(),
                 "a bone of zero or unmeasurable length (no body to normalise)".into(),
@@ -144,11 +144,6 @@ impl Loaded {
         self.body = body.to_vec();
         Ok(())
     }
-}
-
-/// Returns whether every bone length is positive and finite and the legs have a length.
-fn has_body(lengths: &[f64]) -> bool {
-    lengths.iter().all(|l| l.is_finite() && *l > 0.0) && leg_length(lengths) > 0.0
 }
 
 /// Moves every cycle of `sample` from body `from` onto body `to`.

@@ -37,6 +37,12 @@ pub fn leg_length(lengths: &[f64]) -> f64 {
         + of(Canonical::RightAnkle))
 }
 
+/// Returns whether `lengths` is a body cycles can be moved from or onto: every bone length
+/// positive and finite, and the legs with a length.
+pub fn is_measurable(lengths: &[f64]) -> bool {
+    lengths.iter().all(|l| l.is_finite() && *l > 0.0) && leg_length(lengths) > 0.0
+}
+
 /// Moves a cycle from body `from` onto body `to` (see the module's convention).
 pub fn retarget_pose(pose: &CyclePose, from: &[f64], to: &[f64]) -> Result<CyclePose, MotionError> {
     let (from, to) = (check_lengths(from)?, check_lengths(to)?);

@@ -11,7 +11,8 @@ use crate::eval::newpeople::{
 use crate::eval::{EvalData, EvalError};
 use crate::model::align::PhaseAlignment;
 use crate::model::{Corpus, Method, Repeats, Ridge, Sample, SignatureModel};
-use crate::motion::Layout;
+use crate::motion::body::{is_measurable, retarget};
+use crate::motion::{mean_bone_lengths, ClipFeatures, Layout};
 
 /// The options of a model build: `{ method, personRank, actionRank, ridge }`, each missing or
 /// null for the method's own (`method` defaults to `best`).
@@ -172,6 +173,8 @@ pub(super) struct Built {
     pub(super) layout: Layout,
     /// How the training cycles were phase-aligned; new clips are aligned to the same templates.
     pub(super) alignment: PhaseAlignment,
+    /// The reference body every cycle the model sees is on ([`FileCorpus::body`]).
+    pub(super) body: Option<Vec<f64>>,
 }
 
 /// A corpus of workspace files and what it was built from.
@@ -181,6 +184,23 @@ pub(super) struct FileCorpus {
     pub(super) files: Vec<usize>,
     pub(super) layout: Layout,
     pub(super) alignment: PhaseAlignment,
+    /// The reference body (bone lengths, cm, [`crate::motion::bones`] order) its cycles are on:
+    /// the mean of the files' own bones, as `mosig eval` puts a data set on one body
+    /// ([`crate::motion::body`]); `None` when no file has a measurable body.
+    pub(super) body: Option<Vec<f64>>,
+}
+
+/// Returns `f`'s cycles moved from the clip's own bones onto `body` (as they are without a body,
+/// or when the clip's bones cannot be measured).
+fn on_body(layout: &Layout, f: &ClipFeatures, body: Option<&[f64]>) -> Vec<Vec<f64>> {
+    match body {
+        Some(body) if is_measurable(&f.bone_lengths) => f
+            .cycles
+            .iter()
+            .map(|c| retarget(layout, c, &f.bone_lengths, body).unwrap_or_else(|_| c.clone()))
+            .collect(),
+        _ => f.cycles.clone(),
+    }
 }
 
 impl Workspace {
@@ -213,6 +233,7 @@ impl Workspace {
             files,
             layout,
             alignment,
+            body,
         } = self.corpus(files)?;
         let model = SignatureModel::from_corpus(&corpus, &opts)?;
         let level = |mode: usize| {
@@ -261,6 +282,7 @@ impl Workspace {
             actions,
             layout,
             alignment,
+            body,
         });
         Ok(summary)
     }
@@ -286,8 +308,9 @@ impl Workspace {
         self.built.as_ref().ok_or(WorkspaceError::NoModel)
     }
 
-    /// Returns a file's cycles as a sample, phase-aligned to the built model's template of its
-    /// action (as the training cycles were) when there is a model that knows the action.
+    /// Returns a file's cycles as a sample, on the built model's reference body and
+    /// phase-aligned to its template of the file's action (as the training cycles were) when
+    /// there is a model that knows the action.
     pub(super) fn aligned(&self, index: usize) -> Result<Sample, WorkspaceError> {
         let entry = self.entry(index)?;
         let f = self.features(index)?;
@@ -295,7 +318,7 @@ impl Workspace {
             Some(b) => b.alignment.align_all(
                 &b.layout,
                 entry.labels.get(&b.alignment.field).map(String::as_str),
-                &f.cycles,
+                &on_body(&b.layout, f, b.body.as_deref()),
             ),
             None => f.cycles.clone(),
         };
@@ -314,11 +337,19 @@ impl Workspace {
     }
 
     /// Builds a corpus of workspace files (each needs cycles and `person`/`action` labels), its
-    /// cycles phase-aligned per action as `mosig eval` aligns them.
+    /// cycles on the files' reference body ([`FileCorpus::body`]) and phase-aligned per action,
+    /// as `mosig eval` builds its corpus.
     pub(super) fn corpus(&self, files: &[usize]) -> Result<FileCorpus, WorkspaceError> {
         let mut corpus = Corpus::new();
         let mut used = Vec::with_capacity(files.len());
         let mut layout = None;
+        let body = mean_bone_lengths(
+            files
+                .iter()
+                .filter_map(|&i| self.features(i).ok())
+                .map(|f| f.bone_lengths.as_slice())
+                .filter(|b| is_measurable(b)),
+        );
         for &i in files {
             let entry = self.entry(i)?;
             let f = self.features(i)?;
@@ -334,7 +365,7 @@ impl Workspace {
                 .push(
                     &entry.name,
                     entry.labels.clone(),
-                    f.cycles.clone(),
+                    on_body(&f.layout, f, body.as_deref()),
                     f.representative,
                 )
                 .map_err(|error| WorkspaceError::Corpus {
@@ -351,6 +382,7 @@ impl Workspace {
             files: used,
             layout,
             alignment,
+            body,
         })
     }
 }

@@ -7,13 +7,18 @@ use super::{Workspace, WorkspaceError};
 use crate::model::identity::synthesize_with_identity;
 use crate::model::mirror::mirror_prior;
 use crate::model::{Repeats, Signature};
+use crate::motion::body::{is_measurable, retarget};
 use crate::motion::{to_bvh, Playback};
 
 /// A synthesized motion kept for playback and export (empty once forgotten).
 #[derive(Clone)]
 pub(super) struct Output {
+    /// On the model's reference body (`body`), as the model synthesized it.
     features: Vec<f64>,
+    /// The body it is shown and exported on.
     bone_lengths: Vec<f64>,
+    /// The reference body `features` are on (empty: none, shown as it is).
+    body: Vec<f64>,
 }
 
 /// Synthesized motions, one per action or per person.
@@ -250,18 +255,27 @@ impl Workspace {
                 *out = Output {
                     features: Vec::new(),
                     bone_lengths: Vec::new(),
+                    body: Vec::new(),
                 };
             }
         }
     }
 
-    /// Returns the playback loop of synthesized motion `id` (see [`Workspace::cycle`]), its root
-    /// corrected so the feet stay on the floor and the stance feet still ([`Playback::on_floor`]).
+    /// Returns the playback loop of synthesized motion `id` (see [`Workspace::cycle`]): moved
+    /// from the model's reference body onto the person's own ([`retarget`]: bones, root height,
+    /// stride), its root corrected so the feet stay on the floor and the stance feet still
+    /// ([`Playback::on_floor`]).
     pub fn motion(&self, id: usize) -> Result<Playback, WorkspaceError> {
         let out = self.output(id)?;
         let layout = &self.built()?.layout;
-        let bones = (!out.bone_lengths.is_empty()).then_some(out.bone_lengths.as_slice());
-        Ok(Playback::from_features(layout, &out.features, bones)?.on_floor())
+        let own = (!out.bone_lengths.is_empty()).then_some(out.bone_lengths.as_slice());
+        let features = match own {
+            Some(own) if is_measurable(&out.body) && is_measurable(own) => {
+                retarget(layout, &out.features, &out.body, own)?
+            }
+            _ => out.features.clone(),
+        };
+        Ok(Playback::from_features(layout, &features, own)?.on_floor())
     }
 
     /// Returns synthesized motion `id` as BVH text on the canonical skeleton.
@@ -271,6 +285,11 @@ impl Workspace {
 
     /// Stores synthesized motions, motion `k` on bone lengths `bones(k)`; returns their ids.
     fn keep(&mut self, motions: Vec<Vec<f64>>, bones: impl Fn(usize) -> Vec<f64>) -> Vec<usize> {
+        let body = self
+            .built
+            .as_ref()
+            .and_then(|b| b.body.clone())
+            .unwrap_or_default();
         motions
             .into_iter()
             .enumerate()
@@ -278,6 +297,7 @@ impl Workspace {
                 self.outputs.push(Output {
                     features,
                     bone_lengths: bones(k),
+                    body: body.clone(),
                 });
                 self.outputs.len() - 1
             })

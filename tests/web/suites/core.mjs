@@ -252,17 +252,15 @@ test('plots and the leave-one-out table are computed in the browser', async (ctx
   assert.ok(table.some((r) => r[1] === 'plain'), 'the paper method is a row');
   assert.ok(table.some((r) => /noise floor/.test(r[0])), 'the noise floor is a row');
   assert.match(await page.textContent('#loo-time'), /\d+ cases in \d+ ms/);
-  // The browser's table is the CLI's: same data, same phase alignment. `mosig eval` puts every
-  // clip on the reference body (motion::body), the page keeps each person's own bones; on
-  // dataset-1 (one skeleton for every style) that moves a row by at most 0.03 cm and two cases of
-  // its nearest-neighbour count. The summary is a part of the table; "every variant" is all of it.
+  // The browser's table is the CLI's: same data, same reference body, same phase alignment, to
+  // the two decimals it shows. The summary is a part of the table; "every variant" is all of it.
   const cli = JSON.parse(execFileSync('cargo', ['run', '--release', '--quiet', '--bin', 'mosig', '--', 'eval', '--data', path.join(HERE, '../../../www/data'), '--json'], { maxBuffer: 64 << 20 }));
   const same = (mine, row) => {
     assert.ok(mine, `the page's table has the CLI's row ${row.section} / ${row.method}`);
     const near = (a, b, tol, what) => assert.ok(Math.abs(Number(a) - b) <= tol, `${what} of ${row.section} / ${row.method}: page ${a}, CLI ${b}`);
-    near(mine[3], row.mpjpe_cm, 0.035, 'MPJPE');
+    near(mine[3], row.mpjpe_cm, 0.0051, 'MPJPE');
     if (row.nn_action_pct == null) assert.equal(mine[7], '', `NN-action of ${row.section} / ${row.method}`);
-    else near(mine[7], row.nn_action_pct, (2 * 100) / row.cases + 0.05, 'NN-action');
+    else near(mine[7], row.nn_action_pct, 0.051, 'NN-action');
   };
   for (const mine of table) same(mine, cli.table.rows.find((r) => r.section === mine[0] && r.method === mine[1]) ?? { section: mine[0], method: mine[1] });
   assert.ok(table.length < cli.table.rows.length, 'the summary is shorter than the whole table');
