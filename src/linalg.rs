@@ -178,6 +178,7 @@ fn tridiagonal_qr(d: &mut [f64], e: &mut [f64], z: &mut [f64], n: usize) {
 }
 
 /// The thin singular value decomposition `A = U diag(σ) Vᵀ` of an `m × n` matrix, `k = min(m, n)`.
+#[derive(Clone, Debug)]
 pub(crate) struct Svd {
     /// `m × k` left singular vectors (orthonormal where `σ > 0`; zero columns where `σ = 0`).
     pub u: DMatrix<f64>,

@@ -2,6 +2,10 @@
 //! benchmark (model on Bandai dataset-1, dataset-2's styles new to it).
 
 mod common;
+#[path = "common/transform.rs"]
+mod transform;
+
+use std::path::{Path, PathBuf};
 
 use motion_signatures::cycle::CycleOptions;
 use motion_signatures::eval::newpeople::{
@@ -91,6 +95,31 @@ fn identity_runs_from_the_model_to_the_additive_offset() {
         let v = layout.velocity_index(10, 0);
         assert!((a[v] * a[d] - b[v] * b[d]).abs() < 1e-6 * (a[v] * a[d]).abs().max(1.0));
     }
+
+    // The person's tempo apart from style: the observed cell comes out at its recorded duration,
+    // and the same cycle played 1.5× slower makes every cell 1.5× longer, poses unchanged.
+    use motion_signatures::model::identity::{retime, synthesize_person, Tempo};
+    let own = synthesize_person(&model, &layout, &obs, 0.3, Tempo::Observed).unwrap();
+    assert!((own.motions[0][d] / observed[d] - 1.0).abs() < 1e-6);
+    let mut slow = observed.clone();
+    retime(&layout, &mut slow, 1.5);
+    let slower = synthesize_person(&model, &layout, &[(0, &slow)], 0.3, Tempo::Observed).unwrap();
+    assert!((slower.tempo_ratio / own.tempo_ratio / 1.5 - 1.0).abs() < 1e-6);
+    for (a, b) in own.motions.iter().zip(&slower.motions) {
+        assert!((b[d] / a[d] / 1.5 - 1.0).abs() < 1e-6);
+        let poses = layout.frames * 21 * 3;
+        assert!(worst(&[a[..poses].to_vec()], &[b[..poses].to_vec()]) < 1e-6);
+        let v = layout.velocity_index(10, 0);
+        assert!((a[v] * a[d] - b[v] * b[d]).abs() < 1e-6 * (a[v] * a[d]).abs().max(1.0));
+    }
+    let plain = synthesize_person(&model, &layout, &obs, 0.3, Tempo::Model).unwrap();
+    assert_eq!(plain.tempo_ratio, 1.0);
+    assert!(
+        worst(
+            &plain.motions,
+            &synthesize_with_identity(&model, &sig, &obs, 0.3).unwrap()
+        ) < 1e-12
+    );
 }
 
 #[test]
@@ -177,38 +206,43 @@ fn dataset_2_people_new_to_a_dataset_1_model() {
     assert!(table.chosen_identity >= 0.0 && table.chosen_identity <= 1.0);
 }
 
-#[test]
-fn mosig_synth_writes_bvh_with_the_feet_on_the_floor() {
-    use motion_signatures::skeleton::{Canonical, Motion};
-    let Some(paths) = common::require_all(&[
-        "bandai-namco/dataset-1",
-        "bandai-namco/dataset-2/dataset-2_walk_elderly_001.bvh",
-    ]) else {
-        return;
-    };
-    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("synth-export");
+/// Runs `mosig synth --data DATA OBSERVED --action walk --identity 0.6 EXTRA… --out OUT` (a
+/// fresh folder under the test's temporary one) and returns its summary.
+fn synth(data: &Path, observed: &Path, out: &str, extra: &[&str]) -> serde_json::Value {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(out);
     let _ = std::fs::remove_dir_all(&out);
     let status = std::process::Command::new(env!("CARGO_BIN_EXE_mosig"))
         .args(["synth", "--data"])
-        .arg(&paths[0])
-        .arg(&paths[1])
-        .args(["--identity", "0.6", "--out"])
+        .arg(data)
+        .arg(observed)
+        .args(["--action", "walk", "--identity", "0.6"])
+        .args(extra)
+        .arg("--out")
         .arg(&out)
         .status()
         .unwrap();
     assert!(status.success());
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["identity"], 0.6);
-    assert_eq!(summary["observed"][0]["action"], "walk");
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+/// Checks every BVH a synth run wrote: the project's parser reads it back, its joints are named
+/// `names` (canonical order), its feet are on the floor, and three.js's BVHLoader accepts it
+/// (when Node and three are installed).
+fn check_written(summary: &serde_json::Value, names: &[String]) {
+    use motion_signatures::skeleton::{Canonical, Motion};
     let motions = summary["motions"].as_array().unwrap();
     assert_eq!(motions.len(), 6, "one file per action of the model");
     let mut files = Vec::new();
     for m in motions {
-        let file = std::path::PathBuf::from(m["file"].as_str().unwrap());
+        let file = PathBuf::from(m["file"].as_str().unwrap());
         let bvh = motion_signatures::bvh::parse(&std::fs::read_to_string(&file).unwrap())
             .expect("the project's parser reads the export");
-        let (motion, _) = Motion::from_bvh(&bvh).unwrap();
+        let written: Vec<&str> = bvh.joints.iter().map(|j| j.name.as_str()).collect();
+        assert_eq!(written, names, "{}", file.display());
+        let (motion, mapping) = Motion::from_bvh(&bvh).unwrap();
+        for c in Canonical::ALL {
+            assert_eq!(mapping.source_name(c), Some(names[c.index()].as_str()));
+        }
         let lowest = (0..motion.frames)
             .flat_map(|f| {
                 [
@@ -228,19 +262,155 @@ fn mosig_synth_writes_bvh_with_the_feet_on_the_floor() {
         assert!(m["floor_penetration_cm"].as_f64().unwrap() <= 1.0);
         files.push(file);
     }
-    assert!(motions[0]["reconstruction_error_cm"].as_f64().unwrap() < 5.0);
-    // The observed walk keeps its recorded tempo.
-    let recorded = summary["observed"][0]["duration_s"].as_f64().unwrap();
-    assert!((motions[0]["duration_s"].as_f64().unwrap() - recorded).abs() < 1e-9);
-    // three.js's BVHLoader reads them too, when Node and three are installed.
-    let script =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/node/bvhloader_accepts.mjs");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/node/bvhloader_accepts.mjs");
     match std::process::Command::new("node")
         .arg(&script)
+        .arg("--joints")
+        .arg(names.join(","))
         .args(&files)
         .status()
     {
         Ok(s) => assert!(s.success(), "three.js's BVHLoader rejects an export"),
         Err(e) => eprintln!("skipped: three.js BVHLoader check (node: {e})"),
     }
+}
+
+/// The joint names of a file's rig for every canonical joint (all 21 map one to one on Bandai's).
+fn rig_names(bvh: &motion_signatures::bvh::Bvh) -> Vec<String> {
+    let (_, mapping) = motion_signatures::skeleton::Motion::from_bvh(bvh).unwrap();
+    motion_signatures::skeleton::Canonical::ALL
+        .iter()
+        .map(|&c| mapping.source_name(c).unwrap().to_owned())
+        .collect()
+}
+
+#[test]
+fn mosig_synth_writes_bvh_with_the_feet_on_the_floor() {
+    let Some(paths) = common::require_all(&[
+        "bandai-namco/dataset-1",
+        "bandai-namco/dataset-2/dataset-2_walk_elderly_001.bvh",
+    ]) else {
+        return;
+    };
+    let summary = synth(&paths[0], &paths[1], "synth-export", &[]);
+    assert_eq!(summary["identity"], 0.6);
+    assert_eq!(summary["tempo"], "observed");
+    assert_eq!(summary["observed"][0]["action"], "walk");
+    let names = rig_names(&motion_signatures::bvh::parse(&common::read(&paths[1])).unwrap());
+    assert_eq!(names[0], "Hips");
+    assert_eq!(summary["joint_names"], serde_json::json!(names));
+    check_written(&summary, &names);
+    let motions = summary["motions"].as_array().unwrap();
+    assert!(motions[0]["reconstruction_error_cm"].as_f64().unwrap() < 5.0);
+    // The observed walk keeps its recorded tempo.
+    let recorded = summary["observed"][0]["duration_s"].as_f64().unwrap();
+    assert!((motions[0]["duration_s"].as_f64().unwrap() - recorded).abs() < 1e-9);
+}
+
+/// Bandai's joint names as a Mixamo rig names them.
+fn mixamo(name: &str) -> String {
+    let side = |s: &str| match s {
+        "L" => "Left",
+        _ => "Right",
+    };
+    let own = match name.rsplit_once('_') {
+        Some((part, s @ ("L" | "R"))) => match part {
+            "Shoulder" => format!("{}Shoulder", side(s)),
+            "UpperArm" => format!("{}Arm", side(s)),
+            "LowerArm" => format!("{}ForeArm", side(s)),
+            "Hand" => format!("{}Hand", side(s)),
+            "UpperLeg" => format!("{}UpLeg", side(s)),
+            "LowerLeg" => format!("{}Leg", side(s)),
+            "Foot" => format!("{}Foot", side(s)),
+            "Toes" => format!("{}ToeBase", side(s)),
+            other => format!("{}{other}", side(s)),
+        },
+        _ => match name {
+            "Chest" => "Spine1".to_owned(),
+            "joint_Root" => "Root".to_owned(),
+            other => other.to_owned(),
+        },
+    };
+    format!("mixamorig:{own}")
+}
+
+#[test]
+fn mosig_synth_names_the_joints_as_the_observed_rig_does() {
+    let Some(paths) = common::require_all(&[
+        "bandai-namco/dataset-1",
+        "bandai-namco/dataset-2/dataset-2_walk_elderly_001.bvh",
+    ]) else {
+        return;
+    };
+    let original = motion_signatures::bvh::parse(&common::read(&paths[1])).unwrap();
+    let renamed = transform::rename(&original, mixamo);
+    let file = Path::new(env!("CARGO_TARGET_TMPDIR")).join("mixamo_walk.bvh");
+    std::fs::write(&file, motion_signatures::bvh::write(&renamed)).unwrap();
+    let names = rig_names(&renamed);
+    assert_eq!(names[0], "mixamorig:Hips");
+    assert_eq!(names[13], "mixamorig:LeftUpLeg");
+    let summary = synth(&paths[0], &file, "synth-mixamo", &[]);
+    assert_eq!(summary["joint_names"], serde_json::json!(names));
+    check_written(&summary, &names);
+}
+
+#[test]
+fn mosig_synth_keeps_the_observed_tempo() {
+    let Some(paths) = common::require_all(&[
+        "bandai-namco/dataset-1",
+        "bandai-namco/dataset-2/dataset-2_walk_elderly_001.bvh",
+    ]) else {
+        return;
+    };
+    // The same walk played 1.5 times slower: every frame's time stretched.
+    let mut slow = motion_signatures::bvh::parse(&common::read(&paths[1])).unwrap();
+    slow.frame_time *= 1.5;
+    let file = Path::new(env!("CARGO_TARGET_TMPDIR")).join("slow_walk.bvh");
+    std::fs::write(&file, motion_signatures::bvh::write(&slow)).unwrap();
+    let durations = |s: &serde_json::Value| -> Vec<(String, f64)> {
+        s["motions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| {
+                let d = m["duration_s"].as_f64().unwrap();
+                (m["action"].as_str().unwrap().to_owned(), d)
+            })
+            .collect()
+    };
+    let ratios = |a: &serde_json::Value, b: &serde_json::Value| -> Vec<(String, f64)> {
+        durations(a)
+            .into_iter()
+            .zip(durations(b))
+            .map(|((action, x), (_, y))| (action, x / y))
+            .collect()
+    };
+    let normal = synth(&paths[0], &paths[1], "synth-tempo-normal", &[]);
+    let slower = synth(&paths[0], &file, "synth-tempo-slow", &[]);
+    let observed = |s: &serde_json::Value| s["observed"][0]["duration_s"].as_f64().unwrap();
+    assert!((observed(&slower) / observed(&normal) - 1.5).abs() < 0.05);
+    for (action, r) in ratios(&slower, &normal) {
+        assert!(
+            (r / 1.5 - 1.0).abs() < 0.1,
+            "{action}: the slow walk's cycle is {r:.3}× the normal one's, not 1.5×"
+        );
+    }
+    check_written(&slower, &rig_names(&slow));
+    // The model's own durations do not follow the slower walk uniformly (the test can fail).
+    let model_normal = synth(
+        &paths[0],
+        &paths[1],
+        "synth-model-normal",
+        &["--model-tempo"],
+    );
+    let model_slower = synth(&paths[0], &file, "synth-model-slow", &["--model-tempo"]);
+    assert_eq!(model_slower["tempo"], "model");
+    let worst = ratios(&model_slower, &model_normal)
+        .into_iter()
+        .map(|(_, r)| (r / 1.5 - 1.0).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst > 0.1,
+        "the model's durations are within {worst:.3} of 1.5×"
+    );
 }

@@ -633,3 +633,97 @@ fn the_leave_one_out_grid_is_kept_until_files_or_labels_change() {
         Err(WorkspaceError::Eval(_))
     ));
 }
+
+#[test]
+fn a_new_persons_export_names_the_joints_as_their_rig_and_keeps_their_tempo() {
+    use motion_signatures::model::identity::Tempo;
+    if !have_data() {
+        return;
+    }
+    let (mut ws, files) = grid();
+    ws.build(&BuildOptions::default(), &files).unwrap();
+    // The new person's walk with every joint renamed, as real BVH text.
+    let (name, bytes) = clip("walk", NEW_PERSON, "001");
+    let mut renamed = parse_bvh(bytes, Some(&name)).unwrap();
+    for j in &mut renamed.joints {
+        j.name = format!("rig:{}", j.name);
+    }
+    let text = motion_signatures::bvh::write(&renamed);
+    let walk = ws
+        .add_file("renamed_walk.bvh", text.as_bytes())
+        .unwrap()
+        .index;
+    ws.set_labels(walk, labels(&[("person", NEW_PERSON), ("action", "walk")]))
+        .unwrap();
+    let (_, mapping) = Motion::from_bvh(&renamed).unwrap();
+    let own: Vec<String> = motion_signatures::skeleton::Canonical::ALL
+        .iter()
+        .map(|&c| mapping.source_name(c).unwrap().to_owned())
+        .collect();
+    assert!(own.iter().all(|n| n.starts_with("rig:")));
+    let out = ws.synthesize_person(&[walk], false).unwrap();
+    for m in &out.motions {
+        let bvh = parse_bvh(ws.export_bvh(m.id).unwrap().as_bytes(), None).unwrap();
+        let names: Vec<&str> = bvh.joints.iter().map(|j| j.name.as_str()).collect();
+        assert_eq!(names, own, "{}", m.action);
+    }
+    // A blend of two known people is nobody's rig: canonical names.
+    let blend = ws.blend("happy", "sad", 0.5).unwrap();
+    let bvh = parse_bvh(ws.export_bvh(blend.motions[0].id).unwrap().as_bytes(), None).unwrap();
+    assert_eq!(bvh.joints[0].name, "pelvis");
+
+    // The observed walk comes out at its recorded duration by default, not with the model's tempo.
+    let walk_id =
+        |s: &Synthesized<ActionMotion>| s.motions.iter().find(|m| m.action == "walk").unwrap().id;
+    let seconds = ws.file_info(walk).unwrap().cycle_seconds;
+    let recorded = seconds.iter().sum::<f64>() / seconds.len() as f64;
+    let duration = |ws: &Workspace, id: usize| {
+        let p = ws.motion(id).unwrap();
+        p.frames as f64 * p.frame_time
+    };
+    let observed = (duration(&ws, walk_id(&out)) - recorded).abs();
+    let model = ws
+        .synthesize_person_with(&[walk], false, 0.0, Tempo::Model)
+        .unwrap();
+    let modelled = (duration(&ws, walk_id(&model)) - recorded).abs();
+    assert!(
+        observed < 1e-6,
+        "{observed} s off the recorded walk's mean cycle"
+    );
+    assert!(modelled > 1e-3, "the model's walk is {modelled} s off");
+}
+
+#[test]
+fn a_model_built_again_is_taken_back_and_a_label_change_rebuilds_it() {
+    if !have_data() {
+        return;
+    }
+    let (mut ws, files) = grid();
+    let default = BuildOptions::default();
+    let full = ws.build(&default, &files).unwrap();
+    let without: Vec<usize> = files
+        .iter()
+        .copied()
+        .filter(|&i| ws.file_info(i).unwrap().labels["person"] != "old")
+        .collect();
+    let held_out = ws.build(&default, &without).unwrap();
+    assert_eq!(held_out.people.len(), PEOPLE.len() - 1);
+    assert_eq!(ws.build(&default, &files).unwrap(), full);
+    // Two of happy's files swap actions: the same files make another model.
+    let happy: Vec<usize> = files[..2].to_vec();
+    let infos: Vec<Labels> = happy
+        .iter()
+        .map(|&i| ws.file_info(i).unwrap().labels)
+        .collect();
+    ws.set_labels(happy[0], infos[1].clone()).unwrap();
+    ws.set_labels(happy[1], infos[0].clone()).unwrap();
+    let swapped = ws.build(&default, &files).unwrap();
+    assert_ne!(swapped.person_coords, full.person_coords);
+    ws.set_labels(happy[0], infos[0].clone()).unwrap();
+    ws.set_labels(happy[1], infos[1].clone()).unwrap();
+    assert_eq!(ws.build(&default, &files).unwrap(), full);
+    // Other options are another model.
+    let plain = ws.build(&options(r#"{"method":"plain"}"#), &files).unwrap();
+    assert_eq!(plain.method, "plain");
+    assert_eq!(ws.build(&default, &files).unwrap(), full);
+}

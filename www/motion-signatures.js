@@ -13,10 +13,13 @@
 //   ws.applyPattern('{action}_{person}', Uint32Array.of(a.index));   // or labels from names
 //   ws.build({ method: 'best' }, Uint32Array.from(indices));        // people × actions model
 //   const { motions } = ws.synthesizePerson(Uint32Array.of(a.index), true); // [{ action, id, mirrored }]
-//                                                  // (true: the mirror prior, walk-left → walk-right)
+//                                                  // (true: the mirror prior, walk-left → walk-right;
+//                                                  // then identity 0…1, and tempo: 'observed', the
+//                                                  // person's own (default), or 'model')
 //   const loop = ws.motion(motions[0].id);          // { positions, frames, frameTime, shift, yaw }
 //   inPlace(loop)                                   // positions looping on the spot
-//   ws.exportBvh(motions[0].id)                     // BVH text on the canonical skeleton
+//   ws.exportBvh(motions[0].id)                     // BVH on the canonical skeleton, joints named as in
+//                                                  // the observed file where its rig maps one to one
 //
 // Also: ws.cycle(i) (a clip's own representative cycle), ws.recognize(i), ws.newAction(files),
 // ws.blend(personA, personB, t), ws.compare(id, i), ws.nearest(id, files), ws.leaveOneOut(files, all),

@@ -33,4 +33,6 @@ pub use labels::{LabelPattern, LabelTable, Labeller, LabelsFileError, DEFAULT_PA
 pub use options::{
     Centring, Method, ModelOptions, Ranks, Ridge, Transfer, PINV_RCOND, RIDGE_GRID, TRANSFER_MAX,
 };
-pub use signature::{cell_gram, Direction, Recognition, Signature, SignatureModel};
+pub use signature::{
+    cell_gram, Direction, Recognition, Signature, SignatureModel, SignatureSolver,
+};

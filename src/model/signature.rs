@@ -35,6 +35,16 @@ pub struct Direction {
     inner: Option<InnerFolds>,
 }
 
+/// What solving a signature from one set of observed cells needs besides the observed values:
+/// the hyper-parameters chosen for those cells and the SVD of their basis matrices
+/// ([`SignatureModel::solver`]).
+#[derive(Clone, Debug)]
+pub struct SignatureSolver {
+    cells: Vec<usize>,
+    selection: Selection,
+    svd: crate::linalg::Svd,
+}
+
 /// A solved signature (or, for basis C, the parameters of a new action).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Signature {
@@ -276,12 +286,22 @@ impl Direction {
         options: &ModelOptions,
         gram: Option<&DMatrix<f64>>,
     ) -> Result<Signature, ModelError> {
-        let g = self.means.first().map_or(0, Vec::len);
-        if observed.is_empty() {
+        let cells: Vec<usize> = observed.iter().map(|(c, _)| *c).collect();
+        self.solve_prepared(observed, &self.prepare(&cells, options, gram)?)
+    }
+
+    /// Prepares [`Direction::solve`] for observed `cells`: the ridge and transfer chosen for them
+    /// and the SVD of their basis matrices (neither depends on the observed values).
+    fn prepare(
+        &self,
+        cells: &[usize],
+        options: &ModelOptions,
+        gram: Option<&DMatrix<f64>>,
+    ) -> Result<SignatureSolver, ModelError> {
+        if cells.is_empty() {
             return Err(ModelError::Corpus("no observed motion".into()));
         }
-        let mut cells = Vec::new();
-        for (k, (c, d)) in observed.iter().enumerate() {
+        for (k, c) in cells.iter().enumerate() {
             if *c >= self.cells() {
                 return Err(ModelError::Index {
                     what: format!("observed motion {k}: cell"),
@@ -289,25 +309,12 @@ impl Direction {
                     len: self.cells(),
                 });
             }
-            if cells.contains(c) {
+            if cells[..k].contains(c) {
                 return Err(ModelError::Corpus(format!("cell {c} observed twice")));
             }
-            if d.len() != g {
-                return Err(ModelError::Dimension {
-                    what: format!("observed motion {k}"),
-                    expected: g,
-                    found: d.len(),
-                });
-            }
-            if d.iter().any(|v| !v.is_finite()) {
-                return Err(ModelError::Numeric(format!(
-                    "observed motion {k} has a non-finite value"
-                )));
-            }
-            cells.push(*c);
         }
         let selection = match (&self.inner, gram) {
-            (Some(inner), Some(k)) => inner.select(k, &cells, options.ridge, options.transfer)?,
+            (Some(inner), Some(k)) => inner.select(k, cells, options.ridge, options.transfer)?,
             _ => {
                 let rho = match options.ridge {
                     Ridge::Fixed(r) => r,
@@ -325,21 +332,72 @@ impl Direction {
                 }
             }
         };
+        let g = self.means.first().map_or(0, Vec::len);
         let r = self.rank();
-        let n = observed.len();
-        // B_Oᵀ (n·G × r) and the centred observations stacked.
-        let mut bt = DMatrix::zeros(n * g, r);
-        let mut d = DVector::zeros(n * g);
-        for (k, (c, obs)) in observed.iter().enumerate() {
+        // B_Oᵀ (n·G × r): the cells' basis matrices stacked.
+        let mut bt = DMatrix::zeros(cells.len() * g, r);
+        for (k, c) in cells.iter().enumerate() {
             let block = &self.blocks[*c];
             for j in 0..g {
                 for i in 0..r {
                     bt[(k * g + j, i)] = block[(i, j)];
                 }
+            }
+        }
+        Ok(SignatureSolver {
+            cells: cells.to_vec(),
+            selection,
+            svd: crate::linalg::thin_svd(bt),
+        })
+    }
+
+    /// Solves the signature of observed `(cell, features)` pairs with a solver prepared for
+    /// their cells, in the same order.
+    fn solve_prepared(
+        &self,
+        observed: &[(usize, &[f64])],
+        solver: &SignatureSolver,
+    ) -> Result<Signature, ModelError> {
+        let g = self.means.first().map_or(0, Vec::len);
+        let cells: Vec<usize> = observed.iter().map(|(c, _)| *c).collect();
+        if cells != solver.cells || solver.selection.lambda.len() != self.cells() {
+            return Err(ModelError::Corpus(format!(
+                "observed cells {cells:?}; the solver was prepared for {:?}",
+                solver.cells
+            )));
+        }
+        for (k, (_, d)) in observed.iter().enumerate() {
+            if d.len() != g {
+                return Err(ModelError::Dimension {
+                    what: format!("observed motion {k}"),
+                    expected: g,
+                    found: d.len(),
+                });
+            }
+            if d.iter().any(|v| !v.is_finite()) {
+                return Err(ModelError::Numeric(format!(
+                    "observed motion {k} has a non-finite value"
+                )));
+            }
+        }
+        let selection = &solver.selection;
+        let svd = &solver.svd;
+        let r = self.rank();
+        let n = observed.len();
+        if svd.u.nrows() != n * g || svd.v.nrows() != r {
+            return Err(ModelError::Dimension {
+                what: "signature solver".into(),
+                expected: n * g,
+                found: svd.u.nrows(),
+            });
+        }
+        // The centred observations stacked.
+        let mut d = DVector::zeros(n * g);
+        for (k, (c, obs)) in observed.iter().enumerate() {
+            for j in 0..g {
                 d[k * g + j] = obs[j] - self.means[*c][j];
             }
         }
-        let svd = crate::linalg::thin_svd(bt);
         let sigma = &svd.sigma;
         let smax = sigma.first().copied().unwrap_or(0.0);
         let mu = selection.rho * sigma.iter().map(|s| s * s).sum::<f64>() / r.max(1) as f64;
@@ -362,7 +420,7 @@ impl Direction {
         Ok(Signature {
             p: p.iter().copied().collect(),
             residual,
-            transfer: selection.lambda,
+            transfer: selection.lambda.clone(),
             ridge: selection.rho,
             observed: cells,
         })
@@ -489,6 +547,26 @@ impl SignatureModel {
     pub fn signature(&self, observed: &[(usize, &[f64])]) -> Result<Signature, ModelError> {
         self.people
             .solve(observed, &self.options, self.gram.as_ref())
+    }
+
+    /// Prepares [`SignatureModel::signature`] for observed `cells` (in the order the observed
+    /// motions will come): the ridge strength and transfer weights chosen for them and the SVD of
+    /// their basis matrices, which depend on which cells are observed, not on the observed
+    /// values, so several observations of the same cells share them
+    /// ([`SignatureModel::signature_with`]).
+    pub fn solver(&self, cells: &[usize]) -> Result<SignatureSolver, ModelError> {
+        self.people
+            .prepare(cells, &self.options, self.gram.as_ref())
+    }
+
+    /// [`SignatureModel::signature`] with a solver of [`SignatureModel::solver`] for the same
+    /// cells: the same signature, bit for bit, without preparing it again.
+    pub fn signature_with(
+        &self,
+        observed: &[(usize, &[f64])],
+        solver: &SignatureSolver,
+    ) -> Result<Signature, ModelError> {
+        self.people.solve_prepared(observed, solver)
     }
 
     /// Returns the signature of known person `h` (row `h` of the person factor, no residual).

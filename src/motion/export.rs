@@ -5,11 +5,12 @@ use super::rig::{apply, branch_directions, branch_frame, mul, transpose, Mat3, B
 use super::{bones, Playback};
 use crate::bvh::{self, Bvh, Channel, Joint, Positions};
 use crate::cycle::vec3::{cross, dist, dot, normalize, scale, sub, V3};
-use crate::skeleton::{Canonical, JOINT_COUNT};
+use crate::skeleton::{Canonical, Mapping, Source, JOINT_COUNT};
 
 /// A playback written as BVH on the canonical skeleton.
 ///
-/// Skeleton: the 21 canonical joints in canonical order, named by [`Canonical::name`]; the pelvis
+/// Skeleton: the 21 canonical joints in canonical order, named by [`JointNames`] (by default
+/// [`Canonical::name`]; [`JointNames::from_mapping`] gives a rig's own names); the pelvis
 /// carries `Xposition Yposition Zposition Zrotation Xrotation Yrotation`, every other joint
 /// `Zrotation Xrotation Yrotation` (intrinsic, as the parser reads them). Rest pose (all rotations
 /// zero): a T-pose facing +Z with Y up, bones as long as the playback's (median) bones — spine, neck
@@ -33,11 +34,17 @@ pub struct BvhExport {
 }
 
 impl BvhExport {
-    /// Solves the rotations of `playback` and builds the BVH document.
+    /// Solves the rotations of `playback` and builds the BVH document, joints named by
+    /// [`Canonical::name`].
     pub fn new(playback: &Playback) -> BvhExport {
+        BvhExport::named(playback, &JointNames::canonical())
+    }
+
+    /// [`BvhExport::new`] with the joints named by `names`.
+    pub fn named(playback: &Playback, names: &JointNames) -> BvhExport {
         let lengths = median_lengths(&playback.positions);
         let rest = rest_offsets(playback, &lengths);
-        let joints = skeleton(&rest);
+        let joints = skeleton(&rest, names);
         let channel_count = joints.iter().map(|j| j.channels.len()).sum();
         let mut motion = Vec::with_capacity(playback.frames * channel_count);
         let mut previous: Option<Vec<f64>> = None;
@@ -77,6 +84,128 @@ impl BvhExport {
 /// Writes a playback as BVH text on the canonical skeleton (see [`BvhExport`]).
 pub fn to_bvh(playback: &Playback) -> String {
     BvhExport::new(playback).text()
+}
+
+/// Writes a playback as BVH text on the canonical skeleton with the joints named by `names`.
+pub fn to_bvh_named(playback: &Playback, names: &JointNames) -> String {
+    BvhExport::named(playback, names).text()
+}
+
+/// The name of every canonical joint in an export, in canonical order: unique, non-empty, and
+/// valid BVH tokens (no whitespace or control characters, no braces), so any BVH reader splits
+/// them as one word.
+///
+/// [`JointNames::from_mapping`] takes a rig's own names: a canonical joint read from a source
+/// joint that no other canonical joint is read from keeps that joint's name (when it is a valid
+/// token); a derived joint, one placed on an End Site (a toe on the ankle's tip) or one sharing
+/// its source joint with another gets its canonical name ([`Canonical::name`]), suffixed `_2`,
+/// `_3`, ... when the rig already uses that name for another joint.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct JointNames {
+    names: Vec<String>,
+}
+
+impl Default for JointNames {
+    fn default() -> Self {
+        JointNames::canonical()
+    }
+}
+
+impl JointNames {
+    /// Returns the canonical names ([`Canonical::name`]).
+    pub fn canonical() -> JointNames {
+        JointNames {
+            names: Canonical::ALL.iter().map(|c| c.name().to_owned()).collect(),
+        }
+    }
+
+    /// Returns the names of the rig `mapping` was made from where a canonical joint maps one to
+    /// one onto a source joint, canonical names elsewhere (see [`JointNames`]).
+    pub fn from_mapping(mapping: &Mapping) -> JointNames {
+        let index_of = |c: Canonical| match mapping.joints.get(c.index()).map(|j| &j.source) {
+            Some(Source::Joint { index, name }) if is_token(name) => Some((*index, name.as_str())),
+            _ => None,
+        };
+        let mut names: Vec<Option<String>> = Canonical::ALL
+            .iter()
+            .map(|&c| {
+                let (index, name) = index_of(c)?;
+                let shared = Canonical::ALL
+                    .iter()
+                    .filter(|&&o| index_of(o).is_some_and(|(i, _)| i == index))
+                    .count()
+                    > 1;
+                (!shared).then(|| name.to_owned())
+            })
+            .collect();
+        // Source names may repeat in a file (the parser keeps duplicates): the first keeps it.
+        for k in 0..names.len() {
+            if let Some(name) = names[k].clone() {
+                if names[..k].iter().flatten().any(|n| *n == name) {
+                    names[k] = None;
+                }
+            }
+        }
+        for (k, c) in Canonical::ALL.iter().enumerate() {
+            if names[k].is_some() {
+                continue;
+            }
+            let base = c.name();
+            let taken = |n: &str| names.iter().flatten().any(|m| m == n);
+            let mut name = base.to_owned();
+            let mut suffix = 2;
+            while taken(&name) {
+                name = format!("{base}_{suffix}");
+                suffix += 1;
+            }
+            names[k] = Some(name);
+        }
+        JointNames {
+            names: names.into_iter().flatten().collect(),
+        }
+    }
+
+    /// Returns `names` (one per canonical joint, in canonical order) when they are valid: 21 of
+    /// them, unique and valid BVH tokens; otherwise what is wrong.
+    pub fn new(names: Vec<String>) -> Result<JointNames, String> {
+        if names.len() != JOINT_COUNT {
+            return Err(format!(
+                "{} joint names; the canonical skeleton has {JOINT_COUNT} joints",
+                names.len()
+            ));
+        }
+        for (k, n) in names.iter().enumerate() {
+            if !is_token(n) {
+                return Err(format!(
+                    "joint name {n:?} of {} is not a BVH token (empty, whitespace, control \
+                     characters or braces)",
+                    Canonical::ALL[k].name()
+                ));
+            }
+            if names[..k].contains(n) {
+                return Err(format!("joint name {n:?} is given twice"));
+            }
+        }
+        Ok(JointNames { names })
+    }
+
+    /// Returns the name of canonical joint `c`.
+    pub fn get(&self, c: Canonical) -> &str {
+        &self.names[c.index()]
+    }
+
+    /// Returns the names in canonical order.
+    pub fn as_slice(&self) -> &[String] {
+        &self.names
+    }
+}
+
+/// Whether `name` is one BVH token: non-empty, no whitespace, control characters or braces.
+fn is_token(name: &str) -> bool {
+    !name.is_empty()
+        && !name
+            .chars()
+            .any(|c| c.is_whitespace() || c.is_control() || c == '{' || c == '}')
 }
 
 fn max_error(playback: &Playback, fk: &Positions) -> f64 {
@@ -147,8 +276,8 @@ fn rest_offsets(playback: &Playback, lengths: &[f64]) -> Vec<V3> {
     rest
 }
 
-/// Returns the canonical hierarchy with the given rest offsets.
-fn skeleton(rest: &[V3]) -> Vec<Joint> {
+/// Returns the canonical hierarchy with the given rest offsets and names.
+fn skeleton(rest: &[V3], names: &JointNames) -> Vec<Joint> {
     let rot = vec![Channel::Zrotation, Channel::Xrotation, Channel::Yrotation];
     let mut first = 0;
     Canonical::ALL
@@ -163,7 +292,7 @@ fn skeleton(rest: &[V3]) -> Vec<Joint> {
             };
             let has_child = Canonical::ALL.iter().any(|c| c.parent() == Some(j));
             let joint = Joint {
-                name: j.name().to_string(),
+                name: names.get(j).to_owned(),
                 parent: j.parent().map(Canonical::index),
                 offset: rest[j.index()],
                 first_channel: first,
@@ -239,6 +368,97 @@ mod tests {
         let rx = [[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]];
         let ry = [[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]];
         mul(&mul(&rz, &rx), &ry)
+    }
+
+    fn mapping(sources: Vec<Source>) -> Mapping {
+        use crate::skeleton::{JointSource, SideBasis, Sides, UnitKind, Units, UpAxis};
+        Mapping {
+            joints: Canonical::ALL
+                .iter()
+                .zip(sources)
+                .map(|(&joint, source)| JointSource { joint, source })
+                .collect(),
+            units: Units {
+                kind: UnitKind::Centimetre,
+                scale_to_cm: 1.0,
+            },
+            up: UpAxis::Y,
+            rotation: UpAxis::Y.to_y_up(),
+            sides: Sides {
+                legs: SideBasis::Names,
+                arms: SideBasis::Names,
+            },
+            mirrored: false,
+            stature_cm: 170.0,
+            floor_cm: 0.0,
+            root: 0,
+            unused: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn joint_names_follow_the_rig_where_it_maps_one_to_one() {
+        use crate::skeleton::Derivation;
+        let joint = |index: usize, name: &str| Source::Joint {
+            index,
+            name: name.to_owned(),
+        };
+        let mut sources: Vec<Source> = (0..JOINT_COUNT)
+            .map(|k| joint(k, &format!("J{k}")))
+            .collect();
+        use Canonical::*;
+        // A derived spine whose canonical name the rig gives to its chest.
+        sources[Spine.index()] = Source::Derived(Derivation::Between {
+            from: Pelvis,
+            to: Neck,
+            t: 0.5,
+        });
+        sources[Chest.index()] = joint(2, "spine");
+        // Neck and head read from one joint.
+        sources[Head.index()] = joint(Neck.index(), "J3");
+        // A toe on the ankle's End Site.
+        sources[LeftToe.index()] = Source::EndSite {
+            index: LeftAnkle.index(),
+            name: "J15".into(),
+            fraction: 0.7,
+        };
+        // Not a BVH token, and a name the file repeats on two joints.
+        sources[LeftHip.index()] = joint(LeftHip.index(), "Left Hip");
+        sources[RightHip.index()] = joint(RightHip.index(), "J1");
+        sources[RightKnee.index()] = joint(RightKnee.index(), "J1");
+        let names = JointNames::from_mapping(&mapping(sources));
+        assert_eq!(names.get(Pelvis), "J0");
+        assert_eq!(names.get(Chest), "spine");
+        assert_eq!(names.get(Spine), "spine_2");
+        assert_eq!(names.get(Neck), "neck");
+        assert_eq!(names.get(Head), "head");
+        assert_eq!(names.get(LeftAnkle), "J15");
+        assert_eq!(names.get(LeftToe), "left_toe");
+        assert_eq!(names.get(LeftHip), "left_hip");
+        assert_eq!(names.get(RightHip), "J1");
+        assert_eq!(names.get(RightKnee), "right_knee");
+        assert_eq!(names.get(RightToe), "J20");
+        // Whatever the rig, the names are valid and unique: `new` takes them.
+        assert_eq!(JointNames::new(names.as_slice().to_vec()), Ok(names));
+    }
+
+    #[test]
+    fn joint_names_must_be_unique_tokens() {
+        let canonical = JointNames::canonical();
+        let mut names = canonical.as_slice().to_vec();
+        assert!(JointNames::new(names[1..].to_vec()).is_err());
+        names[3] = "has space".into();
+        assert!(JointNames::new(names.clone()).unwrap_err().contains("neck"));
+        names[3] = "pelvis".into();
+        assert!(JointNames::new(names.clone())
+            .unwrap_err()
+            .contains("twice"));
+        names[3] = "{".into();
+        assert!(JointNames::new(names).is_err());
+        assert_eq!(
+            JointNames::new(canonical.as_slice().to_vec()).unwrap(),
+            canonical
+        );
     }
 
     #[test]

@@ -3,7 +3,8 @@
 //! [`ClipFeatures`] turns a clip into one feature vector per complete cycle ([`Layout`] documents the
 //! vector); [`Playback`] turns any feature vector, real or synthesized, back into a playable, looping
 //! world-space motion (optionally on a given person's bone lengths); [`BvhExport`] writes such a
-//! motion as BVH on the canonical skeleton. The metrics every later stage reports — MPJPE, root
+//! motion as BVH on the canonical skeleton (joints named canonically or after the observed rig,
+//! [`JointNames`]). The metrics every later stage reports — MPJPE, root
 //! velocity error, duration error, foot skating — live on [`Layout`] and [`Playback`].
 //!
 //! Bones are the 20 `(parent, child)` pairs of the canonical skeleton, indexed by child: bone `i`
@@ -18,7 +19,7 @@ mod playback;
 mod rig;
 
 pub use error::MotionError;
-pub use export::{to_bvh, BvhExport};
+pub use export::{to_bvh, to_bvh_named, BvhExport, JointNames};
 pub(crate) use layout::MetricLayout;
 pub use layout::{Block, FeatureScales, Layout};
 pub use playback::Playback;

@@ -5,7 +5,8 @@
 use wasm_bindgen::prelude::*;
 
 use super::{input_error, loop_object, to_js};
-use crate::workspace::{self, BuildOptions, Labels};
+use crate::model::identity::Tempo;
+use crate::workspace::{self, BuildOptions, Labels, WorkspaceError};
 
 /// Returns indices from the page (`Uint32Array`) as the core's.
 fn indices(ids: &[u32]) -> Vec<usize> {
@@ -105,17 +106,29 @@ impl Workspace {
     /// mirrored }] }`. With `mirror`, an action whose left/right partner is observed is that
     /// observation mirrored instead (`mirrored` says which). `identity` (default 0) is how much
     /// of the person's own deviation is kept: 0 the error-optimal synthesis, 1 the additive offset.
+    /// `tempo` (default `'observed'`): every cycle's duration scaled by the observed cycles' over
+    /// the model's reconstruction of them; `'model'` keeps the model's durations. The motions'
+    /// BVH export names the joints after the first observed file's rig where it maps one to one.
     #[wasm_bindgen(js_name = synthesizePerson)]
     pub fn synthesize_person(
         &mut self,
         observed: &[u32],
         mirror: Option<bool>,
         identity: Option<f64>,
+        tempo: Option<String>,
     ) -> Result<JsValue, JsValue> {
+        let tempo = match tempo.as_deref() {
+            None => Tempo::default(),
+            Some(name) => Tempo::parse(name).map_err(|error| WorkspaceError::BadOption {
+                option: "tempo",
+                error,
+            })?,
+        };
         let motions = self.inner.synthesize_person_with(
             &indices(observed),
             mirror == Some(true),
             identity.unwrap_or(0.0),
+            tempo,
         )?;
         to_js(&motions)
     }
@@ -161,7 +174,8 @@ impl Workspace {
         loop_object(&self.inner.motion(id)?)
     }
 
-    /// Returns synthesized motion `id` as BVH text on the canonical skeleton.
+    /// Returns synthesized motion `id` as BVH text on the canonical skeleton (a new person's
+    /// joints named after their rig where it maps one to one, canonical names elsewhere).
     #[wasm_bindgen(js_name = exportBvh)]
     pub fn export_bvh(&self, id: usize) -> Result<String, JsValue> {
         Ok(self.inner.export_bvh(id)?)

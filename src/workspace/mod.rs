@@ -46,6 +46,8 @@ pub struct Workspace {
     files: Vec<Entry>,
     options: CycleOptions,
     built: Option<model::Built>,
+    /// Models built before the current one, taken back by a build of the same key.
+    kept: Vec<model::Built>,
     outputs: Vec<outputs::Output>,
     evaluated: Option<evaluation::Evaluated>,
 }
@@ -57,6 +59,7 @@ impl Workspace {
             files: Vec::new(),
             options: CycleOptions::default(),
             built: None,
+            kept: Vec::new(),
             outputs: Vec::new(),
             evaluated: None,
         }

@@ -1,6 +1,9 @@
 //! The workspace's signature model: building it from labelled files with the page's options,
 //! what it tells about its people and actions, and recognition of a file.
 
+use std::collections::HashMap;
+use std::sync::Mutex;
+
 use serde::de::Error as _;
 use serde::{Deserialize, Deserializer, Serialize};
 
@@ -161,9 +164,26 @@ impl IdentityChoice {
     }
 }
 
+/// Models kept besides the current one, most recent last: building one of them again (the same
+/// options, files and labels) takes it back instead of recomputing it. The page switches between
+/// its grid's model and one without a held-out style; a dropped new person needs the grid's. Each
+/// kept model of the default data holds about 35 MB.
+const KEPT_MODELS: usize = 1;
+
+/// What a model is built from: the options and each file with its labels at the time.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct BuildKey {
+    options: BuildOptions,
+    files: Vec<(usize, super::Labels)>,
+}
+
 /// The current model and where its rows came from.
 #[derive(Clone)]
 pub(super) struct Built {
+    /// What it was built from.
+    pub(super) key: BuildKey,
+    /// What its build returned.
+    pub(super) summary: ModelSummary,
     pub(super) model: SignatureModel,
     /// Workspace file of every corpus sample.
     pub(super) files: Vec<usize>,
@@ -172,6 +192,24 @@ pub(super) struct Built {
     pub(super) layout: Layout,
     /// How the training cycles were phase-aligned; new clips are aligned to the same templates.
     pub(super) alignment: PhaseAlignment,
+    /// Files' representative cycles aligned to the templates, by file and label of the
+    /// alignment's field (what nearest and compare read; the model's own files filled at build).
+    aligned: AlignedCache,
+}
+
+/// Aligned representative cycles by `(file, its label of the alignment field)`: a file's cycles
+/// never change, and a relabelled file is another key.
+#[derive(Default)]
+struct AlignedCache(Mutex<HashMap<AlignedKey, Vec<f64>>>);
+
+/// A file and its label of the alignment's field.
+type AlignedKey = (usize, Option<String>);
+
+impl Clone for AlignedCache {
+    fn clone(&self) -> Self {
+        let map = self.0.lock().map(|m| m.clone()).unwrap_or_default();
+        AlignedCache(Mutex::new(map))
+    }
 }
 
 /// A corpus of workspace files and what it was built from.
@@ -185,12 +223,29 @@ pub(super) struct FileCorpus {
 
 impl Workspace {
     /// Builds the signature model of some files (each needs cycles and `person` and `action`
-    /// labels). On error the previous model stays.
+    /// labels). On error the previous model stays. A model of the same options, files and labels
+    /// as the current one or the one built before it is taken back as it was.
     pub fn build(
         &mut self,
         options: &BuildOptions,
         files: &[usize],
     ) -> Result<ModelSummary, WorkspaceError> {
+        let key = BuildKey {
+            options: options.clone(),
+            files: files
+                .iter()
+                .map(|&i| Ok((i, self.entry(i)?.labels.clone())))
+                .collect::<Result<_, WorkspaceError>>()?,
+        };
+        if let Some(b) = self.built.as_ref().filter(|b| b.key == key) {
+            return Ok(b.summary.clone());
+        }
+        if let Some(k) = self.kept.iter().position(|b| b.key == key) {
+            let b = self.kept.remove(k);
+            let summary = b.summary.clone();
+            self.keep_model(b);
+            return Ok(summary);
+        }
         let method =
             Method::parse(options.method.as_deref().unwrap_or("best")).map_err(|error| {
                 WorkspaceError::BadOption {
@@ -254,15 +309,32 @@ impl Workspace {
             person_coords: coords(model.person_mode),
             action_coords: coords(model.action_mode),
         };
-        self.built = Some(Built {
+        self.keep_model(Built {
+            key,
+            summary: summary.clone(),
             model,
-            files,
+            files: files.clone(),
             people,
             actions,
             layout,
             alignment,
+            aligned: AlignedCache::default(),
         });
+        // The model's own files are every synthesis's nearest-neighbour candidates.
+        for &i in &files {
+            self.aligned_representative(i)?;
+        }
         Ok(summary)
+    }
+
+    /// Makes `b` the current model; the one before joins the kept models.
+    fn keep_model(&mut self, b: Built) {
+        if let Some(old) = self.built.replace(b) {
+            self.kept.push(old);
+            if self.kept.len() > KEPT_MODELS {
+                self.kept.remove(0);
+            }
+        }
     }
 
     /// Recognizes file `index`: the distance of its signature to each known person's and its fit
@@ -305,6 +377,38 @@ impl Workspace {
             cycles,
             representative: f.representative,
         })
+    }
+
+    /// Returns a file's representative cycle, phase-aligned as [`Workspace::aligned`] aligns it
+    /// (each cycle is aligned on its own, so this is `aligned(index)?.features()` without the
+    /// other cycles).
+    pub(super) fn aligned_representative(&self, index: usize) -> Result<Vec<f64>, WorkspaceError> {
+        let entry = self.entry(index)?;
+        let f = self.features(index)?;
+        let one = f
+            .cycles
+            .get(f.representative)
+            .or(f.cycles.first())
+            .map(std::slice::from_ref)
+            .unwrap_or_default();
+        let Some(b) = &self.built else {
+            return Ok(one.first().cloned().unwrap_or_default());
+        };
+        let level = entry.labels.get(&b.alignment.field);
+        let key = (index, level.cloned());
+        if let Some(v) = b.aligned.0.lock().ok().and_then(|m| m.get(&key).cloned()) {
+            return Ok(v);
+        }
+        let aligned = b
+            .alignment
+            .align_all(&b.layout, level.map(String::as_str), one)
+            .into_iter()
+            .next()
+            .unwrap_or_default();
+        if let Ok(mut m) = b.aligned.0.lock() {
+            m.insert(key, aligned.clone());
+        }
+        Ok(aligned)
     }
 
     /// Returns a file's aligned training vector (representative or mean cycle, as the model's

@@ -4,16 +4,18 @@
 use serde::Serialize;
 
 use super::{Workspace, WorkspaceError};
-use crate::model::identity::synthesize_with_identity;
+use crate::model::identity::{synthesize_person, Tempo};
 use crate::model::mirror::mirror_prior;
 use crate::model::{Repeats, Signature};
-use crate::motion::{to_bvh, Playback};
+use crate::motion::{to_bvh_named, JointNames, Playback};
 
 /// A synthesized motion kept for playback and export (empty once forgotten).
 #[derive(Clone)]
 pub(super) struct Output {
     features: Vec<f64>,
     bone_lengths: Vec<f64>,
+    /// The joint names of its BVH export.
+    names: JointNames,
 }
 
 /// Synthesized motions, one per action or per person.
@@ -86,30 +88,34 @@ impl Workspace {
     /// Solves a new person's signature from observed files (their `action` labels name the
     /// model's actions; several = eq. 8) and synthesizes every action. With `mirror`, an action
     /// whose left/right partner is observed is that observation mirrored instead
-    /// ([`mirror_prior`]; `mirrored` says which).
+    /// ([`mirror_prior`]; `mirrored` says which). The motions keep the person's own tempo
+    /// ([`Tempo::Observed`]) and export with the joint names of the first observed file's rig
+    /// ([`JointNames::from_mapping`]).
     pub fn synthesize_person(
         &mut self,
         observed: &[usize],
         mirror: bool,
     ) -> Result<Synthesized<ActionMotion>, WorkspaceError> {
-        self.synthesize_person_with(observed, mirror, 0.0)
+        self.synthesize_person_with(observed, mirror, 0.0, Tempo::Observed)
     }
 
-    /// [`Workspace::synthesize_person`] keeping `identity` of the person's own deviation
-    /// ([`synthesize_with_identity`]: 0 the model's error-optimal synthesis, 1 the additive
-    /// offset, in between a mix); the mirror prior applies after the mix.
+    /// [`Workspace::synthesize_person`] keeping `identity` of the person's own deviation (0 the
+    /// model's error-optimal synthesis, 1 the additive offset, in between a mix) at `tempo`
+    /// ([`synthesize_person`]); the mirror prior applies after both, so a mirrored observation
+    /// keeps its recorded duration.
     pub fn synthesize_person_with(
         &mut self,
         observed: &[usize],
         mirror: bool,
         identity: f64,
+        tempo: Tempo,
     ) -> Result<Synthesized<ActionMotion>, WorkspaceError> {
         let built = self.built()?;
         let repeats = built.model.options.repeats;
         let pairs = self.observed_values(observed, "action", &built.actions, repeats)?;
         let refs: Vec<(usize, &[f64])> = pairs.iter().map(|(a, v)| (*a, v.as_slice())).collect();
-        let signature = built.model.signature(&refs)?;
-        let mut motions = synthesize_with_identity(&built.model, &signature, &refs, identity)?;
+        let mut motions =
+            synthesize_person(&built.model, &built.layout, &refs, identity, tempo)?.motions;
         let actions = built.actions.clone();
         let mirrored = if mirror && motions.len() == actions.len() {
             mirror_prior(
@@ -124,7 +130,11 @@ impl Workspace {
         };
         motions.truncate(actions.len());
         let bones = self.bones_of(observed);
-        let ids = self.keep(motions, |_| bones.clone());
+        let names = match observed.first() {
+            Some(&i) => JointNames::from_mapping(&self.entry(i)?.mapping),
+            None => JointNames::canonical(),
+        };
+        let ids = self.keep(motions, |_| bones.clone(), &names);
         let motions = actions
             .into_iter()
             .zip(ids)
@@ -156,7 +166,11 @@ impl Workspace {
             .iter()
             .map(|f| self.bones_of(f))
             .collect();
-        let ids = self.keep(motions, |k| bones.get(k).cloned().unwrap_or_default());
+        let ids = self.keep(
+            motions,
+            |k| bones.get(k).cloned().unwrap_or_default(),
+            &JointNames::canonical(),
+        );
         let motions = people
             .into_iter()
             .zip(ids)
@@ -195,7 +209,7 @@ impl Workspace {
             .map(|(x, y)| (1.0 - t) * x + t * y)
             .collect();
         let actions = built.actions.clone();
-        let ids = self.keep(motions, |_| bones.clone());
+        let ids = self.keep(motions, |_| bones.clone(), &JointNames::canonical());
         let motions = actions
             .into_iter()
             .zip(ids)
@@ -214,9 +228,8 @@ impl Workspace {
         let out = self.output(id)?;
         let mut best: Option<Nearest> = None;
         for &file in candidates {
-            let sample = self.aligned(file)?;
-            let distance = sample
-                .features()
+            let distance = self
+                .aligned_representative(file)?
                 .iter()
                 .zip(&out.features)
                 .map(|(a, b)| (a - b).powi(2))
@@ -233,12 +246,11 @@ impl Workspace {
     pub fn compare(&self, id: usize, index: usize) -> Result<Comparison, WorkspaceError> {
         let out = self.output(id)?;
         let layout = &self.built()?.layout;
-        let sample = self.aligned(index)?;
-        let real = sample.features();
+        let real = self.aligned_representative(index)?;
         Ok(Comparison {
-            mpjpe: layout.mpjpe(&out.features, real),
-            root_velocity: layout.root_velocity_error(&out.features, real),
-            duration: layout.duration_error(&out.features, real),
+            mpjpe: layout.mpjpe(&out.features, &real),
+            root_velocity: layout.root_velocity_error(&out.features, &real),
+            duration: layout.duration_error(&out.features, &real),
         })
     }
 
@@ -247,10 +259,8 @@ impl Workspace {
     pub fn forget(&mut self, ids: &[usize]) {
         for &id in ids {
             if let Some(out) = self.outputs.get_mut(id) {
-                *out = Output {
-                    features: Vec::new(),
-                    bone_lengths: Vec::new(),
-                };
+                out.features = Vec::new();
+                out.bone_lengths = Vec::new();
             }
         }
     }
@@ -264,13 +274,21 @@ impl Workspace {
         Ok(Playback::from_features(layout, &out.features, bones)?.on_floor())
     }
 
-    /// Returns synthesized motion `id` as BVH text on the canonical skeleton.
+    /// Returns synthesized motion `id` as BVH text on the canonical skeleton, its joints named
+    /// after the observed person's rig for [`Workspace::synthesize_person`]'s motions (where the
+    /// rig maps one to one; see [`JointNames::from_mapping`]), canonically for the others.
     pub fn export_bvh(&self, id: usize) -> Result<String, WorkspaceError> {
-        Ok(to_bvh(&self.motion(id)?))
+        Ok(to_bvh_named(&self.motion(id)?, &self.output(id)?.names))
     }
 
-    /// Stores synthesized motions, motion `k` on bone lengths `bones(k)`; returns their ids.
-    fn keep(&mut self, motions: Vec<Vec<f64>>, bones: impl Fn(usize) -> Vec<f64>) -> Vec<usize> {
+    /// Stores synthesized motions, motion `k` on bone lengths `bones(k)`, exported with `names`;
+    /// returns their ids.
+    fn keep(
+        &mut self,
+        motions: Vec<Vec<f64>>,
+        bones: impl Fn(usize) -> Vec<f64>,
+        names: &JointNames,
+    ) -> Vec<usize> {
         motions
             .into_iter()
             .enumerate()
@@ -278,6 +296,7 @@ impl Workspace {
                 self.outputs.push(Output {
                     features,
                     bone_lengths: bones(k),
+                    names: names.clone(),
                 });
                 self.outputs.len() - 1
             })

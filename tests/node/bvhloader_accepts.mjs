@@ -3,7 +3,9 @@
 // (frames × 21 × [x, y, z], cm) sits beside FILE.bvh — that three.js's own forward kinematics puts
 // every joint within 0.5 cm of the positions the file was exported from.
 //
-// Usage: node tests/node/bvhloader_accepts.mjs [FILE.bvh ...]
+// Usage: node tests/node/bvhloader_accepts.mjs [--joints NAME,NAME,...] [FILE.bvh ...]
+// --joints: the 21 joint names expected, in canonical order (default: the canonical names), for
+// exports named after an observed rig.
 // Without arguments it checks every .bvh in target/tmp/bvh-export/, which
 // `cargo test --test motion` (export_parse_fk_round_trip) writes with its positions beside it
 // (so there a missing positions file is a failure, as is finding no file). Exit status 1 on any
@@ -13,7 +15,7 @@ import { join } from 'node:path';
 import { AnimationMixer, LoopOnce, Vector3 } from 'three';
 import { BVHLoader } from 'three/examples/jsm/loaders/BVHLoader.js';
 
-const JOINTS = [
+const CANONICAL = [
   'pelvis', 'spine', 'chest', 'neck', 'head',
   'left_collar', 'left_shoulder', 'left_elbow', 'left_wrist',
   'right_collar', 'right_shoulder', 'right_elbow', 'right_wrist',
@@ -21,6 +23,12 @@ const JOINTS = [
   'right_hip', 'right_knee', 'right_ankle', 'right_toe',
 ];
 const TOLERANCE_CM = 0.5;
+
+let files = process.argv.slice(2);
+const named = files.indexOf('--joints');
+const JOINTS = named < 0 ? CANONICAL : files[named + 1].split(',');
+if (named >= 0) files.splice(named, 2);
+if (JOINTS.length !== CANONICAL.length) throw new Error(`--joints gives ${JOINTS.length} names, not ${CANONICAL.length}`);
 
 function check(file, positionsRequired) {
   const text = readFileSync(file, 'utf8');
@@ -64,7 +72,6 @@ function check(file, positionsRequired) {
   return { frames, frameTime, worst };
 }
 
-let files = process.argv.slice(2);
 const exported = files.length === 0;
 if (exported) {
   const dir = 'target/tmp/bvh-export';

@@ -70,8 +70,14 @@ async function bigDrop(page) {
     window.frameStamps = [];
     const stamp = (t) => { window.frameStamps.push(t); requestAnimationFrame(stamp); };
     requestAnimationFrame(stamp);
-    // When the worker is done (the progress bar goes): the end of the parse.
+    // When the worker is done (the progress bar goes): the end of the parse; then when the New
+    // person table is filled (the synthesized row's task done, before its frame is drawn).
     const bar = document.getElementById('big-file');
+    new MutationObserver((_, observer) => {
+      if (window.bigDone === undefined) return;
+      window.bigRow = performance.now();
+      observer.disconnect();
+    }).observe(document.getElementById('person-table'), { childList: true, subtree: true });
     new MutationObserver((_, observer) => {
       if (bar.hidden && window.bigShown) {
         window.bigDone = performance.now();
@@ -86,14 +92,14 @@ async function bigDrop(page) {
     document.getElementById('drop-zone').dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true }));
     return start;
   });
-  await page.waitForFunction(() => window.mosig.page.walks.length > 0, null, { timeout: 600000, polling: 100 });
+  await page.waitForFunction(() => window.mosig.page.walks.length > 0 && window.bigRow !== undefined, null, { timeout: 600000, polling: 100 });
   clearInterval(sampler);
   return page.evaluate(([t0, before, peak]) => {
     const now = performance.now();
     const s = window.frameStamps.filter((t) => t >= t0 && t <= window.bigDone);
     const gap = Math.max(...s.slice(1).map((t, i) => t - s[i]));
     window.bigFile = null;
-    return { bigAccepted: now - t0, bigParsed: window.bigDone - t0, bigGap: gap, bigMemory: peak - before };
+    return { bigAccepted: now - t0, bigParsed: window.bigDone - t0, bigRow: window.bigRow - window.bigDone, bigGap: gap, bigMemory: peak - before };
   }, [t0, before, peak]);
 }
 const runs = [];
@@ -179,7 +185,7 @@ console.log(`frame with ${runs[0].figures} figures: JS pack+draw ${median('cpu')
 console.log(`focus view: person selected → drawn ${ms(median('focusOpen'))} (synthesis included); switch to the grid ${ms(median('toGrid'))}, back ${ms(median('toFocus'))}`);
 const big = runs[0];
 if (big.bigAccepted !== undefined) {
-  console.log(`100 MB BVH dropped: parsed on the worker after ${ms(big.bigParsed)}, accepted (synthesized) after ${ms(big.bigAccepted)}, longest frame gap while parsing ${ms(big.bigGap)} (target ≤ 100 ms), peak memory +${big.bigMemory.toFixed(0)} MB over the page's own (browser processes' RSS)`);
+  console.log(`100 MB BVH dropped: parsed on the worker after ${ms(big.bigParsed)}, synthesized row ${ms(big.bigRow)} after the parse (target ≤ 200 ms; its excerpt added, the model, the synthesis, the table), accepted (seen by a 100 ms poll) after ${ms(big.bigAccepted)}, longest frame gap while parsing ${ms(big.bigGap)} (target ≤ 100 ms), peak memory +${big.bigMemory.toFixed(0)} MB over the page's own (browser processes' RSS)`);
 }
 const size = (w) => `${(w.length / 1024).toFixed(1)} KB raw, ${(zlib.gzipSync(w, { level: 9 }).length / 1024).toFixed(1)} KB gzipped`;
 console.log(`wasm size: engine (the page)          ${size(wasm)} (target ≤ 150 KB)`);

@@ -20,7 +20,7 @@ const USAGE: &str = "usage:
   mosig cycles FILE.bvh [--frames N] [--json] [--export OUT.bvh]
   mosig eval --data DIR [--labels PATTERN | --labels-file FILE] [--actions a,b,...] [--paper SPEC] [--json]
   mosig manifest DIR --out WWW_DATA_DIR
-  mosig synth --data DIR OBSERVED.bvh... [--action A...] [--identity X] --out OUT_DIR
+  mosig synth --data DIR OBSERVED.bvh... [--action A...] [--identity X] [--model-tempo] --out OUT_DIR
   mosig bench <parse|cycles|tensor|eval|all> DIR";
 
 /// Makes output into a closed pipe (`mosig eval … | head`) end the program quietly with status 0,

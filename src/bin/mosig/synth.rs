@@ -1,5 +1,6 @@
-//! `mosig synth --data DATASET OBSERVED.bvh… [--action A…] [--identity X] --out DIR`: a new
-//! person's every action from their observed walks, as BVH files plus a JSON summary.
+//! `mosig synth --data DATASET OBSERVED.bvh… [--action A…] [--identity X] [--model-tempo] --out
+//! DIR`: a new person's every action from their observed walks, as BVH files on their own bones
+//! and joint names, plus a JSON summary.
 
 use std::path::{Path, PathBuf};
 
@@ -9,31 +10,36 @@ use motion_signatures::eval::newpeople::{
     choose_identity, corpus_of, identity_curve, CURVE_POINTS,
 };
 use motion_signatures::eval::LOCOMOTION;
-use motion_signatures::model::identity::{keep_tempo, synthesize_with_identity};
+use motion_signatures::model::identity::{synthesize_person, Tempo};
 use motion_signatures::model::{LabelPattern, Method, SignatureModel};
 use motion_signatures::motion::body::retarget;
-use motion_signatures::motion::{to_bvh, ClipFeatures, FeatureScales, Playback};
+use motion_signatures::motion::{to_bvh_named, ClipFeatures, FeatureScales, JointNames, Playback};
 use serde::Serialize;
 
 const USAGE: &str = "usage: mosig synth --data DATASET OBSERVED.bvh... [--action A...] \
-[--identity X] --out DIR
+[--identity X] [--model-tempo] --out DIR
   DATASET: the model's BVH files (as for mosig eval --data)
   --action: the action of each observed file, in order (default: from the file name, labels
     '{*}_{action}_{person}_{take}')
   --identity X: how much of the person's own deviation to keep, 0 (lowest error) to 1 (additive
     offset); default: chosen on DATASET (highest NN within +0.5 cm of the lowest error)
-  writes DIR/<action>.bvh for every action of the model and DIR/summary.json";
+  --model-tempo: keep the model's cycle durations (default: the person's own tempo, every
+    duration scaled by the observed cycles' over the model's reconstruction of them)
+  writes DIR/<action>.bvh for every action of the model (on the person's bones, joints named
+    as in the first observed file where its rig maps one to one) and DIR/summary.json";
 
 struct Args {
     data: PathBuf,
     observed: Vec<PathBuf>,
     actions: Vec<String>,
     identity: Option<f64>,
+    tempo: Tempo,
     out: PathBuf,
 }
 
 fn parse_args(args: &[String]) -> Result<Args, String> {
     let (mut data, mut out, mut identity) = (None, None, None);
+    let mut tempo = Tempo::Observed;
     let (mut observed, mut actions) = (Vec::new(), Vec::new());
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -45,6 +51,7 @@ fn parse_args(args: &[String]) -> Result<Args, String> {
             "--data" => data = Some(PathBuf::from(value()?)),
             "--out" => out = Some(PathBuf::from(value()?)),
             "--action" => actions.push(value()?.clone()),
+            "--model-tempo" => tempo = Tempo::Model,
             "--identity" => {
                 let v = value()?;
                 let x: f64 = v
@@ -78,6 +85,7 @@ fn parse_args(args: &[String]) -> Result<Args, String> {
         observed,
         actions,
         identity,
+        tempo,
         out,
     })
 }
@@ -108,6 +116,13 @@ struct Summary {
     method: &'static str,
     identity: f64,
     identity_chosen_by: &'static str,
+    /// `observed`: every duration scaled by the observed cycles' over the model's
+    /// reconstruction of them; `model`: the model's durations.
+    tempo: Tempo,
+    /// Every synthesized duration over the model's for the same signature (1 for `model`).
+    tempo_ratio: f64,
+    /// The exported joint names, in canonical order.
+    joint_names: Vec<String>,
     observed: Vec<Observed>,
     signature: motion_signatures::model::Signature,
     motions: Vec<Written>,
@@ -143,6 +158,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let mut observed = Vec::new();
     let mut values: Vec<(usize, Vec<f64>, Vec<f64>)> = Vec::new();
     let mut bones = None;
+    let mut names = None;
     for (k, path) in args.observed.iter().enumerate() {
         let name = file_name(path);
         let action = match args.actions.get(k) {
@@ -196,21 +212,18 @@ pub fn run(args: &[String]) -> Result<(), String> {
             duration_s: mean[layout.duration_index()] / layout.scales.duration,
         });
         bones.get_or_insert(clip.bone_lengths.clone());
+        names.get_or_insert_with(|| {
+            clip.mapping
+                .as_ref()
+                .map_or_else(JointNames::canonical, JointNames::from_mapping)
+        });
         values.push((cell, mean, representative));
     }
     let refs: Vec<(usize, &[f64])> = values.iter().map(|(c, m, _)| (*c, m.as_slice())).collect();
-    let signature = model.signature(&refs).map_err(|e| e.to_string())?;
-    let mut motions =
-        synthesize_with_identity(&model, &signature, &refs, identity).map_err(|e| e.to_string())?;
-    // An observed action keeps its recorded tempo (the other actions keep the model's durations,
-    // which were measured closer to the truth than the observed tempo carried over).
-    for &(c, obs) in &refs {
-        if let Some(m) = motions.get_mut(c) {
-            let mut one = [std::mem::take(m)];
-            keep_tempo(layout, &mut one, &[(0, obs)]);
-            *m = std::mem::take(&mut one[0]);
-        }
-    }
+    let synthesis = synthesize_person(&model, layout, &refs, identity, args.tempo)
+        .map_err(|e| e.to_string())?;
+    let motions = &synthesis.motions;
+    let names = names.unwrap_or_default();
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let mut written = Vec::new();
     for (cell, features) in motions.iter().enumerate() {
@@ -225,7 +238,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
             .map_err(|e| format!("{action}: {e}"))?
             .on_floor();
         let path = args.out.join(format!("{action}.bvh"));
-        std::fs::write(&path, to_bvh(&playback)).map_err(|e| format!("{}: {e}", path.display()))?;
+        std::fs::write(&path, to_bvh_named(&playback, &names))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
         let real = values.iter().find(|(c, _, _)| *c == cell);
         written.push(Written {
             action: action.clone(),
@@ -242,8 +256,11 @@ pub fn run(args: &[String]) -> Result<(), String> {
         method: Method::BEST.name(),
         identity,
         identity_chosen_by: chosen_by,
+        tempo: args.tempo,
+        tempo_ratio: synthesis.tempo_ratio,
+        joint_names: names.as_slice().to_vec(),
         observed,
-        signature,
+        signature: synthesis.signature,
         motions: written,
     };
     let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;

@@ -108,6 +108,12 @@ test('a BVH dropped via DataTransfer becomes a new person with synthesized actio
   const clip = Clip.parse(text, download.suggestedFilename());
   assert.ok(clip.frameCount >= 20, `downloaded BVH has ${clip.frameCount} frames`);
   assert.equal(clip.canonical().positions.length, clip.frameCount * 21 * 3, 'it maps onto the canonical skeleton again');
+  // Its joints are named as in the dropped file (every canonical joint of a Bandai rig is one of its joints).
+  const original = Clip.parse(fs.readFileSync(new URL('../../../www/data/dataset-1_walk_old_001.bvh', import.meta.url), 'utf8'));
+  const own = original.canonical().mapping.joints.map((j) => j.source.name);
+  original.free();
+  assert.equal(own[0], 'Hips');
+  assert.deepEqual(clip.jointNames(), own, 'the download names its joints as the dropped file does');
   clip.free();
   assert.match(download.suggestedFilename(), /^synthesized_run_.*\.bvh$/);
   assert.deepEqual(problems, []);
