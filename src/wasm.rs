@@ -31,7 +31,7 @@ use crate::skeleton::{Canonical, Mapping, Motion};
 use crate::workspace::{clip_cycle, parse_bvh, WorkspaceError};
 
 #[cfg(feature = "engine")]
-pub use engine::{merge_leave_one_out, Evaluation, Workspace};
+pub use engine::{merge_leave_one_out, Evaluation, FileBytes, Workspace};
 
 /// The serializer of every value handed to the page: maps become plain objects (labels are
 /// read as `info.labels.person`), `None` and `()` become `undefined`.

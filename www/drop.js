@@ -17,8 +17,8 @@ async function readEntry(entry, prefix, out) {
 }
 
 /**
- * Returns the files of a DataTransfer (drop event) or FileList (input), folders walked:
- * resolves to [{ name, bytes: Uint8Array }], sorted by name.
+ * Returns the files of a DataTransfer (drop event) or FileList (input), folders walked, unread:
+ * resolves to [{ name, file: File }], sorted by name.
  */
 export async function collectFiles(source) {
   const found = [];
@@ -30,17 +30,25 @@ export async function collectFiles(source) {
     const files = source.files || source;
     for (const file of files) found.push({ name: file.webkitRelativePath || file.name, file });
   }
-  const out = [];
-  for (const { name, file } of found) out.push({ name, bytes: new Uint8Array(await file.arrayBuffer()) });
-  out.sort((a, b) => (a.name < b.name ? -1 : a.name > b.name ? 1 : 0));
-  return out;
+  found.sort((a, b) => (a.name < b.name ? -1 : a.name > b.name ? 1 : 0));
+  return found;
+}
+
+/** Reads one collected file: `{ name, bytes: Uint8Array }`. */
+export async function readFile({ name, file }) {
+  return { name, bytes: new Uint8Array(await file.arrayBuffer()) };
 }
 
 /**
- * What dropped files go through before `onFiles`: `prepare(files)` resolves to `{ files, after }`
- * (`after()` runs once `onFiles` returned). By default nothing; see `setPrepare`.
+ * What collected files (`[{ name, file }]`) go through before `onFiles`, which gets them read
+ * (`[{ name, bytes }]`): `prepare(files)` resolves to `{ files, after }` (`after()` runs once
+ * `onFiles` returned). By default each file is read as it is; see `setPrepare`.
  */
-let prepare = async (files) => ({ files, after: () => {} });
+let prepare = async (files) => {
+  const read = [];
+  for (const f of files) read.push(await readFile(f));
+  return { files: read, after: () => {} };
+};
 
 /** Sets the step dropped files go through before the page gets them (e.g. large files on a worker). */
 export function setPrepare(fn) {

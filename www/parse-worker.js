@@ -1,8 +1,14 @@
-// A module worker that parses a large BVH file and finds its gait cycles (all in wasm), so that the
-// page keeps drawing meanwhile; it answers with a short excerpt of the file for the page's own
-// workspace. Messages in: `{ module, name, bytes, seconds }`; out: `{ stage }` while working, then
-// `{ info, excerpt, kept }` or `{ error }` (the engine's error: file, line, column, problem).
-import init, { Workspace } from './pkg/motion_signatures.js';
+// A module worker that reads a large BVH file, parses it and finds its gait cycles (all in wasm),
+// so that the page keeps drawing meanwhile; it answers with a short excerpt of the file for the
+// page's own workspace. The file is read in slices straight into wasm memory, so its bytes exist
+// once; they are freed, the excerpt kept, before the cycles are looked for. Messages in:
+// `{ module, name, file, seconds }` (`file` a File or Blob); out: `{ stage, fraction }` while
+// working (`fraction` of that stage done, null when unknown), then `{ info, excerpt, kept }` or
+// `{ error }` (the engine's error: file, line, column, joint, problem).
+import init, { FileBytes, Workspace } from './pkg/motion_signatures.js';
+
+/** Bytes read from the file at a time. */
+const SLICE = 8 * 1024 * 1024;
 
 /** Byte offsets where each line of `bytes` starts, from `from` on. */
 function lineStarts(bytes, from) {
@@ -47,18 +53,33 @@ function excerpt(bytes, count) {
   return { bytes: out, kept };
 }
 
-self.onmessage = async ({ data: { module, name, bytes, seconds } }) => {
+/** Reads `file` into `bytes` (a FileBytes of its size) slice by slice, reporting the fraction read. */
+async function read(memory, file, bytes) {
+  for (let at = 0; at < file.size; at += SLICE) {
+    const end = Math.min(file.size, at + SLICE);
+    const slice = new Uint8Array(await file.slice(at, end).arrayBuffer());
+    new Uint8Array(memory.buffer, bytes.ptr, bytes.length).set(slice, at);
+    self.postMessage({ stage: 'reading', fraction: end / file.size });
+  }
+}
+
+self.onmessage = async ({ data: { module, name, file, seconds } }) => {
   try {
-    await init({ module_or_path: module });
-    self.postMessage({ stage: 'parsing and finding cycles' });
+    const { memory } = await init({ module_or_path: module });
+    self.postMessage({ stage: 'reading', fraction: 0 });
+    const bytes = new FileBytes(file.size);
+    await read(memory, file, bytes);
+    self.postMessage({ stage: 'parsing', fraction: 0 });
+    const clip = bytes.parse(name, (fraction) => self.postMessage({ stage: 'parsing', fraction }));
+    const cut = excerpt(new Uint8Array(memory.buffer, bytes.ptr, bytes.length), Math.round(seconds / clip.frameTime));
+    bytes.free();
+    self.postMessage({ stage: 'finding cycles', fraction: null });
     const ws = new Workspace();
-    const info = ws.addFile(name, bytes);
+    const info = ws.addClip(name, clip);
     ws.free();
-    self.postMessage({ stage: 'keeping an excerpt' });
-    const cut = excerpt(bytes, Math.round(seconds / info.frameTime));
     self.postMessage({ info, excerpt: cut.bytes, kept: cut.kept }, [cut.bytes.buffer]);
   } catch (e) {
-    const { file, line, column, joint, problem, message } = e;
-    self.postMessage({ error: { file: file ?? name, line, column, joint, problem: problem ?? message ?? String(e) } });
+    const { file: where, line, column, joint, problem, message } = e;
+    self.postMessage({ error: { file: where ?? name, line, column, joint, problem: problem ?? message ?? String(e) } });
   }
 };

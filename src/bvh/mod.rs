@@ -22,7 +22,7 @@ mod write;
 pub use error::{BvhError, BvhErrorKind};
 pub(crate) use fk::end_site_world;
 pub use fk::Positions;
-pub use parse::{parse, text_of, MAX_FRAME_TIME, MIN_FRAME_TIME};
+pub use parse::{parse, parse_with_progress, text_of, MAX_FRAME_TIME, MIN_FRAME_TIME};
 pub use write::write;
 
 use serde::Serialize;

@@ -496,6 +496,15 @@ pub fn text_of(bytes: &[u8]) -> Result<&str, BvhError> {
 /// frames exceeds its byte length plus 2^20 (possible only with many channel-less joints) is
 /// rejected as [`BvhErrorKind::TooLarge`].
 pub fn parse(text: &str) -> Result<Bvh, BvhError> {
+    parse_with_progress(text, &mut |_| {})
+}
+
+/// Bytes of frame rows read between two calls of [`parse_with_progress`]'s `progress`.
+const PROGRESS_STEP: usize = 4 << 20;
+
+/// Parses BVH text as [`parse`] does, calling `progress` with the fraction of the text read so
+/// far (0 to 1) every [`PROGRESS_STEP`] bytes of frame rows.
+pub fn parse_with_progress(text: &str, progress: &mut dyn FnMut(f64)) -> Result<Bvh, BvhError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut cur = Cursor::new(text);
     match cur.next_token() {
@@ -533,7 +542,7 @@ pub fn parse(text: &str) -> Result<Bvh, BvhError> {
         return Err(time_token.error(text, BvhErrorKind::BadFrameTime { value: frame_time }));
     }
 
-    let (motion, rows) = motion_rows(&mut cur, &joints, channel_count, declared_frames)?;
+    let (motion, rows) = motion_rows(&mut cur, &joints, channel_count, declared_frames, progress)?;
     if rows != declared_frames {
         return Err(frames_token.error(
             text,
@@ -908,12 +917,14 @@ fn header_value<'a>(
 
 /// Reads the frame rows after the `Frame Time` line into one frame-major array; returns it and
 /// the number of rows. Blank lines are skipped. Hot loop: no per-row allocation, numbers parsed
-/// in place, columns and joints only worked out for an error.
+/// in place, columns and joints only worked out for an error; `progress` hears the fraction of
+/// the text read every [`PROGRESS_STEP`] bytes (one comparison a row otherwise).
 fn motion_rows(
     cur: &mut Cursor<'_>,
     joints: &[Joint],
     channel_count: usize,
     declared_frames: usize,
+    progress: &mut dyn FnMut(f64),
 ) -> Result<(Vec<f64>, usize), BvhError> {
     let text = cur.text;
     let bytes = cur.bytes;
@@ -925,6 +936,7 @@ fn motion_rows(
     let claimed = declared_frames.saturating_mul(channel_count);
     let mut motion: Vec<f64> = Vec::with_capacity(if claimed <= room { claimed } else { 0 });
     let mut rows = 0usize;
+    let mut report_at = pos.saturating_add(PROGRESS_STEP);
     loop {
         // `pos` is at the end of the previous line.
         match bytes.get(pos) {
@@ -990,6 +1002,10 @@ fn motion_rows(
             ));
         }
         rows += 1;
+        if pos >= report_at {
+            progress(pos as f64 / bytes.len() as f64);
+            report_at = pos.saturating_add(PROGRESS_STEP);
+        }
     }
     cur.pos = pos;
     Ok((motion, rows))
@@ -1097,5 +1113,39 @@ mod tests {
         ] {
             assert!(fast_number(s.as_bytes(), 0).is_none(), "{s}");
         }
+    }
+}
+
+#[cfg(test)]
+mod progress_tests {
+    use super::{parse, parse_with_progress, PROGRESS_STEP};
+
+    /// A one-joint clip of `rows` frames, `1.5 2.5 3.5` each (12 bytes a row).
+    fn clip(rows: usize) -> String {
+        let head = format!(
+            "HIERARCHY\nROOT Hips\n{{\n  OFFSET 0 0 0\n  CHANNELS 3 Xposition Yposition Zposition\n  End Site\n  {{\n    OFFSET 0 1 0\n  }}\n}}\nMOTION\nFrames: {rows}\nFrame Time: 0.01\n"
+        );
+        head + &"1.5 2.5 3.5\n".repeat(rows)
+    }
+
+    #[test]
+    fn progress_rises_every_step_and_the_clip_is_the_same() {
+        let text = clip(3 * PROGRESS_STEP / 12 + 1000);
+        let mut heard = Vec::new();
+        let with = parse_with_progress(&text, &mut |f| heard.push(f)).unwrap();
+        assert_eq!(with, parse(&text).unwrap());
+        assert_eq!(heard.len(), text.len() / PROGRESS_STEP, "{heard:?}");
+        assert!(heard.windows(2).all(|w| w[0] < w[1]), "{heard:?}");
+        assert!(heard.iter().all(|&f| f > 0.0 && f <= 1.0), "{heard:?}");
+    }
+
+    #[test]
+    fn a_small_clip_reports_nothing_and_a_broken_one_still_fails() {
+        let mut heard = 0;
+        assert!(parse_with_progress(&clip(100), &mut |_| heard += 1).is_ok());
+        assert_eq!(heard, 0);
+        let broken = clip(PROGRESS_STEP / 6).replacen("Frames: ", "Frames: 1", 1);
+        assert!(parse_with_progress(&broken, &mut |_| heard += 1).is_err());
+        assert!(heard > 0, "reported on while its rows were read");
     }
 }

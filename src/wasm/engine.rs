@@ -4,8 +4,8 @@
 
 use wasm_bindgen::prelude::*;
 
-use super::{input_error, loop_object, to_js};
-use crate::workspace::{self, BuildOptions, Labels};
+use super::{error_object, input_error, loop_object, to_js, Clip};
+use crate::workspace::{self, parse_bvh_with_progress, BuildOptions, Labels};
 
 /// Returns indices from the page (`Uint32Array`) as the core's.
 fn indices(ids: &[u32]) -> Vec<usize> {
@@ -44,6 +44,13 @@ impl Workspace {
     #[wasm_bindgen(js_name = addFile)]
     pub fn add_file(&mut self, name: String, bytes: &[u8]) -> Result<JsValue, JsValue> {
         to_js(&self.inner.add_file(&name, bytes)?)
+    }
+
+    /// Adds a clip parsed already (`FileBytes.parse`) as file `name`, as `addFile` does; the clip
+    /// is used up (its memory freed once mapped, before the cycles are looked for).
+    #[wasm_bindgen(js_name = addClip)]
+    pub fn add_clip(&mut self, name: String, clip: Clip) -> Result<JsValue, JsValue> {
+        to_js(&self.inner.add_bvh(&name, clip.bvh)?)
     }
 
     /// Returns the summary of file `index` (see [`Workspace::add_file`]).
@@ -228,4 +235,56 @@ impl Evaluation {
 pub fn merge_leave_one_out(parts: Vec<js_sys::Uint8Array>, all: bool) -> Result<JsValue, JsValue> {
     let parts: Vec<Vec<u8>> = parts.iter().map(|p| p.to_vec()).collect();
     to_js(&workspace::merge_leave_one_out(&parts, all)?)
+}
+
+/// A file's bytes in wasm memory, filled by the page in slices (so that a large file exists once,
+/// here, rather than in JS and then copied): `ptr` and `length` address them in the module's
+/// memory (`new Uint8Array(memory.buffer, ptr, length)`, made anew after anything that may grow
+/// the memory). `free()` gives the memory back.
+#[wasm_bindgen]
+pub struct FileBytes {
+    bytes: Vec<u8>,
+}
+
+#[wasm_bindgen]
+impl FileBytes {
+    /// Allocates `length` zero bytes; throws when the memory cannot hold them.
+    #[wasm_bindgen(constructor)]
+    pub fn new(length: usize) -> Result<FileBytes, JsValue> {
+        let mut bytes = Vec::new();
+        bytes.try_reserve_exact(length).map_err(|_| {
+            let problem = format!("{length} bytes do not fit in the page's memory");
+            error_object(&problem, None, &problem)
+        })?;
+        bytes.resize(length, 0);
+        Ok(FileBytes { bytes })
+    }
+
+    /// Returns where the bytes start in the module's memory.
+    #[wasm_bindgen(getter)]
+    pub fn ptr(&self) -> usize {
+        self.bytes.as_ptr() as usize
+    }
+
+    /// Returns the number of bytes.
+    #[wasm_bindgen(getter)]
+    pub fn length(&self) -> usize {
+        self.bytes.len()
+    }
+
+    /// Parses the bytes as BVH (as `Clip.fromBytes`), calling `progress(fraction)` every few MB
+    /// of frame rows; `file` names the file in errors.
+    pub fn parse(
+        &self,
+        file: Option<String>,
+        progress: &js_sys::Function,
+    ) -> Result<Clip, JsValue> {
+        let mut report = |fraction: f64| {
+            // A callback that throws only loses that report.
+            let _ = progress.call1(&JsValue::NULL, &JsValue::from_f64(fraction));
+        };
+        Ok(Clip {
+            bvh: parse_bvh_with_progress(&self.bytes, file.as_deref(), &mut report)?,
+        })
+    }
 }

@@ -56,6 +56,16 @@ pub struct FileInfo {
 /// Parses BVH bytes (UTF-8; a BOM is skipped, invalid bytes are reported, never guessed); `file`
 /// names the file in errors.
 pub fn parse_bvh(bytes: &[u8], file: Option<&str>) -> Result<Bvh, WorkspaceError> {
+    parse_bvh_with_progress(bytes, file, &mut |_| {})
+}
+
+/// Parses BVH bytes as [`parse_bvh`] does, telling `progress` the fraction read every few MB
+/// (see [`bvh::parse_with_progress`]).
+pub fn parse_bvh_with_progress(
+    bytes: &[u8],
+    file: Option<&str>,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Bvh, WorkspaceError> {
     // UTF-16 is named as such; other bytes that are not UTF-8 keep the offset of the first.
     let text = bvh::text_of(bytes).map_err(|e| match &e.kind {
         bvh::BvhErrorKind::Encoding { found } if found.starts_with("UTF-16") => {
@@ -72,7 +82,7 @@ pub fn parse_bvh(bytes: &[u8], file: Option<&str>) -> Result<Bvh, WorkspaceError
         },
     })?;
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    bvh::parse(text).map_err(|e| {
+    bvh::parse_with_progress(text, progress).map_err(|e| {
         WorkspaceError::Bvh(match file {
             Some(name) => e.in_file(name),
             None => e,
@@ -115,12 +125,18 @@ impl Workspace {
     /// summary. A file that does not parse or map is an error (and is not kept); one without a
     /// complete cycle is kept with `cycles: 0` and `cycle_error` saying why.
     pub fn add_file(&mut self, name: &str, bytes: &[u8]) -> Result<FileInfo, WorkspaceError> {
-        let bvh = parse_bvh(bytes, Some(name))?;
+        self.add_bvh(name, parse_bvh(bytes, Some(name))?)
+    }
+
+    /// Adds a clip parsed already (see [`Workspace::add_file`]); the clip is dropped once mapped,
+    /// before its cycles are looked for.
+    pub fn add_bvh(&mut self, name: &str, bvh: Bvh) -> Result<FileInfo, WorkspaceError> {
         let (motion, mapping) =
             Motion::from_bvh(&bvh).map_err(|error| WorkspaceError::Skeleton {
                 file: Some(name.to_owned()),
                 error,
             })?;
+        drop(bvh);
         self.files.push(Entry {
             name: name.to_owned(),
             labels: Labels::new(),

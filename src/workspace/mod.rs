@@ -17,7 +17,7 @@ pub mod outputs;
 
 pub use error::WorkspaceError;
 pub use evaluation::{merge_leave_one_out, Evaluation, LooTable};
-pub use files::{clip_cycle, parse_bvh, FileInfo, Labels};
+pub use files::{clip_cycle, parse_bvh, parse_bvh_with_progress, FileInfo, Labels};
 pub use model::{
     methods, BuildOptions, IdentityChoice, MethodInfo, ModelSummary, Recognized, Spectrum,
 };

@@ -40,11 +40,15 @@ function browserMemoryMb() {
   return total;
 }
 
+/** Milliseconds of frames watched before the big drop, for the longest gap without one. */
+const QUIET_MS = 3000;
+
 /**
  * Drops a 100 MB BVH (a real walk's frames repeated, made in the page) as a new person; returns
- * the time to accepted, the longest gap between drawn frames while it was parsed, and the peak
- * memory of the browser's processes above their level before the drop. Null on a page without
- * the large-file worker.
+ * the time to accepted, the longest gap between drawn frames while it was parsed (and, for
+ * comparison, in the QUIET_MS just before the drop), the peak memory of the browser's processes
+ * above their level before the drop, and the file's size. Null on a page without the large-file
+ * worker.
  */
 async function bigDrop(page) {
   if (!(await page.$('#big-file'))) return null;
@@ -63,6 +67,15 @@ async function bigDrop(page) {
     window.bigFile = new File([head, `Frames: ${lines.length}\n`, text.slice(at, bodyStart), lines.join('\n'), '\n'], 'long_walk.bvh');
   });
   await new Promise((r) => setTimeout(r, 1000));
+  const quietGap = await page.evaluate(async (ms) => {
+    const stamps = [];
+    const t0 = performance.now();
+    await new Promise((resolve) => {
+      const tick = (t) => { stamps.push(t); if (t - t0 < ms) requestAnimationFrame(tick); else resolve(); };
+      requestAnimationFrame(tick);
+    });
+    return Math.max(...stamps.slice(1).map((t, i) => t - stamps[i]));
+  }, QUIET_MS);
   const before = browserMemoryMb();
   let peak = before;
   const sampler = setInterval(() => { peak = Math.max(peak, browserMemoryMb()); }, 100);
@@ -92,9 +105,10 @@ async function bigDrop(page) {
     const now = performance.now();
     const s = window.frameStamps.filter((t) => t >= t0 && t <= window.bigDone);
     const gap = Math.max(...s.slice(1).map((t, i) => t - s[i]));
+    const bigSize = window.bigFile.size / 1048576;
     window.bigFile = null;
-    return { bigAccepted: now - t0, bigParsed: window.bigDone - t0, bigGap: gap, bigMemory: peak - before };
-  }, [t0, before, peak]);
+    return { bigAccepted: now - t0, bigParsed: window.bigDone - t0, bigGap: gap, bigMemory: peak - before, bigSize };
+  }, [t0, before, peak]).then((r) => ({ ...r, quietGap }));
 }
 const runs = [];
 let where = '';
@@ -179,7 +193,9 @@ console.log(`frame with ${runs[0].figures} figures: JS pack+draw ${median('cpu')
 console.log(`focus view: person selected → drawn ${ms(median('focusOpen'))} (synthesis included); switch to the grid ${ms(median('toGrid'))}, back ${ms(median('toFocus'))}`);
 const big = runs[0];
 if (big.bigAccepted !== undefined) {
-  console.log(`100 MB BVH dropped: parsed on the worker after ${ms(big.bigParsed)}, accepted (synthesized) after ${ms(big.bigAccepted)}, longest frame gap while parsing ${ms(big.bigGap)} (target ≤ 100 ms), peak memory +${big.bigMemory.toFixed(0)} MB over the page's own (browser processes' RSS)`);
+  console.log(`100 MB BVH dropped: parsed on the worker after ${ms(big.bigParsed)}, accepted (synthesized) after ${ms(big.bigAccepted)}`);
+  console.log(`  longest frame gap while parsing ${ms(big.bigGap)} (target ≤ 100 ms; in the ${QUIET_MS / 1000} s before the drop: ${ms(big.quietGap)})`);
+  console.log(`  peak memory +${big.bigMemory.toFixed(0)} MB over the page's own (browser processes' RSS), ${(big.bigMemory / big.bigSize).toFixed(2)}× the file (target ≤ 3×)`);
 }
 const size = (w) => `${(w.length / 1024).toFixed(1)} KB raw, ${(zlib.gzipSync(w, { level: 9 }).length / 1024).toFixed(1)} KB gzipped`;
 console.log(`wasm size: engine (the page)          ${size(wasm)} (target ≤ 150 KB)`);

@@ -1,7 +1,9 @@
-// Large dropped files: parsed and searched for cycles on a module worker (parse-worker.js) with
-// a progress bar and a cancel, so that the figures keep walking; the page's workspace then gets
-// an excerpt of the file (a minute from its middle), which it parses in a blink.
+// Large dropped files: read, parsed and searched for cycles on a module worker (parse-worker.js)
+// with a progress bar (the stage and how much of it is done) and a cancel, so that the figures
+// keep walking; the main thread never reads such a file, it posts the File itself. The page's
+// workspace then gets an excerpt of the file (a minute from its middle), which it parses in a blink.
 
+import { readFile } from '../drop.js';
 import { wasmModule } from '../motion-signatures.js';
 import { $ } from './dom.js';
 import { errors, status } from './status.js';
@@ -23,67 +25,78 @@ function showProgress(text, fraction = null) {
   else bar.value = fraction;
 }
 
-/** Parses one large file on a worker; resolves to `{ excerpt, info, kept }` or rejects (error, or 'cancelled'). */
-function parseOnWorker({ name, bytes }, k, count) {
+/**
+ * Reads and parses one large file (`{ name, file }`) on a worker; resolves to `{ excerpt, info,
+ * kept }` or rejects (error, or 'cancelled').
+ */
+function parseOnWorker({ name, file }, k, count) {
   return new Promise((resolve, reject) => {
     const worker = new Worker(new URL('../parse-worker.js', import.meta.url), { type: 'module' });
     const t0 = performance.now();
-    const mb = (bytes.length / 1048576).toFixed(0);
+    const mb = (file.size / 1048576).toFixed(0);
     const label = `${name} (${mb} MB${count > 1 ? `, ${k + 1} of ${count}` : ''})`;
     let stage = 'starting';
-    const tick = setInterval(() => showProgress(`${label}: ${stage}… ${((performance.now() - t0) / 1000).toFixed(0)} s`, (k + 0.5) / count), 250);
-    const done = () => {
+    let fraction = null;
+    const show = () => {
+      const done = fraction === null ? '' : ` ${Math.floor(100 * fraction)} %`;
+      showProgress(`${label}: ${stage}${done}… ${((performance.now() - t0) / 1000).toFixed(0)} s`, fraction);
+    };
+    show();
+    const tick = setInterval(show, 250);
+    const finish = () => {
       clearInterval(tick);
       worker.terminate();
       running = null;
     };
-    running = { cancel: () => { done(); reject(new Error('cancelled')); } };
+    running = { cancel: () => { finish(); reject(new Error('cancelled')); } };
     worker.onmessage = ({ data }) => {
-      if (data.stage) stage = data.stage;
-      else if (data.error) {
-        done();
+      if (data.stage) {
+        ({ stage, fraction } = data);
+        show();
+      } else if (data.error) {
+        finish();
         reject(data.error);
       } else {
-        done();
+        finish();
         resolve(data);
       }
     };
     worker.onerror = (e) => {
       e.preventDefault();
-      done();
+      finish();
       reject(new Error(`the parsing worker failed: ${e.message || 'it could not start'}`));
     };
-    worker.postMessage({ module: wasmModule(), name, bytes, seconds: EXCERPT_SECONDS }, [bytes.buffer]);
+    worker.postMessage({ module: wasmModule(), name, file, seconds: EXCERPT_SECONDS });
   });
 }
 
 /**
- * Prepares dropped files `[{ name, bytes }]` for the page: large ones go through the worker and
- * come back as excerpts (a file that fails, or whose reading is cancelled, is left out). Resolves
- * to `{ files, after }`; `after()` lists what happened, once the drop itself has been handled.
+ * Prepares collected files `[{ name, file }]` for the page, read as `[{ name, bytes }]`: small
+ * ones are read here, large ones go through the worker and come back as excerpts (a file that
+ * fails, or whose reading is cancelled, is left out). Resolves to `{ files, after }`; `after()`
+ * lists what happened, once the drop itself has been handled.
  */
 export async function prepareLarge(files) {
-  const large = files.filter((f) => f.bytes.length >= LARGE);
-  if (large.length === 0 || !wasmModule()) return { files, after: () => {} };
+  const worker = Boolean(wasmModule());
+  const large = worker ? files.filter((f) => f.file.size >= LARGE) : [];
   const notes = [];
   const problems = [];
   const out = [];
   let k = 0;
   for (const f of files) {
-    if (f.bytes.length < LARGE) {
-      out.push(f);
+    if (!large.includes(f)) {
+      out.push(await readFile(f));
       continue;
     }
-    const size = f.bytes.length;
     try {
       const { excerpt, info, kept } = await parseOnWorker(f, k++, large.length);
       out.push({ name: f.name, bytes: excerpt });
-      notes.push(`${f.name}: ${(size / 1048576).toFixed(0)} MB, ${info.frames} frames and ${info.cycles} cycles found on a worker; the page keeps ${kept} frames from the middle`);
+      notes.push(`${f.name}: ${(f.file.size / 1048576).toFixed(0)} MB, ${info.frames} frames and ${info.cycles} cycles found on a worker; the page keeps ${kept} frames from the middle`);
     } catch (e) {
       problems.push(e.message === 'cancelled' ? { file: f.name, problem: 'reading cancelled; not added' } : e);
     }
   }
-  $('big-file').hidden = true;
+  if (large.length) $('big-file').hidden = true;
   return {
     files: out,
     after: () => {

@@ -1,5 +1,6 @@
 // The page as a first-time visitor meets it: no dead ends or wrong states, the story and legend,
-// the focus view, plots that read, big files, small screens, keyboard and accessibility.
+// the focus view, plots that read, small screens, keyboard and accessibility (large files:
+// bigfiles.mjs).
 
 import assert from 'node:assert/strict';
 import { test, open, waitReady, waitPersonTable, SHOTS } from '../harness.mjs';
@@ -364,59 +365,6 @@ test('visitor: at 390 × 844 the panels stack, the canvas fits, one finger orbit
   const pinched = await camera();
   assert.ok(pinched.distance < orbited.distance * 0.6, `two fingers apart zoom in (${orbited.distance.toFixed(0)} → ${pinched.distance.toFixed(0)})`);
   assert.ok(Math.abs(pinched.yaw - orbited.yaw) < 1e-9, 'a pinch does not orbit');
-  assert.deepEqual(problems, []);
-  await page.close();
-});
-
-/**
- * Drops a BVH of about `mb` MB made in the page from a real walk's frames repeated, as a new
- * person; resolves once the drop is dispatched. Records `window.frameStamps` (rAF times) meanwhile.
- */
-const dropLarge = (page, mb) => page.evaluate(async (mb) => {
-  const text = await (await fetch('data/dataset-1_walk_old_001.bvh')).text();
-  const at = text.indexOf('Frame Time');
-  const bodyStart = text.indexOf('\n', at) + 1;
-  const head = text.slice(0, text.indexOf('Frames', text.indexOf('MOTION')));
-  const timeLine = text.slice(at, bodyStart);
-  const frames = text.slice(bodyStart).split('\n').filter((l) => l.trim());
-  const lines = [];
-  let size = 0;
-  for (let i = 0; size < mb * 1048576; i++) {
-    const line = frames[i % frames.length];
-    lines.push(line);
-    size += line.length + 1;
-  }
-  const file = new File([head, `Frames: ${lines.length}\n`, timeLine, lines.join('\n'), '\n'], 'long_walk.bvh', { type: 'text/plain' });
-  window.frameStamps = [];
-  const stamp = (t) => { window.frameStamps.push(t); requestAnimationFrame(stamp); };
-  requestAnimationFrame(stamp);
-  const dt = new DataTransfer();
-  dt.items.add(file);
-  document.getElementById('drop-role').value = 'person';
-  document.getElementById('drop-zone').dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true }));
-  return file.size;
-}, mb);
-
-test('visitor: a 100 MB BVH is parsed on a worker with a progress bar; cancel leaves it out', async (ctx) => {
-  const { page, problems } = await ready(ctx);
-  const size = await dropLarge(page, 100);
-  assert.ok(size >= 100 * 1048576);
-  await page.waitForSelector('#big-file:not([hidden])', { timeout: 60000 });
-  // How smoothly the figures draw meanwhile is a speed figure: tests/web/bench-page.mjs reports
-  // the longest frame gap while parsing.
-  await page.waitForFunction(() => window.mosig.page.walks.length === 1, null, { timeout: 300000 });
-  assert.match(await page.textContent('#status'), /long_walk\.bvh: 10\d MB, \d+ frames and \d+ cycles found on a worker/);
-  assert.equal(await page.isHidden('#big-file'), true, 'the progress bar goes when done');
-  await waitPersonTable(page);
-  // Cancelled: nothing added, said so.
-  await dropLarge(page, 100);
-  await page.waitForFunction(() => {
-    if (document.getElementById('big-file').hidden) return false;
-    document.getElementById('big-file-cancel').click();
-    return true;
-  }, null, { timeout: 60000, polling: 50 });
-  await page.waitForFunction(() => document.getElementById('errors').textContent.includes('cancelled'), null, { timeout: 10000 });
-  assert.equal(await page.evaluate(() => window.mosig.page.walks.length), 1, 'a cancelled file adds nothing');
   assert.deepEqual(problems, []);
   await page.close();
 });

@@ -1,0 +1,98 @@
+// Large dropped files: read and parsed on a worker, with a progress bar that says how far each
+// stage is in percent and a cancel that leaves the page as it was. The files are made in the page
+// from a real walk's frames repeated. How smoothly the figures draw meanwhile, and the memory, are
+// speed figures: tests/web/bench-page.mjs reports them.
+
+import assert from 'node:assert/strict';
+import { test, open, waitReady, waitPersonTable, drop } from '../harness.mjs';
+
+/** Opens the page and waits until it is ready; records every text the progress bar shows. */
+async function ready(ctx) {
+  const { page, problems } = await open(ctx, ctx.url);
+  await waitReady(page);
+  await page.evaluate(() => {
+    window.bigTexts = [];
+    const text = document.getElementById('big-file-text');
+    new MutationObserver(() => window.bigTexts.push(text.textContent)).observe(text, { childList: true, characterData: true, subtree: true });
+  });
+  return { page, problems };
+}
+
+/**
+ * Drops a BVH of about `mb` MB made in the page from a real walk's frames repeated, as a new
+ * person; with `cancelAt` (a regular expression), clicks the progress bar's cancel as soon as its
+ * text matches. Resolves to the file's size once the drop is dispatched.
+ */
+const dropLarge = (page, mb, cancelAt = null) => page.evaluate(async ([mb, cancelAt]) => {
+  const text = await (await fetch('data/dataset-1_walk_old_001.bvh')).text();
+  const at = text.indexOf('Frame Time');
+  const bodyStart = text.indexOf('\n', at) + 1;
+  const head = text.slice(0, text.indexOf('Frames', text.indexOf('MOTION')));
+  const timeLine = text.slice(at, bodyStart);
+  const frames = text.slice(bodyStart).split('\n').filter((l) => l.trim());
+  const lines = [];
+  let size = 0;
+  for (let i = 0; size < mb * 1048576; i++) {
+    const line = frames[i % frames.length];
+    lines.push(line);
+    size += line.length + 1;
+  }
+  const file = new File([head, `Frames: ${lines.length}\n`, timeLine, lines.join('\n'), '\n'], 'long_walk.bvh', { type: 'text/plain' });
+  if (cancelAt) {
+    const label = document.getElementById('big-file-text');
+    const observer = new MutationObserver(() => {
+      if (!new RegExp(cancelAt).test(label.textContent)) return;
+      observer.disconnect();
+      window.cancelledAt = label.textContent;
+      document.getElementById('big-file-cancel').click();
+    });
+    observer.observe(label, { childList: true, characterData: true, subtree: true });
+  }
+  const dt = new DataTransfer();
+  dt.items.add(file);
+  document.getElementById('drop-role').value = 'person';
+  document.getElementById('drop-zone').dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true }));
+  return file.size;
+}, [mb, cancelAt?.source ?? null]);
+
+/** The percentages the progress bar showed for `stage`, in order. */
+const percents = (texts, stage) => texts.map((t) => new RegExp(`: ${stage} (\\d+) %`).exec(t)).filter(Boolean).map((m) => Number(m[1]));
+
+test('bigfiles: a large BVH shows reading and parsing in percent, rising; cancel while parsing adds nothing and the page goes on', async (ctx) => {
+  const { page, problems } = await ready(ctx);
+  assert.ok(await dropLarge(page, 40, /parsing [1-9]\d* %/) >= 40 * 1048576);
+  // Cancelled, or (without a percentage to cancel at) finished.
+  await page.waitForFunction(() => document.getElementById('errors').textContent.includes('cancelled') || window.mosig.page.walks.length > 0, null, { timeout: 300000 });
+  const texts = await page.evaluate(() => window.bigTexts);
+  const reading = percents(texts, 'reading');
+  const parsing = percents(texts, 'parsing');
+  assert.ok(new Set(reading).size >= 3, `several reading percentages: ${reading}`);
+  assert.deepEqual([...reading].sort((a, b) => a - b), reading, 'reading only rises');
+  assert.equal(reading[reading.length - 1], 100, 'the whole file is read before it is parsed');
+  assert.ok(parsing.some((p) => p > 0), `a parsing percentage: ${parsing}`);
+  assert.deepEqual([...parsing].sort((a, b) => a - b), parsing, 'parsing only rises');
+  assert.match(await page.evaluate(() => window.cancelledAt), /^long_walk\.bvh \(40 MB\): parsing [1-9]\d* %/);
+  assert.equal(await page.isHidden('#big-file'), true, 'the progress bar goes when cancelled');
+  assert.equal(await page.evaluate(() => window.mosig.page.walks.length), 0, 'a cancelled file adds nothing');
+  assert.match(await page.textContent('#errors'), /long_walk\.bvh: reading cancelled; not added/);
+  // The page goes on: a small walk dropped next is a new person.
+  await drop(page, [{ name: 'short walk.bvh', url: 'data/dataset-1_walk_old_001.bvh' }], 'person');
+  await waitPersonTable(page);
+  assert.deepEqual(await page.evaluate(() => window.mosig.page.walks.map((w) => w.name)), ['short walk']);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('bigfiles: a large BVH left to finish is added as a person from its excerpt, the stages shown on the way', async (ctx) => {
+  const { page, problems } = await ready(ctx);
+  await dropLarge(page, 24);
+  await page.waitForFunction(() => window.mosig.page.walks.length === 1, null, { timeout: 300000 });
+  assert.match(await page.textContent('#status'), /long_walk\.bvh: 24 MB, \d+ frames and [1-9]\d* cycles found on a worker; the page keeps \d+ frames from the middle/);
+  assert.equal(await page.isHidden('#big-file'), true, 'the progress bar goes when done');
+  const texts = await page.evaluate(() => window.bigTexts);
+  assert.ok(percents(texts, 'reading').includes(100), texts.join('\n'));
+  assert.ok(texts.some((t) => /: finding cycles…/.test(t)), texts.join('\n'));
+  await waitPersonTable(page);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
