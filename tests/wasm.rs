@@ -2,8 +2,9 @@
 #![cfg(all(target_arch = "wasm32", target_os = "unknown"))]
 
 use motion_signatures::wasm::{
-    canonical_skeleton, merge_leave_one_out, version, Clip, Evaluation, Workspace,
+    canonical_skeleton, merge_leave_one_out, version, Clip, Evaluation, FileBytes, Workspace,
 };
+use wasm_bindgen::JsCast;
 use wasm_bindgen::JsValue;
 use wasm_bindgen_test::*;
 
@@ -171,6 +172,51 @@ fn the_workspace_keeps_good_files_and_rejects_broken_ones_whole() {
 
 /// Values cross as the page reads them: plain objects (not `Map`s), typed arrays for positions,
 /// `null` for a pattern that matched, and bad inputs throw naming what is wrong.
+#[wasm_bindgen_test]
+fn file_bytes_filled_through_memory_parse_and_add_as_add_file_does() {
+    let bytes = FileBytes::new(METRE_RIG.len()).expect("a small file fits");
+    assert_eq!(bytes.length(), METRE_RIG.len());
+    let memory: js_sys::WebAssembly::Memory = wasm_bindgen::memory().unchecked_into();
+    let buffer = memory.buffer();
+    // The page fills the bytes the same way: a view on the module's memory at `ptr`.
+    js_sys::Uint8Array::new_with_byte_offset_and_length(
+        &buffer,
+        bytes.ptr() as u32,
+        bytes.length() as u32,
+    )
+    .copy_from(METRE_RIG.as_bytes());
+    let heard = js_sys::Array::new();
+    let push = js_sys::Function::new_with_args("f", "this.push(f)").bind0(&heard);
+    let clip = bytes
+        .parse(Some("skel_metre.bvh".into()), &push)
+        .expect("the bytes parse");
+    assert_eq!(clip.frame_count(), 8);
+    assert_eq!(heard.length(), 0, "a small file has no progress to report");
+    let mut ws = Workspace::new();
+    let added = ws.add_clip("skel_metre.bvh".into(), clip).expect("kept");
+    let mut other = Workspace::new();
+    let direct = other
+        .add_file("skel_metre.bvh".into(), METRE_RIG.as_bytes())
+        .expect("kept");
+    assert_eq!(
+        js_sys::JSON::stringify(&added).ok(),
+        js_sys::JSON::stringify(&direct).ok()
+    );
+
+    let Err(error) = FileBytes::new(0).and_then(|b| b.parse(Some("empty.bvh".into()), &push))
+    else {
+        panic!("no bytes are no BVH");
+    };
+    assert_eq!(
+        get(&error, "file").as_string().as_deref(),
+        Some("empty.bvh")
+    );
+    assert!(
+        FileBytes::new(usize::MAX).is_err(),
+        "too much memory is an error, not an abort"
+    );
+}
+
 #[wasm_bindgen_test]
 fn the_workspace_speaks_the_pages_shapes() {
     use wasm_bindgen::JsCast;
