@@ -58,7 +58,7 @@ const dropLarge = (page, mb, cancelAt = null) => page.evaluate(async ([mb, cance
 /** The percentages the progress bar showed for `stage`, in order. */
 const percents = (texts, stage) => texts.map((t) => new RegExp(`: ${stage} (\\d+) %`).exec(t)).filter(Boolean).map((m) => Number(m[1]));
 
-test('bigfiles: a large BVH shows reading and parsing in percent, rising; cancel while parsing adds nothing and the page goes on', async (ctx) => {
+test('bigfiles: a large BVH shows reading and parsing in percent, rising; cancel while parsing or reading adds nothing and the page goes on', async (ctx) => {
   const { page, problems } = await ready(ctx);
   assert.ok(await dropLarge(page, 40, /parsing [1-9]\d* %/) >= 40 * 1048576);
   // Cancelled, or (without a percentage to cancel at) finished.
@@ -75,6 +75,13 @@ test('bigfiles: a large BVH shows reading and parsing in percent, rising; cancel
   assert.equal(await page.isHidden('#big-file'), true, 'the progress bar goes when cancelled');
   assert.equal(await page.evaluate(() => window.mosig.page.walks.length), 0, 'a cancelled file adds nothing');
   assert.match(await page.textContent('#errors'), /long_walk\.bvh: reading cancelled; not added/);
+  // Cancelled while still reading: the same.
+  await page.evaluate(() => document.getElementById('errors').replaceChildren());
+  await dropLarge(page, 40, /reading [1-9]\d* %/);
+  await page.waitForFunction(() => document.getElementById('errors').textContent.includes('cancelled') || window.mosig.page.walks.length > 0, null, { timeout: 300000 });
+  assert.match(await page.evaluate(() => window.cancelledAt), /^long_walk\.bvh \(40 MB\): reading [1-9]\d* %/);
+  assert.equal(await page.isHidden('#big-file'), true);
+  assert.equal(await page.evaluate(() => window.mosig.page.walks.length), 0, 'a file cancelled while read adds nothing');
   // The page goes on: a small walk dropped next is a new person.
   await drop(page, [{ name: 'short walk.bvh', url: 'data/dataset-1_walk_old_001.bvh' }], 'person');
   await waitPersonTable(page);
