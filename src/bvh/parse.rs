@@ -503,7 +503,7 @@ pub fn parse(text: &str) -> Result<Bvh, BvhError> {
 const PROGRESS_STEP: usize = 4 << 20;
 
 /// Parses BVH text as [`parse`] does, calling `progress` with the fraction of the text read so
-/// far (0 to 1) every [`PROGRESS_STEP`] bytes of frame rows.
+/// far (0 to 1) every 4 MiB of frame rows.
 pub fn parse_with_progress(text: &str, progress: &mut dyn FnMut(f64)) -> Result<Bvh, BvhError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut cur = Cursor::new(text);
