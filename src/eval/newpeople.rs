@@ -19,7 +19,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use crate::model::align::PhaseAlignment;
-use crate::model::identity::{additive_offset, keep_tempo, mix};
+use crate::model::identity::{additive_offset, mix, synthesize_person, Tempo};
 use crate::model::{Corpus, Method, SignatureModel};
 use crate::motion::body::retarget;
 use crate::motion::{Layout, Playback};
@@ -352,15 +352,15 @@ fn run_cases(
             if let (Some((_, sums)), Some(motions)) = (rows.chosen.as_mut(), &chosen) {
                 sums.add_observed(layout.mpjpe(&motions[oc], obs));
             }
-            let tempo = |motions: &[Vec<f64>]| {
-                let mut m = motions.to_vec();
-                keep_tempo(layout, &mut m, &observed_mean);
-                m
+            // The person's own tempo as the page and `mosig synth` keep it by default.
+            let tempo = |identity: f64| {
+                synthesize_person(&transfer, layout, &observed_mean, identity, Tempo::Observed)
+                    .map(|s| s.motions)
             };
-            let transfer_tempo = tempo(&transfer_all);
+            let transfer_tempo = tempo(0.0)?;
             rows.transfer_tempo
                 .add_observed(layout.mpjpe(&transfer_tempo[oc], obs));
-            let chosen_tempo = chosen.as_deref().map(tempo);
+            let chosen_tempo = rows.chosen.as_ref().map(|(t, _)| tempo(*t)).transpose()?;
             if let (Some((_, sums)), Some(motions)) = (rows.chosen_tempo.as_mut(), &chosen_tempo) {
                 sums.add_observed(layout.mpjpe(&motions[oc], obs));
             }
@@ -524,13 +524,13 @@ pub fn new_people_table(
     }
     table_rows.push(rows.transfer_tempo.row(
         "transfer, tempo",
-        "the default with the observed tempo (model::identity::keep_tempo)",
+        "the default at the person's own tempo (model::identity::synthesize_person)",
         Some(0.0),
     ));
     if let Some((t, s)) = &rows.chosen_tempo {
         table_rows.push(s.row(
             "chosen, tempo",
-            "the chosen identity with the observed tempo",
+            "the chosen identity at the person's own tempo",
             Some(*t),
         ));
     }
