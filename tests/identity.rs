@@ -307,33 +307,6 @@ fn mosig_synth_writes_bvh_with_the_feet_on_the_floor() {
     assert!((motions[0]["duration_s"].as_f64().unwrap() - recorded).abs() < 1e-9);
 }
 
-/// Bandai's joint names as a Mixamo rig names them.
-fn mixamo(name: &str) -> String {
-    let side = |s: &str| match s {
-        "L" => "Left",
-        _ => "Right",
-    };
-    let own = match name.rsplit_once('_') {
-        Some((part, s @ ("L" | "R"))) => match part {
-            "Shoulder" => format!("{}Shoulder", side(s)),
-            "UpperArm" => format!("{}Arm", side(s)),
-            "LowerArm" => format!("{}ForeArm", side(s)),
-            "Hand" => format!("{}Hand", side(s)),
-            "UpperLeg" => format!("{}UpLeg", side(s)),
-            "LowerLeg" => format!("{}Leg", side(s)),
-            "Foot" => format!("{}Foot", side(s)),
-            "Toes" => format!("{}ToeBase", side(s)),
-            other => format!("{}{other}", side(s)),
-        },
-        _ => match name {
-            "Chest" => "Spine1".to_owned(),
-            "joint_Root" => "Root".to_owned(),
-            other => other.to_owned(),
-        },
-    };
-    format!("mixamorig:{own}")
-}
-
 #[test]
 fn mosig_synth_names_the_joints_as_the_observed_rig_does() {
     let Some(paths) = common::require_all(&[
@@ -343,7 +316,7 @@ fn mosig_synth_names_the_joints_as_the_observed_rig_does() {
         return;
     };
     let original = motion_signatures::bvh::parse(&common::read(&paths[1])).unwrap();
-    let renamed = transform::rename(&original, mixamo);
+    let renamed = transform::rename(&original, |n| transform::convention(n, 0));
     let file = Path::new(env!("CARGO_TARGET_TMPDIR")).join("mixamo_walk.bvh");
     std::fs::write(&file, motion_signatures::bvh::write(&renamed)).unwrap();
     let names = rig_names(&renamed);

@@ -31,52 +31,6 @@ fn features(bvh: &Bvh) -> Result<ClipFeatures, String> {
         .map_err(|e| e.to_string())
 }
 
-/// Bandai joint names in another convention.
-fn convention(name: &str, style: usize) -> String {
-    let (base, side) = match name.strip_suffix("_L") {
-        Some(b) => (b, "L"),
-        None => match name.strip_suffix("_R") {
-            Some(b) => (b, "R"),
-            None => (name, ""),
-        },
-    };
-    let long = if side == "L" { "Left" } else { "Right" };
-    let short = if side == "L" { "l" } else { "r" };
-    // Mixamo, Biped, mocapbank, CMU ASF.
-    let table: [(&str, [&str; 4]); 13] = [
-        ("joint_Root", ["Reference", "Bip01", "Root", "root"]),
-        ("Hips", ["Hips", "Pelvis", "Hips", "lowerback"]),
-        ("Spine", ["Spine", "Spine", "Chest", "upperback"]),
-        ("Chest", ["Spine1", "Spine1", "Chest2", "thorax"]),
-        ("Neck", ["Neck", "Neck", "Neck", "lowerneck"]),
-        ("Head", ["Head", "Head", "Head", "head"]),
-        ("Shoulder", ["Shoulder", "Clavicle", "Collar", "clavicle"]),
-        ("UpperArm", ["Arm", "UpperArm", "Shoulder", "humerus"]),
-        ("LowerArm", ["ForeArm", "Forearm", "Elbow", "radius"]),
-        ("Hand", ["Hand", "Hand", "Wrist", "hand"]),
-        ("UpperLeg", ["UpLeg", "Thigh", "Hip", "femur"]),
-        ("LowerLeg", ["Leg", "Calf", "Knee", "tibia"]),
-        ("Foot", ["Foot", "Foot", "Ankle", "foot"]),
-    ];
-    let toe = ["ToeBase", "Toe0", "Toe", "toes"];
-    let part = table
-        .iter()
-        .find(|(b, _)| *b == base)
-        .map(|(_, names)| names[style])
-        .unwrap_or(if base == "Toes" { toe[style] } else { base });
-    match (style, side) {
-        (0, "") => format!("mixamorig:{part}"),
-        (0, _) => format!("mixamorig:{long}{part}"),
-        (1, "") if base == "joint_Root" => part.to_string(),
-        (1, "") => format!("Bip01 {part}"),
-        (1, _) => format!("Bip01 {side} {part}"),
-        (2, "") => part.to_string(),
-        (2, _) => format!("{long}{part}"),
-        (_, "") => part.to_string(),
-        (_, _) => format!("{short}{part}"),
-    }
-}
-
 /// One transformed copy: its name, the document, whether its sides are swapped, the frame rate
 /// it has, and the time (seconds) its first frame was at in the original.
 struct Copy {
