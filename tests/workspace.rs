@@ -641,6 +641,37 @@ fn the_leave_one_out_grid_is_kept_until_files_or_labels_change() {
 }
 
 #[test]
+fn the_identity_curve_measured_a_person_at_a_time_is_the_whole_curve() {
+    if !have_data() {
+        return;
+    }
+    let (mut ws, files) = grid();
+    let snapshot = ws.leave_one_out_snapshot(&files).expect("a full grid");
+    let whole = Evaluation::from_snapshot(&snapshot)
+        .unwrap()
+        .identity_choice()
+        .unwrap();
+    let mut stepped = Evaluation::from_snapshot(&snapshot).unwrap();
+    // One step per person (a model of the others each), the choice with the last one.
+    for _ in 1..PEOPLE.len() {
+        assert!(stepped.identity_step().unwrap().is_none());
+    }
+    let last = stepped
+        .identity_step()
+        .unwrap()
+        .expect("every person measured");
+    assert_eq!(last.curve.len(), whole.curve.len());
+    for (a, b) in last.curve.iter().zip(&whole.curve) {
+        assert!(
+            (a.mpjpe_cm - b.mpjpe_cm).abs() < 1e-9 && (a.nn_pct - b.nn_pct).abs() < 1e-9,
+            "{a:?} against {b:?}"
+        );
+    }
+    assert_eq!(last.chosen, whole.chosen);
+    assert!(whole.curve.iter().all(|p| p.mpjpe_cm > 0.0));
+}
+
+#[test]
 fn a_smaller_body_is_the_same_person_at_its_own_size() {
     if !have_data() {
         return;

@@ -1,5 +1,8 @@
 // WebGL2 stick-figure renderer: bones as screen-facing thin quads, joints as round sprites, a
-// ground grid. Each batch is one instanced draw call however many figures are on screen.
+// ground grid. Each batch is one draw call however many figures are on screen. The quads are
+// written out as 4 vertices each rather than drawn instanced: software GL (SwiftShader, what a
+// browser without a usable GPU gets) pays per instance, and the 90-figure grid's 3700 instanced
+// quads took 50–67 ms a frame there against 17 ms written out (docs/benchmarks.md).
 
 import { createProgram, DynamicBuffer, resizeToDisplaySize } from './gl.js';
 
@@ -94,6 +97,62 @@ export const BONE_STRIDE = 9;
 /** Floats per joint instance: centre xyz, colour rgb. */
 export const JOINT_STRIDE = 6;
 
+/**
+ * Quads of one kind: each quad's floats (`stride` of them, attributes `layout` as
+ * `[location, size]`) repeated on its 4 corners (attribute 0, `corners` as 4 xy pairs in
+ * triangle-strip order), drawn as indexed triangles in one call.
+ */
+class QuadBatch {
+  constructor(gl, corners, layout, stride) {
+    this.gl = gl;
+    this.corners = corners;
+    this.stride = stride;
+    this.vertex = 2 + stride;
+    this.data = new Float32Array(0);
+    this.buffer = new DynamicBuffer(gl);
+    this.indices = gl.createBuffer();
+    this.indexed = 0;
+    this.vao = gl.createVertexArray();
+    gl.bindVertexArray(this.vao);
+    gl.bindBuffer(gl.ARRAY_BUFFER, this.buffer.buffer);
+    gl.enableVertexAttribArray(0);
+    gl.vertexAttribPointer(0, 2, gl.FLOAT, false, this.vertex * 4, 0);
+    let offset = 2;
+    for (const [location, size] of layout) {
+      gl.enableVertexAttribArray(location);
+      gl.vertexAttribPointer(location, size, gl.FLOAT, false, this.vertex * 4, offset * 4);
+      offset += size;
+    }
+    gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, this.indices);
+    gl.bindVertexArray(null);
+  }
+
+  /** Draws the first `count` quads of `quads` (packed `stride` floats each) with the bound program. */
+  draw(quads, count) {
+    const gl = this.gl;
+    const { corners, stride, vertex } = this;
+    if (this.data.length < count * 4 * vertex) this.data = new Float32Array(count * 8 * vertex);
+    const out = this.data;
+    for (let q = 0, o = 0; q < count; q++) {
+      const from = q * stride;
+      for (let c = 0; c < 4; c++, o += vertex) {
+        out[o] = corners[2 * c];
+        out[o + 1] = corners[2 * c + 1];
+        for (let k = 0; k < stride; k++) out[o + 2 + k] = quads[from + k];
+      }
+    }
+    gl.bindVertexArray(this.vao);
+    this.buffer.upload(out.subarray(0, count * 4 * vertex));
+    if (count > this.indexed) {
+      this.indexed = Math.max(count, 2 * this.indexed);
+      const index = new Uint32Array(this.indexed * 6);
+      for (let q = 0; q < this.indexed; q++) index.set([0, 1, 2, 2, 1, 3].map((i) => 4 * q + i), 6 * q);
+      gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, index, gl.STATIC_DRAW);
+    }
+    gl.drawElements(gl.TRIANGLES, count * 6, gl.UNSIGNED_INT, 0);
+  }
+}
+
 export class StickRenderer {
   /** Creates the renderer on a canvas; throws when WebGL2 is unavailable or a shader fails. */
   constructor(canvas, { background = [0.07, 0.08, 0.1], boneWidth = 2.2, jointRadius = 2.6 } = {}) {
@@ -107,41 +166,11 @@ export class StickRenderer {
     this.bone = createProgram(gl, BONE_VS, BONE_FS);
     this.joint = createProgram(gl, JOINT_VS, JOINT_FS);
     this.grid = createProgram(gl, GRID_VS, GRID_FS);
-    this.boneBuffer = new DynamicBuffer(gl);
-    this.jointBuffer = new DynamicBuffer(gl);
     this.gridBuffer = new DynamicBuffer(gl);
     this.gridVertices = 0;
 
-    const corners = (data) => {
-      const buffer = gl.createBuffer();
-      gl.bindBuffer(gl.ARRAY_BUFFER, buffer);
-      gl.bufferData(gl.ARRAY_BUFFER, new Float32Array(data), gl.STATIC_DRAW);
-      return buffer;
-    };
-    const instanced = (buffer, layout, stride) => {
-      gl.bindBuffer(gl.ARRAY_BUFFER, buffer);
-      let offset = 0;
-      for (const [location, size] of layout) {
-        gl.enableVertexAttribArray(location);
-        gl.vertexAttribPointer(location, size, gl.FLOAT, false, stride * 4, offset * 4);
-        gl.vertexAttribDivisor(location, 1);
-        offset += size;
-      }
-    };
-
-    this.boneVao = gl.createVertexArray();
-    gl.bindVertexArray(this.boneVao);
-    gl.bindBuffer(gl.ARRAY_BUFFER, corners([0, -1, 0, 1, 1, -1, 1, 1]));
-    gl.enableVertexAttribArray(0);
-    gl.vertexAttribPointer(0, 2, gl.FLOAT, false, 0, 0);
-    instanced(this.boneBuffer.buffer, [[1, 3], [2, 3], [3, 3]], BONE_STRIDE);
-
-    this.jointVao = gl.createVertexArray();
-    gl.bindVertexArray(this.jointVao);
-    gl.bindBuffer(gl.ARRAY_BUFFER, corners([-1, -1, 1, -1, -1, 1, 1, 1]));
-    gl.enableVertexAttribArray(0);
-    gl.vertexAttribPointer(0, 2, gl.FLOAT, false, 0, 0);
-    instanced(this.jointBuffer.buffer, [[1, 3], [2, 3]], JOINT_STRIDE);
+    this.bones = new QuadBatch(gl, [0, -1, 0, 1, 1, -1, 1, 1], [[1, 3], [2, 3], [3, 3]], BONE_STRIDE);
+    this.joints = new QuadBatch(gl, [-1, -1, 1, -1, -1, 1, 1, 1], [[1, 3], [2, 3]], JOINT_STRIDE);
 
     this.gridVao = gl.createVertexArray();
     gl.bindVertexArray(this.gridVao);
@@ -192,24 +221,20 @@ export class StickRenderer {
     gl.drawArrays(gl.LINES, 0, this.gridVertices);
 
     if (boneCount > 0) {
-      this.boneBuffer.upload(bones.subarray(0, boneCount * BONE_STRIDE));
       gl.useProgram(this.bone.program);
       gl.uniformMatrix4fv(this.bone.uniforms.uViewProjection, false, vp);
       gl.uniform2f(this.bone.uniforms.uViewport, ...viewport);
       gl.uniform1f(this.bone.uniforms.uWidth, this.boneWidth);
       gl.uniform1f(this.bone.uniforms.uFocal, focal / 2);
-      gl.bindVertexArray(this.boneVao);
-      gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, boneCount);
+      this.bones.draw(bones, boneCount);
     }
     if (jointCount > 0) {
-      this.jointBuffer.upload(joints.subarray(0, jointCount * JOINT_STRIDE));
       gl.useProgram(this.joint.program);
       gl.uniformMatrix4fv(this.joint.uniforms.uViewProjection, false, vp);
       gl.uniform2f(this.joint.uniforms.uViewport, ...viewport);
       gl.uniform1f(this.joint.uniforms.uRadius, this.jointRadius);
       gl.uniform1f(this.joint.uniforms.uFocal, focal);
-      gl.bindVertexArray(this.jointVao);
-      gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, jointCount);
+      this.joints.draw(joints, jointCount);
     }
     gl.bindVertexArray(null);
   }

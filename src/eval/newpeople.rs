@@ -422,22 +422,59 @@ pub fn identity_curve(
     layout: &Layout,
     points: &[f64],
 ) -> Result<Vec<CurvePoint>, EvalError> {
-    let mut rows = new_rows(points, None);
-    let everyone: Vec<usize> = (0..data.people.len()).collect();
-    for h in 0..data.people.len() {
-        let train: Vec<usize> = everyone.iter().copied().filter(|&p| p != h).collect();
-        run_cases(
-            data,
-            &train,
-            data,
-            &[h],
-            layout,
-            &BTreeMap::new(),
-            None,
-            &mut rows,
-        )?;
+    let mut curve = IdentityCurve::new(points);
+    while !curve.step(data, layout)? {}
+    Ok(curve.points())
+}
+
+/// The error/identity curve of [`identity_curve`] measured one held-out person at a time, so
+/// that a caller can stop between people (a page's worker pauses there and goes on later).
+pub struct IdentityCurve {
+    /// The sums so far at each identity point.
+    rows: Rows,
+    /// The next person to hold out.
+    next: usize,
+}
+
+impl IdentityCurve {
+    /// Starts a curve at identities `points`, no person measured yet.
+    pub fn new(points: &[f64]) -> IdentityCurve {
+        IdentityCurve {
+            rows: new_rows(points, None),
+            next: 0,
+        }
     }
-    Ok(curve_of(&rows))
+
+    /// Measures the next person of `data` as new to a model of the others (one model build);
+    /// returns whether every person is measured. `data` and `layout` are the same at every step.
+    pub fn step(&mut self, data: &EvalData, layout: &Layout) -> Result<bool, EvalError> {
+        let h = self.next;
+        if h < data.people.len() {
+            let train: Vec<usize> = (0..data.people.len()).filter(|&p| p != h).collect();
+            run_cases(
+                data,
+                &train,
+                data,
+                &[h],
+                layout,
+                &BTreeMap::new(),
+                None,
+                &mut self.rows,
+            )?;
+            self.next += 1;
+        }
+        Ok(self.next >= data.people.len())
+    }
+
+    /// Returns the number of people measured.
+    pub fn measured(&self) -> usize {
+        self.next
+    }
+
+    /// Returns the curve over the people measured so far.
+    pub fn points(&self) -> Vec<CurvePoint> {
+        curve_of(&self.rows)
+    }
 }
 
 /// Picks the identity that keeps the most: the highest NN among the points whose MPJPE is within

@@ -241,6 +241,17 @@ impl Evaluation {
     pub fn identity_choice(&self) -> Result<JsValue, JsValue> {
         to_js(&self.inner.identity_choice()?)
     }
+
+    /// Measures the identity curve one person further (one model build, so that a worker can
+    /// pause between people); returns the choice as `identityChoice` does once every person is
+    /// measured, `null` before.
+    #[wasm_bindgen(js_name = identityStep)]
+    pub fn identity_step(&mut self) -> Result<JsValue, JsValue> {
+        match self.inner.identity_step()? {
+            Some(choice) => to_js(&choice),
+            None => Ok(JsValue::NULL),
+        }
+    }
 }
 
 /// Merges the parts of one table (bytes from [`Evaluation::part`], any order) into the table

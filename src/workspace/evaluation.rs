@@ -5,6 +5,7 @@
 use serde::Serialize;
 
 use super::{IdentityChoice, Labels, Workspace, WorkspaceError};
+use crate::eval::newpeople::{IdentityCurve, CURVE_POINTS};
 use crate::eval::{
     read_snapshot, unfair_take, write_snapshot, EvalData, LeaveOneOut, Table, TablePart, Variant,
 };
@@ -136,23 +137,43 @@ impl Workspace {
     }
 }
 
-/// A leave-one-out grid read from a snapshot (on another thread): computes parts of the table.
+/// A leave-one-out grid read from a snapshot (on another thread): computes parts of the table
+/// and the identity curve.
 pub struct Evaluation {
     data: EvalData,
     layout: Layout,
+    /// The identity curve measured so far by [`Evaluation::identity_step`].
+    curve: Option<IdentityCurve>,
 }
 
 impl Evaluation {
     /// Reads snapshot bytes from [`Workspace::leave_one_out_snapshot`].
     pub fn from_snapshot(snapshot: &[u8]) -> Result<Evaluation, WorkspaceError> {
         let (data, layout) = read_snapshot(snapshot)?;
-        Ok(Evaluation { data, layout })
+        Ok(Evaluation {
+            data,
+            layout,
+            curve: None,
+        })
     }
 
     /// Measures the error/identity curve on the grid's people and the identity chosen on it
     /// (takes two model builds per person: the page runs it on a worker).
     pub fn identity_choice(&self) -> Result<IdentityChoice, WorkspaceError> {
         Ok(IdentityChoice::measure(&self.data, &self.layout)?)
+    }
+
+    /// Measures the identity curve one person further (one model build), as
+    /// [`Evaluation::identity_choice`] does all at once; returns the choice once every person
+    /// is measured, `None` before.
+    pub fn identity_step(&mut self) -> Result<Option<IdentityChoice>, WorkspaceError> {
+        let curve = self
+            .curve
+            .get_or_insert_with(|| IdentityCurve::new(&CURVE_POINTS));
+        if !curve.step(&self.data, &self.layout)? {
+            return Ok(None);
+        }
+        Ok(Some(IdentityChoice::chosen_on(curve.points())))
     }
 
     /// Computes part `index` of `count` of the table (summary rows, or with `all` every variant)

@@ -156,12 +156,20 @@ pub struct IdentityChoice {
 impl IdentityChoice {
     /// Measures the curve on the people of `data` and chooses on it.
     pub fn measure(data: &EvalData, layout: &Layout) -> Result<IdentityChoice, EvalError> {
-        let curve = identity_curve(data, layout, &CURVE_POINTS)?;
-        Ok(IdentityChoice {
+        Ok(IdentityChoice::chosen_on(identity_curve(
+            data,
+            layout,
+            &CURVE_POINTS,
+        )?))
+    }
+
+    /// Chooses on a measured `curve` (at [`CURVE_POINTS`]).
+    pub fn chosen_on(curve: Vec<CurvePoint>) -> IdentityChoice {
+        IdentityChoice {
             chosen: choose_identity(&curve),
             curve,
             slack_cm: IDENTITY_SLACK_CM,
-        })
+        }
     }
 }
 

@@ -44,7 +44,8 @@ function browserMemoryMb() {
 const QUIET_MS = 3000;
 
 /**
- * Drops a 100 MB BVH (a real walk's frames repeated, made in the page) as a new person; returns
+ * Drops a 100 MB BVH (a real walk's frames repeated, made in the page) as a new person, with the
+ * grid (every figure) on screen, as a visitor meets the page; returns
  * the time to accepted, the longest gap between drawn frames while it was parsed (and, for
  * comparison, in the QUIET_MS just before the drop), the peak memory of the browser's processes
  * above their level before the drop, and the file's size. Null on a page without the large-file
@@ -66,23 +67,24 @@ async function bigDrop(page) {
     }
     window.bigFile = new File([head, `Frames: ${lines.length}\n`, text.slice(at, bodyStart), lines.join('\n'), '\n'], 'long_walk.bvh');
   });
+  await page.evaluate(async () => {
+    const stage = document.getElementById('stage');
+    const frame = () => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));
+    if (stage.classList.contains('focus')) document.getElementById('focus-toggle').click();
+    while (stage.classList.contains('focus')) await frame();
+  });
   await new Promise((r) => setTimeout(r, 1000));
+  // Gaps between the frames the page drew (it draws fewer while a large file is read).
   const quietGap = await page.evaluate(async (ms) => {
-    const stamps = [];
     const t0 = performance.now();
-    await new Promise((resolve) => {
-      const tick = (t) => { stamps.push(t); if (t - t0 < ms) requestAnimationFrame(tick); else resolve(); };
-      requestAnimationFrame(tick);
-    });
-    return Math.max(...stamps.slice(1).map((t, i) => t - stamps[i]));
+    await new Promise((resolve) => setTimeout(resolve, ms));
+    const s = window.mosig.drawStamps.filter((t) => t >= t0);
+    return Math.max(...s.slice(1).map((t, i) => t - s[i]));
   }, QUIET_MS);
   const before = browserMemoryMb();
   let peak = before;
   const sampler = setInterval(() => { peak = Math.max(peak, browserMemoryMb()); }, 100);
   const t0 = await page.evaluate(() => {
-    window.frameStamps = [];
-    const stamp = (t) => { window.frameStamps.push(t); requestAnimationFrame(stamp); };
-    requestAnimationFrame(stamp);
     // When the worker is done (the progress bar goes): the end of the parse; then when the New
     // person table is filled (the synthesized row's task done, before its frame is drawn).
     const bar = document.getElementById('big-file');
@@ -109,7 +111,7 @@ async function bigDrop(page) {
   clearInterval(sampler);
   return page.evaluate(([t0, before, peak]) => {
     const now = performance.now();
-    const s = window.frameStamps.filter((t) => t >= t0 && t <= window.bigDone);
+    const s = window.mosig.drawStamps.filter((t) => t >= t0 && t <= window.bigDone);
     const gap = Math.max(...s.slice(1).map((t, i) => t - s[i]));
     const bigSize = window.bigFile.size / 1048576;
     window.bigFile = null;
@@ -200,7 +202,7 @@ console.log(`focus view: person selected → drawn ${ms(median('focusOpen'))} (s
 const big = runs[0];
 if (big.bigAccepted !== undefined) {
   console.log(`100 MB BVH dropped: parsed on the worker after ${ms(big.bigParsed)}, synthesized row ${ms(big.bigRow)} after the parse (target ≤ 200 ms; its excerpt added, the model, the synthesis, the table), accepted (seen by a 100 ms poll) after ${ms(big.bigAccepted)}`);
-  console.log(`  longest frame gap while parsing ${ms(big.bigGap)} (target ≤ 100 ms; in the ${QUIET_MS / 1000} s before the drop: ${ms(big.quietGap)})`);
+  console.log(`  longest gap between drawn frames while parsing, the grid on screen, ${ms(big.bigGap)} (target ≤ 100 ms; in the ${QUIET_MS / 1000} s before the drop: ${ms(big.quietGap)})`);
   console.log(`  peak memory +${big.bigMemory.toFixed(0)} MB over the page's own (browser processes' RSS), ${(big.bigMemory / big.bigSize).toFixed(2)}× the file (target ≤ 3×)`);
 }
 const size = (w) => `${(w.length / 1024).toFixed(1)} KB raw, ${(zlib.gzipSync(w, { level: 9 }).length / 1024).toFixed(1)} KB gzipped`;

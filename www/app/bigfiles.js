@@ -4,8 +4,10 @@
 // workspace then gets an excerpt of the file (a minute from its middle), which it parses in a blink.
 
 import { readFile } from '../drop.js';
+import { holdBackground } from './background.js';
 import { wasmModule } from '../motion-signatures.js';
 import { $ } from './dom.js';
+import { page } from './state.js';
 import { errors, status } from './status.js';
 
 /** Files from this size on go through the worker (bytes). */
@@ -83,18 +85,35 @@ export async function prepareLarge(files) {
   const problems = [];
   const out = [];
   let k = 0;
-  for (const f of files) {
-    if (!large.includes(f)) {
-      out.push(await readFile(f));
-      continue;
+  // The file's worker gets the CPU meanwhile: background work paused, fewer frames drawn.
+  page.reading = large.length > 0;
+  if (large.length) showProgress(`${large[0].name}: starting…`);
+  let resume = () => {};
+  try {
+    // Cancel works while the background pauses, too: then no large file is read.
+    let cancelled = false;
+    if (large.length) {
+      running = { cancel: () => { cancelled = true; } };
+      resume = await holdBackground();
+      running = null;
     }
-    try {
-      const { excerpt, info, kept } = await parseOnWorker(f, k++, large.length);
-      out.push({ name: f.name, bytes: excerpt });
-      notes.push(`${f.name}: ${(f.file.size / 1048576).toFixed(0)} MB, ${info.frames} frames and ${info.cyclesFound} cycles found on a worker; the page keeps ${kept} frames from the middle`);
-    } catch (e) {
-      problems.push(e.message === 'cancelled' ? { file: f.name, problem: 'reading cancelled; not added' } : e);
+    for (const f of files) {
+      if (!large.includes(f)) {
+        out.push(await readFile(f));
+        continue;
+      }
+      try {
+        if (cancelled) throw new Error('cancelled');
+        const { excerpt, info, kept } = await parseOnWorker(f, k++, large.length);
+        out.push({ name: f.name, bytes: excerpt });
+        notes.push(`${f.name}: ${(f.file.size / 1048576).toFixed(0)} MB, ${info.frames} frames and ${info.cyclesFound} cycles found on a worker; the page keeps ${kept} frames from the middle`);
+      } catch (e) {
+        problems.push(e.message === 'cancelled' ? { file: f.name, problem: 'reading cancelled; not added' } : e);
+      }
     }
+  } finally {
+    page.reading = false;
+    resume();
   }
   if (large.length) $('big-file').hidden = true;
   return {

@@ -3,17 +3,19 @@
 // motion-signatures.js).
 
 import { runLeaveOneOut } from '../panels/evaluation.js';
+import { backgroundJobs } from './background.js';
 import { scene } from './grid.js';
 import { page } from './state.js';
 import { timings } from './timings.js';
-import { frameTimes } from './view.js';
+import { drawStamps, frameTimes } from './view.js';
 
 /**
- * Sets `window.mosig` to `{ page, scene, frameTimes, timings, runLeaveOneOut, view }`: the page state
- * (app/state.js), the Scene of every figure drawn, the latest frames' JS times (ms), the page's
+ * Sets `window.mosig` to `{ page, scene, frameTimes, drawStamps, timings, runLeaveOneOut, view, backgroundJobs }`: the page state
+ * (app/state.js), the Scene of every figure drawn, the latest frames' JS times and when they were drawn (ms), the page's
  * speed figures (app/timings.js) and the leave-one-out table's runner (`{ workers }`: how many
- * web workers, 0 for the page's thread) and the 3-D view (view.js: camera, playback, renderer).
+ * web workers, 0 for the page's thread), the 3-D view (view.js: camera, playback, renderer) and
+ * the count of background jobs running and held back (background.js).
  */
 export function exposeInternals(view) {
-  window.mosig = { page, scene, frameTimes, timings, runLeaveOneOut, view };
+  window.mosig = { page, scene, frameTimes, drawStamps, timings, runLeaveOneOut, view, backgroundJobs };
 }

@@ -79,9 +79,13 @@ export const page = {
   focus: { on: false, overlaid: false, side: false },
   /** Playback speed. */
   speed: 1,
-  /** While the default data streams in / workers compute the table: the figures draw slower. */
+  /**
+   * While the default data streams in / workers compute the table / a large dropped file is read
+   * on a worker: the figures draw slower (view.js), so that the work keeps the CPU.
+   */
   loading: false,
   computing: false,
+  reading: false,
 };
 
 /** Returns a rank from text: its number, or null (the method's) for none or 0. */

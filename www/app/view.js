@@ -12,6 +12,15 @@ import { timings, sinceStart } from './timings.js';
 
 /** JS time (ms) of the latest frames: packing the figures and submitting the draw. */
 export const frameTimes = [];
+/** When the latest frames were drawn (rAF timestamps, ms): the benchmarks' frame gaps. */
+export const drawStamps = [];
+
+/**
+ * Least time between drawn frames (ms) while the page shares the CPU: ~10 fps while files stream
+ * in or workers compute the table, ~20 fps while a large file is read (software GL on 2 cores
+ * otherwise leaves the parsing worker too little, and the frames stall: docs/benchmarks.md).
+ */
+const drawInterval = () => (page.loading || page.computing ? 100 : page.reading ? 50 : 0);
 
 /**
  * Starts drawing on the page's canvas; returns `{ renderer, camera, playback, frameAll }`.
@@ -34,9 +43,11 @@ export function startView() {
   const view = { renderer, camera, playback, frameAll: () => {} };
   const frame = (now) => {
     requestAnimationFrame(frame);
-    // While files stream in or workers compute the table, draw at ~10 fps so they keep the CPU.
-    if ((page.loading || page.computing) && now - lastDraw < 100) return;
+    // A few ms of slack: rAF timestamps jitter around the display's period.
+    if (now - lastDraw < drawInterval() - 4) return;
     lastDraw = now;
+    drawStamps.push(now);
+    if (drawStamps.length > 600) drawStamps.shift();
     const t = playback.tick(now);
     const t0 = performance.now();
     if (page.ws) syncFocus(view);

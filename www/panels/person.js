@@ -3,6 +3,7 @@
 // An identity slider sets how much of the person's own deviation the synthesis keeps, next to the
 // error/identity curve measured on the model's people.
 
+import { runInBackground } from '../app/background.js';
 import { $ } from '../app/dom.js';
 import { COLORS, showExtraRows } from '../app/grid.js';
 import { buildModel, modelFiles, recordingsOf, replaceMotions } from '../app/model.js';
@@ -157,26 +158,49 @@ function gridCurve(then) {
   if (known) return known.choice ?? null;
   const entry = {};
   curves.set(key, entry);
-  const t0 = performance.now();
-  const worker = new Worker(new URL('../identity-worker.js', import.meta.url), { type: 'module' });
-  worker.onmessage = ({ data }) => {
-    worker.terminate();
-    Object.assign(entry, data);
-    timings.identityCurveMs = performance.now() - t0;
-    if (data.error) status(`identity curve: ${data.error}`);
-    else then();
-  };
-  // The snapshot after the synthesized row is shown: the drop's row does not wait for it.
-  setTimeout(() => {
-    try {
-      const snapshot = page.ws.leaveOneOutSnapshot(Uint32Array.from(files));
-      worker.postMessage({ snapshot }, [snapshot.buffer]);
-    } catch (e) {
+  // Measured in the background: paused while a large file is read.
+  runInBackground((finished) => {
+    const t0 = performance.now();
+    const worker = new Worker(new URL('../identity-worker.js', import.meta.url), { type: 'module' });
+    /** Resolves the pending pause, once the worker has paused (or finished). */
+    let pausing = null;
+    const done = () => {
+      finished();
       worker.terminate();
-      entry.error = e?.message ?? String(e);
-      status(`identity curve: ${entry.error}`);
-    }
-  }, 0);
+      pausing?.();
+      pausing = null;
+    };
+    worker.onmessage = ({ data }) => {
+      if (data.paused) {
+        pausing?.();
+        pausing = null;
+        return;
+      }
+      done();
+      Object.assign(entry, data);
+      timings.identityCurveMs = performance.now() - t0;
+      if (data.error) status(`identity curve: ${data.error}`);
+      else then();
+    };
+    // The snapshot after the synthesized row is shown: the drop's row does not wait for it.
+    setTimeout(() => {
+      try {
+        const snapshot = page.ws.leaveOneOutSnapshot(Uint32Array.from(files));
+        worker.postMessage({ snapshot }, [snapshot.buffer]);
+      } catch (e) {
+        done();
+        entry.error = e?.message ?? String(e);
+        status(`identity curve: ${entry.error}`);
+      }
+    }, 0);
+    return {
+      pause: () => new Promise((resolve) => {
+        pausing = resolve;
+        worker.postMessage({ pause: true });
+      }),
+      resume: () => worker.postMessage({ resume: true }),
+    };
+  });
   return null;
 }
 

@@ -103,3 +103,24 @@ test('bigfiles: a large BVH left to finish is added as a person from its excerpt
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('bigfiles: the identity curve measured in the background pauses while a large BVH is read and goes on once it is done', async (ctx) => {
+  const { page, problems } = await ready(ctx);
+  await page.selectOption('#held-out', 'old');
+  await page.waitForFunction(() => window.mosig.backgroundJobs().running === 1, null, { timeout: 20000 });
+  await page.evaluate(() => {
+    window.jobsWhileRead = [];
+    const text = document.getElementById('big-file-text');
+    new MutationObserver(() => window.jobsWhileRead.push(window.mosig.backgroundJobs())).observe(text, { childList: true, characterData: true, subtree: true });
+  });
+  await dropLarge(page, 24);
+  await page.waitForFunction(() => window.mosig.page.walks.length === 1, null, { timeout: 300000 });
+  const whileRead = await page.evaluate(() => window.jobsWhileRead);
+  assert.ok(whileRead.length > 0);
+  assert.deepEqual(whileRead.filter((j) => j.running !== 0 || j.paused !== 1), [], 'the curve paused while the file was read');
+  await page.waitForFunction(() => window.mosig.timings.identityCurveMs !== undefined && window.mosig.backgroundJobs().running === 0, null, { timeout: 120000 });
+  await page.waitForFunction(() => /default \d\.\d\d for a dropped file/.test(document.getElementById('panel-person').textContent), null, { timeout: 20000 });
+  assert.equal(await page.isVisible('#identity-curve'), true, 'the curve is drawn');
+  assert.deepEqual(problems, []);
+  await page.close();
+});

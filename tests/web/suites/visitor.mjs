@@ -4,6 +4,7 @@
 
 import assert from 'node:assert/strict';
 import { test, open, waitReady, waitPersonTable, SHOTS } from '../harness.mjs';
+import { decodePng } from '../png.mjs';
 
 /** Opens the page at 1400 × 1000 (optionally with a hash) and waits until it is ready. */
 async function ready(ctx, hash = '', viewport = { width: 1400, height: 1000 }) {
@@ -231,6 +232,56 @@ test('visitor: grid labels never overlap as the camera orbits and zooms', async 
     await page.waitForTimeout(250);
     assert.deepEqual(await overlaps(page, '#labels'), [], `after a drag of ${dx}, ${dy} and a wheel of ${wheel}`);
   }
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+/**
+ * Figures of the view (the grid's or the focus view's) with fewer than `min` lit pixels inside
+ * their box on a screenshot of the paused canvas, labels hidden: `[index]`.
+ */
+async function undrawnFigures(page, min = 12) {
+  const boxes = await page.evaluate(() => window.mosig.view.boxes());
+  const labels = (visibility) => page.evaluate((v) => ['labels', 'focus-labels'].forEach((id) => { document.getElementById(id).style.visibility = v; }), visibility);
+  await labels('hidden');
+  await page.waitForTimeout(100);
+  const shot = decodePng(await page.locator('#view').screenshot());
+  await labels('');
+  // Brighter than the background and the ground grid's lines (no channel above 80).
+  const lit = (x, y) => {
+    const i = 4 * (y * shot.width + x);
+    return Math.max(shot.rgba[i], shot.rgba[i + 1], shot.rgba[i + 2]) > 110;
+  };
+  const out = [];
+  boxes.forEach((b, k) => {
+    let n = 0;
+    for (let y = Math.max(0, Math.floor(b.y0) - 2); y <= Math.min(shot.height - 1, Math.ceil(b.y1) + 2); y++) {
+      for (let x = Math.max(0, Math.floor(b.x0) - 2); x <= Math.min(shot.width - 1, Math.ceil(b.x1) + 2); x++) if (lit(x, y)) n++;
+    }
+    if (n < min) out.push(k);
+  });
+  return { count: boxes.length, out };
+}
+
+test('visitor: every figure is drawn, in the grid, with extra rows and in the focus view', async (ctx) => {
+  const { page, problems } = await ready(ctx);
+  const pause = () => page.evaluate(() => window.mosig.view.playback.playing && document.getElementById('play').click());
+  await pause();
+  const grid = await undrawnFigures(page);
+  assert.ok(grid.count >= 90, `the grid has its ${grid.count} figures`);
+  assert.deepEqual(grid.out, [], `figures of the grid with nothing drawn in their box (of ${grid.count})`);
+  // Holding out a person adds rows: more quads than the first frame drew.
+  await page.selectOption('#held-out', 'old');
+  await page.waitForFunction(() => document.getElementById('stage').classList.contains('focus'), null, { timeout: 20000 });
+  await pause();
+  const focus = await undrawnFigures(page);
+  assert.deepEqual(focus.out, [], `figures of the focus view with nothing drawn (of ${focus.count})`);
+  await page.click('#focus-toggle');
+  await page.waitForFunction(() => !document.getElementById('stage').classList.contains('focus'));
+  await pause();
+  const more = await undrawnFigures(page);
+  assert.ok(more.count > grid.count, `the grid has the extra rows (${more.count} figures)`);
+  assert.deepEqual(more.out, [], `figures of the grid with extra rows with nothing drawn (of ${more.count})`);
   assert.deepEqual(problems, []);
   await page.close();
 });
