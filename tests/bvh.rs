@@ -649,3 +649,27 @@ fn duplicate_joint_names_are_warned_about() {
         "{warnings:?}"
     );
 }
+
+#[test]
+fn a_name_shared_by_many_joints_is_one_warning_listing_the_first_few() {
+    // A chain of a root and 11 joints all named "Same", one frame of zeros.
+    let joints = 11;
+    let mut same = String::from("HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n");
+    for _ in 0..joints {
+        same.push_str("JOINT Same\n{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n");
+    }
+    same.push_str("End Site\n{\nOFFSET 0 1 0\n}\n");
+    same.push_str(&"}\n".repeat(joints + 1));
+    same.push_str(&format!(
+        "MOTION\nFrames: 1\nFrame Time: 0.04\n{}\n",
+        vec!["0"; 6 + 3 * joints].join(" ")
+    ));
+    let warnings = parse(&same).warnings();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(
+        warnings[0].contains(&format!(
+            "'Same' is used by {joints} joints (indices 1, 2, 3, 4, 5, 6, 7, 8, …)"
+        )),
+        "{warnings:?}"
+    );
+}

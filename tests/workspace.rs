@@ -641,6 +641,34 @@ fn the_leave_one_out_grid_is_kept_until_files_or_labels_change() {
 }
 
 #[test]
+fn a_joint_name_used_twice_is_warned_about_and_the_file_still_loads() {
+    if !have_data() {
+        return;
+    }
+    let (name, bytes) = clip("walk", "happy", "001");
+    let mut ws = Workspace::new();
+    assert_eq!(
+        ws.add_file(&name, bytes).unwrap().warnings,
+        Vec::<String>::new()
+    );
+    let text = std::str::from_utf8(bytes).unwrap();
+    assert!(
+        text.contains("JOINT Toes_R"),
+        "the rig names its right toes Toes_R"
+    );
+    let twice = text.replacen("JOINT Toes_R", "JOINT Toes_L", 1);
+    let info = ws.add_file("twice.bvh", twice.as_bytes()).unwrap();
+    assert!(info.cycles > 0, "{info:?}");
+    assert_eq!(info.warnings.len(), 1, "{:?}", info.warnings);
+    assert!(
+        info.warnings[0].contains("'Toes_L' is used by 2 joints"),
+        "{:?}",
+        info.warnings
+    );
+    assert_eq!(ws.file_info(info.index).unwrap().warnings, info.warnings);
+}
+
+#[test]
 fn the_identity_curve_measured_a_person_at_a_time_is_the_whole_curve() {
     if !have_data() {
         return;

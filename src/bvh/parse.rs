@@ -4,6 +4,8 @@
 //! nearly all of a file, has its own tight loop that parses numbers straight into the motion array
 //! (see [`fast_number`]). Columns are only counted when an error is built.
 
+use std::collections::HashMap;
+
 use super::error::{snippet, BvhError, BvhErrorKind};
 use super::{Bvh, Channel, Joint};
 
@@ -404,30 +406,40 @@ impl Bvh {
     /// Returns what in the parsed document is legal but likely wrong, one sentence each: joint
     /// names used by more than one joint (whoever looks joints up by name sees only the first).
     pub fn warnings(&self) -> Vec<String> {
-        let mut out = Vec::new();
+        // By name, in the order names first appear: linear in the joints, however many share one.
+        let mut by_name: HashMap<&str, Vec<usize>> = HashMap::new();
+        let mut order = Vec::new();
         for (i, j) in self.joints.iter().enumerate() {
-            if self.joints[..i].iter().any(|k| k.name == j.name) {
-                continue;
+            let same = by_name.entry(j.name.as_str()).or_default();
+            if same.is_empty() {
+                order.push(j.name.as_str());
             }
-            let same: Vec<String> = self
-                .joints
-                .iter()
-                .enumerate()
-                .filter(|(_, k)| k.name == j.name)
-                .map(|(k, _)| k.to_string())
-                .collect();
-            if same.len() > 1 {
-                out.push(format!(
-                    "joint name '{}' is used by {} joints (indices {}): a lookup by name finds only the first",
-                    j.name,
-                    same.len(),
-                    same.join(", ")
-                ));
-            }
+            same.push(i);
         }
-        out
+        order
+            .into_iter()
+            .filter_map(|name| {
+                let same = &by_name[name];
+                (same.len() > 1).then(|| {
+                    let mut listed: Vec<String> =
+                        same.iter().take(WARNED_INDICES).map(usize::to_string).collect();
+                    if same.len() > WARNED_INDICES {
+                        listed.push("…".into());
+                    }
+                    format!(
+                        "joint name '{}' is used by {} joints (indices {}): a lookup by name finds only the first",
+                        name,
+                        same.len(),
+                        listed.join(", ")
+                    )
+                })
+            })
+            .collect()
     }
 }
+
+/// Joint indices a warning about a shared name lists at most.
+const WARNED_INDICES: usize = 8;
 
 /// The shortest `Frame Time` accepted, in seconds (100 000 frames per second).
 pub const MIN_FRAME_TIME: f64 = 1e-5;

@@ -54,6 +54,9 @@ pub struct FileInfo {
     pub units: &'static str,
     /// Canonical joints derived from others rather than read from a joint.
     pub derived: Vec<&'static str>,
+    /// What the file has that is legal but likely wrong, one sentence each (joint names used by
+    /// more than one joint).
+    pub warnings: Vec<String>,
 }
 
 /// Parses BVH bytes (UTF-8; a BOM is skipped, invalid bytes are reported, never guessed); `file`
@@ -139,6 +142,7 @@ impl Workspace {
                 file: Some(name.to_owned()),
                 error,
             })?;
+        let warnings = bvh.warnings();
         drop(bvh);
         self.files.push(Entry {
             name: name.to_owned(),
@@ -147,6 +151,7 @@ impl Workspace {
             frame_time: motion.frame_time,
             features: ClipFeatures::from_motion(&motion, &self.options, FeatureScales::default()),
             mapping,
+            warnings,
         });
         self.file_info(self.files.len() - 1)
     }
@@ -199,6 +204,7 @@ impl Workspace {
                 .into_iter()
                 .map(Canonical::name)
                 .collect(),
+            warnings: e.warnings.clone(),
         })
     }
 

@@ -36,6 +36,8 @@ struct Entry {
     frame_time: f64,
     features: Result<ClipFeatures, MotionError>,
     mapping: Mapping,
+    /// What the file has that is legal but likely wrong ([`crate::bvh::Bvh::warnings`]).
+    warnings: Vec<String>,
 }
 
 /// The page's working set: loaded files with their cycle features and labels, the signature

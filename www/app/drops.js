@@ -66,6 +66,10 @@ function onDrop(ctx, files) {
   // The drop before is done with: its files stay, its line under the status goes.
   page.drop = null;
   showDrop();
+  // Accepted, but likely wrong (a joint name used twice): said with the file's name.
+  for (const f of added) {
+    for (const w of f.warnings ?? []) errors.add({ file: f.name, problem: `warning: ${w}` }).classList.add('warning');
+  }
   for (const f of added) {
     if (f.cycles > 0) continue;
     const why = f.cycleError || 'no complete motion cycle found';

@@ -92,3 +92,17 @@ test('loose files dropped together are one new person, each labelled with its de
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('a walk with a joint name used twice is accepted as a person, the name and its joints said beside the drop zone', async (ctx) => {
+  const { page, problems } = await open(ctx, ctx.url);
+  await waitReady(page);
+  const walk = await page.evaluate(async () => (await fetch('data/dataset-1_walk_old_001.bvh')).text());
+  assert.ok(walk.includes('JOINT Toes_R'));
+  await drop(page, [{ name: 'twice_toes.bvh', text: walk.replace('JOINT Toes_R', 'JOINT Toes_L') }], 'person');
+  await waitPersonTable(page);
+  const items = await page.$$eval('#errors li', (li) => li.map((x) => [x.textContent, x.classList.contains('warning')]));
+  assert.deepEqual(items.map(([, w]) => w), [true], items.join('\n'));
+  assert.match(items[0][0], /^twice_toes\.bvh: warning: joint name 'Toes_L' is used by 2 joints \(indices \d+, \d+\)/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
