@@ -2,12 +2,12 @@
 // ground grid. Each batch is one draw call however many figures are on screen. The quads are
 // written out as 4 vertices each rather than drawn instanced: software GL (SwiftShader, what a
 // browser without a usable GPU gets) pays per instance, and the 90-figure grid's 3700 instanced
-// quads took 50–67 ms a frame there against 17 ms written out (docs/benchmarks.md).
+// quads took 50–67 ms a frame there against 17–33 ms written out (docs/benchmarks.md).
 
 import { createProgram, DynamicBuffer, resizeToDisplaySize } from './gl.js';
 
 const BONE_VS = `#version 300 es
-// One instance per bone; the 4 corners of a quad along it, widened perpendicular on screen.
+// One vertex per corner of a bone's quad (the bone repeated on each), widened perpendicular on screen.
 layout(location = 0) in vec2 aCorner;   // x: 0 at start, 1 at end; y: -1 or +1 side
 layout(location = 1) in vec3 aStart;
 layout(location = 2) in vec3 aEnd;
@@ -92,9 +92,9 @@ void main() {
   outColor = vec4(uColor * (0.6 + 0.4 * vWeight), 1.0);
 }`;
 
-/** Floats per bone instance: start xyz, end xyz, colour rgb. */
+/** Floats per packed bone: start xyz, end xyz, colour rgb. */
 export const BONE_STRIDE = 9;
-/** Floats per joint instance: centre xyz, colour rgb. */
+/** Floats per packed joint: centre xyz, colour rgb. */
 export const JOINT_STRIDE = 6;
 
 /**
