@@ -55,11 +55,20 @@ export function setPrepare(fn) {
   prepare = fn;
 }
 
-/** Hands `files` to `onFiles` through the prepare step. */
+/** Hands `files` to `onFiles` (which may return a promise) through the prepare step. */
 async function deliver(files, onFiles) {
   const { files: ready, after } = await prepare(files);
-  onFiles(ready);
+  await onFiles(ready);
   after();
+}
+
+/** The drops being handled, one after another: a drop made meanwhile waits its turn. */
+let queue = Promise.resolve();
+
+/** Queues the delivery of collected files (a promise of them). */
+function enqueue(collected, onFiles) {
+  queue = queue.then(async () => deliver(await collected, onFiles)).catch((e) => console.error(e));
+  return queue;
 }
 
 /** Wires a drop zone element (and optional file inputs) to `onFiles(files)`. */
@@ -71,13 +80,14 @@ export function wireDropZone(zone, inputs, onFiles) {
   zone.addEventListener('drop', async (e) => {
     stop(e);
     zone.classList.remove('over');
-    await deliver(await collectFiles(e.dataTransfer), onFiles);
+    // Collected now: the DataTransfer is readable only while the event is handled.
+    await enqueue(collectFiles(e.dataTransfer), onFiles);
   });
   for (const input of inputs) {
     input.addEventListener('change', async () => {
-      const files = await collectFiles(input.files);
+      const files = collectFiles(input.files);
       input.value = '';
-      await deliver(files, onFiles);
+      await enqueue(files, onFiles);
     });
   }
   // A drop that misses the zone must not navigate away from the page (and lose the state).

@@ -1,5 +1,6 @@
 // Page benchmarks in headless Chromium: open → first figures walking, full default-data load +
-// model build, the leave-one-out table, frame time with the full grid, the focus view, wasm size.
+// model build, the leave-one-out table, frame time with the full grid, the focus view, a 100 MB
+// drop and a folder drop (with the frame gaps meanwhile), wasm size.
 // Usage: node tests/web/bench-page.mjs [--quick] (--quick: no leave-one-out tables). Prints
 // figures; never asserts on time.
 // Headless Chromium renders with SwiftShader (CPU), so frame times are an upper bound of a GPU's.
@@ -118,6 +119,31 @@ async function bigDrop(page) {
     return { bigAccepted: now - t0, bigParsed: window.bigDone - t0, bigRow: window.bigRow - window.bigDone, bigGap: gap, bigMemory: peak - before, bigSize };
   }, [t0, before, peak]).then((r) => ({ ...r, quietGap }));
 }
+/**
+ * Drops the page's own data files (105 files, 22 MB) as a folder of one's own; returns the time
+ * until they are read, until they are added, and the longest gap between drawn frames meanwhile.
+ */
+async function folderDrop(page) {
+  return page.evaluate(async () => {
+    const manifest = await (await fetch('data/manifest.json')).json();
+    const dt = new DataTransfer();
+    for (const f of manifest.files) dt.items.add(new File([await (await fetch(`data/${f.file}`)).blob()], `own/${f.file}`));
+    document.getElementById('drop-role').value = 'dataset';
+    const count = () => window.mosig.page.files.filter(Boolean).length;
+    const before = count();
+    const t0 = performance.now();
+    document.getElementById('drop-zone').dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true }));
+    let read = null;
+    while (count() < before + manifest.files.length) {
+      await new Promise((r) => setTimeout(r, 10));
+      if (read === null && count() > before) read = performance.now() - t0;
+    }
+    const t1 = performance.now();
+    const s = window.mosig.drawStamps.filter((t) => t >= t0 && t <= t1);
+    return { folderFiles: manifest.files.length, folderRead: read, folderAdded: t1 - t0, folderGap: Math.max(...s.slice(1).map((t, i) => t - s[i])) };
+  });
+}
+
 const runs = [];
 let where = '';
 try {
@@ -177,7 +203,8 @@ try {
       return { focusOpen: open, toGrid: await key(), toFocus: await key() };
     });
     const big = run === 0 ? await bigDrop(page) : null;
-    runs.push({ wall, ...timings, ...frames, ...loos, ...(focus || {}), ...(big || {}) });
+    const folder = run === 1 ? await folderDrop(page) : null;
+    runs.push({ wall, ...timings, ...frames, ...loos, ...(focus || {}), ...(big || {}), ...(folder || {}) });
     await page.close();
   }
 } finally {
@@ -204,6 +231,10 @@ if (big.bigAccepted !== undefined) {
   console.log(`100 MB BVH dropped: parsed on the worker after ${ms(big.bigParsed)}, synthesized row ${ms(big.bigRow)} after the parse (target ≤ 200 ms; its excerpt added, the model, the synthesis, the table), accepted (seen by a 100 ms poll) after ${ms(big.bigAccepted)}`);
   console.log(`  longest gap between drawn frames while parsing, the grid on screen, ${ms(big.bigGap)} (target ≤ 100 ms; in the ${QUIET_MS / 1000} s before the drop: ${ms(big.quietGap)})`);
   console.log(`  peak memory +${big.bigMemory.toFixed(0)} MB over the page's own (browser processes' RSS), ${(big.bigMemory / big.bigSize).toFixed(2)}× the file (target ≤ 3×)`);
+}
+const folder = runs[1];
+if (folder?.folderFiles) {
+  console.log(`a folder of ${folder.folderFiles} files (22 MB) dropped as one's own data: read after ${ms(folder.folderRead)}, added after ${ms(folder.folderAdded)}; longest gap between drawn frames ${ms(folder.folderGap)}`);
 }
 const size = (w) => `${(w.length / 1024).toFixed(1)} KB raw, ${(zlib.gzipSync(w, { level: 9 }).length / 1024).toFixed(1)} KB gzipped`;
 console.log(`wasm size: engine (the page)          ${size(wasm)} (target ≤ 150 KB)`);

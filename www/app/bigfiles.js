@@ -2,30 +2,26 @@
 // with a progress bar (the stage and how much of it is done) and a cancel, so that the figures
 // keep walking; the main thread never reads such a file, it posts the File itself. The page's
 // workspace then gets an excerpt of the file (a minute from its middle), which it parses in a blink.
+// Many small files (a folder) are read a few at a time, with the same bar counting them.
 
 import { readFile } from '../drop.js';
 import { holdBackground } from './background.js';
 import { wasmModule } from '../motion-signatures.js';
 import { $ } from './dom.js';
 import { page } from './state.js';
-import { errors, status } from './status.js';
+import { dropProgress as showProgress, errors, status } from './status.js';
 
 /** Files from this size on go through the worker (bytes). */
 export const LARGE = 8 * 1024 * 1024;
 /** Seconds of motion a large file keeps for the page. */
 const EXCERPT_SECONDS = 60;
+/** Small files read at once: each read waits on the browser, one after another is slow. */
+const READ_AT_ONCE = 8;
+/** From this many small files on, their reading shows in the progress bar. */
+const COUNTED = 8;
 
 /** The worker of the file being read, while there is one (its cancel terminates it). */
 let running = null;
-
-/** Shows the progress bar: `text`, `fraction` (null: under way, no measure). */
-function showProgress(text, fraction = null) {
-  $('big-file').hidden = false;
-  $('big-file-text').textContent = text;
-  const bar = $('big-file-progress');
-  if (fraction === null) bar.removeAttribute('value');
-  else bar.value = fraction;
-}
 
 /**
  * Reads and parses one large file (`{ name, file }`) on a worker; resolves to `{ excerpt, info,
@@ -73,6 +69,32 @@ function parseOnWorker({ name, file }, k, count) {
 }
 
 /**
+ * Reads the small files `[{ name, file }]`, READ_AT_ONCE at a time, counting them in the bar when
+ * there are many, until `cancelled()`; resolves to a Map from each file read to `{ name, bytes }`.
+ * A file that cannot be read is listed in `problems`.
+ */
+async function readSmall(files, cancelled, problems) {
+  const read = new Map();
+  let next = 0;
+  const count = files.length >= COUNTED;
+  const show = () => showProgress(`reading ${read.size} of ${files.length} files…`, read.size / files.length);
+  if (count) show();
+  const reader = async () => {
+    while (next < files.length && !cancelled()) {
+      const f = files[next++];
+      try {
+        read.set(f, await readFile(f));
+      } catch (e) {
+        problems.push({ file: f.name, problem: `could not be read (${e?.message ?? e}); skipped` });
+      }
+      if (count) show();
+    }
+  };
+  await Promise.all(Array.from({ length: Math.min(READ_AT_ONCE, files.length) }, reader));
+  return read;
+}
+
+/**
  * Prepares collected files `[{ name, file }]` for the page, read as `[{ name, bytes }]`: small
  * ones are read here, large ones go through the worker and come back as excerpts (a file that
  * fails, or whose reading is cancelled, is left out). Resolves to `{ files, after }`; `after()`
@@ -85,13 +107,21 @@ export async function prepareLarge(files) {
   const problems = [];
   const out = [];
   let k = 0;
+  const small = files.filter((f) => !large.includes(f));
+  let cancelled = false;
+  running = { cancel: () => { cancelled = true; } };
+  const read = await readSmall(small, () => cancelled, problems);
+  running = null;
+  if (small.length >= COUNTED) showProgress(null);
+  if (cancelled) {
+    return { files: [], after: () => errors.add({ file: `${small.length} files`, problem: 'reading cancelled; nothing added' }, 'drop') };
+  }
   // The file's worker gets the CPU meanwhile: background work paused, fewer frames drawn.
   page.reading = large.length > 0;
   if (large.length) showProgress(`${large[0].name}: starting…`);
   let resume = () => {};
   try {
     // Cancel works while the background pauses, too: then no large file is read.
-    let cancelled = false;
     if (large.length) {
       running = { cancel: () => { cancelled = true; } };
       resume = await holdBackground();
@@ -99,7 +129,7 @@ export async function prepareLarge(files) {
     }
     for (const f of files) {
       if (!large.includes(f)) {
-        out.push(await readFile(f));
+        if (read.has(f)) out.push(read.get(f));
         continue;
       }
       try {
@@ -115,7 +145,7 @@ export async function prepareLarge(files) {
     page.reading = false;
     resume();
   }
-  if (large.length) $('big-file').hidden = true;
+  if (large.length) showProgress(null);
   return {
     files: out,
     after: () => {

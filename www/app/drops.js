@@ -3,10 +3,10 @@
 // A drop that adds nothing leaves the page as it was.
 
 import { wireDropZone } from '../drop.js';
-import { $ } from './dom.js';
+import { $, nextTask } from './dom.js';
 import { buildModel } from './model.js';
 import { page } from './state.js';
-import { errors, guarded, status } from './status.js';
+import { dropProgress, errors, guarded, status } from './status.js';
 import { addWalks, showDrop } from './dropwalks.js';
 
 const withoutBvh = (name) => name.replace(/\.bvh$/i, '');
@@ -20,13 +20,25 @@ const describe = (f) => {
 
 /** Wires the drop zone and the file pickers; `ctx` is the panels' (app/panels.js). */
 export function wireDrops(ctx) {
-  wireDropZone($('drop-zone'), [$('pick-files'), $('pick-folder')], (files) => guarded('drop', () => onDrop(ctx, files)));
+  wireDropZone($('drop-zone'), [$('pick-files'), $('pick-folder')], (files) => onDrop(ctx, files).catch((e) => errors.add(e, 'drop')));
 }
 
-/** Adds the .bvh files of `files` (`[{ name, bytes }]`) as `role`; returns their page files. */
-function addFiles(files, role) {
+/** Milliseconds of adding files between two yields to the browser (which draws and paints meanwhile). */
+const SLICE_MS = 40;
+
+/**
+ * Adds the .bvh files of `files` (`[{ name, bytes }]`) as `role`; resolves to their page files.
+ * Many files are added a slice at a time, counted in the drop's progress bar.
+ */
+async function addFiles(files, role) {
   const added = [];
-  for (const { name, bytes } of files) {
+  let slice = performance.now();
+  for (const [k, { name, bytes }] of files.entries()) {
+    if (performance.now() - slice > SLICE_MS) {
+      dropProgress(`adding ${k} of ${files.length} files…`, k / files.length);
+      await nextTask();
+      slice = performance.now();
+    }
     if (!/\.bvh$/i.test(name)) {
       errors.add({ file: name, problem: 'not a .bvh file; skipped' });
       continue;
@@ -43,6 +55,7 @@ function addFiles(files, role) {
     page.files[info.index] = info;
     added.push(info);
   }
+  dropProgress(null);
   return added;
 }
 
@@ -55,10 +68,10 @@ function rerunPerson(ctx) {
   showDrop(() => rerunPerson(ctx));
 }
 
-function onDrop(ctx, files) {
+async function onDrop(ctx, files) {
   errors.clear();
   const role = $('drop-role').value;
-  const added = addFiles(files, role);
+  const added = await addFiles(files, role);
   if (added.length === 0) {
     status(files.length ? 'Nothing was added; the earlier state is unchanged.' : '');
     return;

@@ -9,6 +9,19 @@ export function progress(step, text, fraction) {
   if (fraction !== undefined) $('progress').value = fraction;
 }
 
+/**
+ * Shows the drop's progress bar (`#big-file`, with its cancel): `text` and `fraction` done (null:
+ * under way, no measure); `text` null hides it.
+ */
+export function dropProgress(text, fraction = null) {
+  $('big-file').hidden = text === null;
+  if (text === null) return;
+  $('big-file-text').textContent = text;
+  const bar = $('big-file-progress');
+  if (fraction === null) bar.removeAttribute('value');
+  else bar.value = fraction;
+}
+
 /** Shows one line of status text. */
 export function status(text) {
   $('status').textContent = text;

@@ -6,7 +6,7 @@
 import assert from 'node:assert/strict';
 import { test, open, waitReady, waitPersonTable, drop } from '../harness.mjs';
 
-/** Opens the page and waits until it is ready; records every text the progress bar shows. */
+/** Opens the page and waits until it is ready; records every text the progress bar shows (and sets window.cancelWhen). */
 async function ready(ctx) {
   const { page, problems } = await open(ctx, ctx.url);
   await waitReady(page);
@@ -14,6 +14,16 @@ async function ready(ctx) {
     window.bigTexts = [];
     const text = document.getElementById('big-file-text');
     new MutationObserver(() => window.bigTexts.push(text.textContent)).observe(text, { childList: true, characterData: true, subtree: true });
+    // Clicks the bar's cancel as soon as its text matches `source` (a regular expression's).
+    window.cancelWhen = (source) => {
+      const observer = new MutationObserver(() => {
+        if (!new RegExp(source).test(text.textContent)) return;
+        observer.disconnect();
+        window.cancelledAt = text.textContent;
+        document.getElementById('big-file-cancel').click();
+      });
+      observer.observe(text, { childList: true, characterData: true, subtree: true });
+    };
   });
   return { page, problems };
 }
@@ -38,16 +48,7 @@ const dropLarge = (page, mb, cancelAt = null) => page.evaluate(async ([mb, cance
     size += line.length + 1;
   }
   const file = new File([head, `Frames: ${lines.length}\n`, timeLine, lines.join('\n'), '\n'], 'long_walk.bvh', { type: 'text/plain' });
-  if (cancelAt) {
-    const label = document.getElementById('big-file-text');
-    const observer = new MutationObserver(() => {
-      if (!new RegExp(cancelAt).test(label.textContent)) return;
-      observer.disconnect();
-      window.cancelledAt = label.textContent;
-      document.getElementById('big-file-cancel').click();
-    });
-    observer.observe(label, { childList: true, characterData: true, subtree: true });
-  }
+  if (cancelAt) window.cancelWhen(cancelAt);
   const dt = new DataTransfer();
   dt.items.add(file);
   document.getElementById('drop-role').value = 'person';
@@ -121,6 +122,40 @@ test('bigfiles: the identity curve measured in the background pauses while a lar
   await page.waitForFunction(() => window.mosig.timings.identityCurveMs !== undefined && window.mosig.backgroundJobs().running === 0, null, { timeout: 120000 });
   await page.waitForFunction(() => /default \d\.\d\d for a dropped file/.test(document.getElementById('panel-person').textContent), null, { timeout: 20000 });
   assert.equal(await page.isVisible('#identity-curve'), true, 'the curve is drawn');
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+/**
+ * Drops the first `count` files of the page's data as a folder of one's own (`own/…`); with
+ * `cancelAt`, clicks cancel as soon as the bar's text matches it.
+ */
+const dropFolder = (page, count, cancelAt = null) => page.evaluate(async ([count, cancelAt]) => {
+  const manifest = await (await fetch('data/manifest.json')).json();
+  const dt = new DataTransfer();
+  for (const f of manifest.files.slice(0, count)) dt.items.add(new File([await (await fetch(`data/${f.file}`)).blob()], `own/${f.file}`));
+  if (cancelAt) window.cancelWhen(cancelAt);
+  document.getElementById('drop-role').value = 'dataset';
+  window.filesBefore = window.mosig.page.files.filter(Boolean).length;
+  document.getElementById('drop-zone').dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true }));
+}, [count, cancelAt?.source ?? null]);
+
+test('bigfiles: a folder of many files is counted in the bar as it is read; cancel while reading adds nothing', async (ctx) => {
+  const { page, problems } = await ready(ctx);
+  await dropFolder(page, 40);
+  await page.waitForFunction(() => window.mosig.page.files.filter(Boolean).length === window.filesBefore + 40, null, { timeout: 120000 });
+  const counts = (await page.evaluate(() => window.bigTexts)).map((t) => /^reading (\d+) of 40 files/.exec(t)).filter(Boolean).map((m) => Number(m[1]));
+  assert.ok(new Set(counts).size >= 3, `several counts: ${counts}`);
+  assert.deepEqual([...counts].sort((a, b) => a - b), counts, 'the count only rises');
+  assert.equal(counts[counts.length - 1], 40);
+  await page.waitForFunction(() => document.getElementById('big-file').hidden);
+  assert.match(await page.textContent('#status'), /40 files of your own added/);
+  // Cancelled while read: nothing of that drop is added, and it is said.
+  await dropFolder(page, 40, /^reading [1-9]\d* of 40 files/);
+  await page.waitForFunction(() => document.getElementById('errors').textContent.includes('cancelled'), null, { timeout: 120000 });
+  assert.match(await page.textContent('#errors'), /40 files: reading cancelled; nothing added/);
+  assert.equal(await page.evaluate(() => window.mosig.page.files.filter(Boolean).length - window.filesBefore), 0);
+  assert.equal(await page.isHidden('#big-file'), true);
   assert.deepEqual(problems, []);
   await page.close();
 });
