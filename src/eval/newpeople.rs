@@ -445,8 +445,9 @@ impl IdentityCurve {
         }
     }
 
-    /// Measures the next person of `data` as new to a model of the others (one model build);
-    /// returns whether every person is measured. `data` and `layout` are the same at every step.
+    /// Measures the next person of `data` as new to a model of the others (two model builds: the
+    /// plain and the default method); returns whether every person is measured. `data` and
+    /// `layout` are the same at every step.
     pub fn step(&mut self, data: &EvalData, layout: &Layout) -> Result<bool, EvalError> {
         let h = self.next;
         if h < data.people.len() {

@@ -242,7 +242,7 @@ impl Evaluation {
         to_js(&self.inner.identity_choice()?)
     }
 
-    /// Measures the identity curve one person further (one model build, so that a worker can
+    /// Measures the identity curve one person further (two model builds, so that a worker can
     /// pause between people); returns the choice as `identityChoice` does once every person is
     /// measured, `null` before.
     #[wasm_bindgen(js_name = identityStep)]

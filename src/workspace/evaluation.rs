@@ -163,7 +163,7 @@ impl Evaluation {
         Ok(IdentityChoice::measure(&self.data, &self.layout)?)
     }
 
-    /// Measures the identity curve one person further (one model build), as
+    /// Measures the identity curve one person further (two model builds), as
     /// [`Evaluation::identity_choice`] does all at once; returns the choice once every person
     /// is measured, `None` before.
     pub fn identity_step(&mut self) -> Result<Option<IdentityChoice>, WorkspaceError> {
