@@ -235,16 +235,10 @@ impl Evaluation {
         Ok(self.inner.part(all, index, count)?)
     }
 
-    /// Measures the error/identity curve on the grid's people and the identity chosen on it:
-    /// `{ curve: [{ identity, mpjpe_cm, nn_pct }], chosen, slackCm }`.
-    #[wasm_bindgen(js_name = identityChoice)]
-    pub fn identity_choice(&self) -> Result<JsValue, JsValue> {
-        to_js(&self.inner.identity_choice()?)
-    }
-
-    /// Measures the identity curve one person further (two model builds, so that a worker can
-    /// pause between people); returns the choice as `identityChoice` does once every person is
-    /// measured, `null` before.
+    /// Measures the error/identity curve on the grid's people one person further (two model
+    /// builds, so that a worker can pause between people); returns the identity chosen on it once
+    /// every person is measured, `{ curve: [{ identity, mpjpe_cm, nn_pct }], chosen, slackCm }`,
+    /// and `null` before.
     #[wasm_bindgen(js_name = identityStep)]
     pub fn identity_step(&mut self) -> Result<JsValue, JsValue> {
         match self.inner.identity_step()? {

@@ -148,7 +148,7 @@ function nearestVerdicts(id, action, mine, candidates) {
 const curves = new Map();
 
 /**
- * Returns the identity curve of the current grid's people (see Evaluation.identityChoice), or null
+ * Returns the identity curve of the current grid's people (see Evaluation.identityStep), or null
  * while a worker measures it; `then` runs once it is known.
  */
 function gridCurve(then) {
