@@ -467,11 +467,6 @@ impl IdentityCurve {
         Ok(self.next >= data.people.len())
     }
 
-    /// Returns the number of people measured.
-    pub fn measured(&self) -> usize {
-        self.next
-    }
-
     /// Returns the curve over the people measured so far.
     pub fn points(&self) -> Vec<CurvePoint> {
         curve_of(&self.rows)

@@ -36,15 +36,7 @@ pub enum Tempo {
 }
 
 impl Tempo {
-    /// Returns the tempo's name (`observed`, `model`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Tempo::Observed => "observed",
-            Tempo::Model => "model",
-        }
-    }
-
-    /// Reads a tempo's name ([`Tempo::name`]).
+    /// Reads a tempo's name: `observed` or `model` (as it is serialized).
     pub fn parse(name: &str) -> Result<Tempo, ModelError> {
         match name {
             "observed" => Ok(Tempo::Observed),
