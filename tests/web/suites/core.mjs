@@ -278,7 +278,7 @@ test('plots and the leave-one-out table are computed in the browser', async (ctx
   const all = await page.$$eval('#loo-table tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
   assert.equal(all.length, cli.table.rows.length);
   for (const row of cli.table.rows) same(all.find((r) => r[0] === row.section && r[1] === row.method), row);
-  await page.screenshot({ path: path.join(SHOTS, 'plots.png'), fullPage: true });
+  await page.screenshot({ path: path.join(SHOTS, 'leave-one-out.png'), fullPage: true });
   assert.deepEqual(problems, []);
   await page.close();
 });
