@@ -123,9 +123,9 @@ export function scatterPlot(svg, points, title, { xTitle = 'coordinate 1', yTitl
 const labelWidth = (text) => 5.6 * text.length + 2;
 
 /**
- * Places a label beside each point `[x, y]` (right, left, above or below) where it overlaps no
- * other label, no point and stays inside `box`; returns text attributes per point, or null where
- * none fits (the point's hover text still names it).
+ * Places a label beside each point `[x, y]` (right, left, above or below, centred or to one side)
+ * where it overlaps no other label, no point and stays inside `box`; returns text attributes per
+ * point, or null where none fits (the point's hover text still names it).
  */
 function labelPlaces(xy, texts, box) {
   const boxes = xy.map(([x, y]) => [x - 4, y - 4, x + 4, y + 4]);
@@ -139,6 +139,11 @@ function labelPlaces(xy, texts, box) {
       [[x - 6 - w, y - h / 2, x - 6, y + h / 2], { x: x - 6, y: y + 3.5, 'text-anchor': 'end' }],
       [[x - w / 2, y - 6 - h, x + w / 2, y - 6], { x, y: y - 8, 'text-anchor': 'middle' }],
       [[x - w / 2, y + 6, x + w / 2, y + 6 + h], { x, y: y + 15, 'text-anchor': 'middle' }],
+      // Above or below, running off to one side (a point near the plot's edge).
+      [[x - 4, y - 6 - h, x - 4 + w, y - 6], { x: x - 4, y: y - 8 }],
+      [[x + 4 - w, y - 6 - h, x + 4, y - 6], { x: x + 4, y: y - 8, 'text-anchor': 'end' }],
+      [[x - 4, y + 6, x - 4 + w, y + 6 + h], { x: x - 4, y: y + 15 }],
+      [[x + 4 - w, y + 6, x + 4, y + 6 + h], { x: x + 4, y: y + 15, 'text-anchor': 'end' }],
     ];
     const fit = tries.find(([b]) => !hit(b));
     if (!fit) return null;

@@ -309,6 +309,8 @@ test('visitor: plots have axes with ticks and values, titled axes, labels apart,
   }
   assert.match(await page.textContent('#plot-people'), /signature/);
   assert.match(await page.textContent('#plot-actions'), /action coordinate 1/);
+  const actionLabels = await page.$$eval('#plot-actions .plot-label', (t) => t.map((x) => x.textContent).sort());
+  assert.deepEqual(actionLabels, [...(await page.evaluate(() => window.mosig.page.actions))].sort(), 'every action is named in its space');
   await page.locator('.plots').screenshot({ path: `${SHOTS}/plots.png` });
   await page.click('#run-loo');
   await page.waitForFunction(() => document.querySelectorAll('#loo-table tbody tr').length > 0, null, { timeout: 120000 });
